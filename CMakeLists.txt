@@ -1,0 +1,61 @@
+cmake_minimum_required(VERSION 3.21)
+
+# The version is written once, in include/ibvs/version.hpp.
+file(STRINGS include/ibvs/version.hpp _ibvs_version_lines REGEX "#define IBVS_VERSION_(MAJOR|MINOR|PATCH) ")
+foreach(_part MAJOR MINOR PATCH)
+  string(REGEX REPLACE ".*IBVS_VERSION_${_part} ([0-9]+).*" "\\1" _ibvs_${_part} "${_ibvs_version_lines}")
+endforeach()
+
+project(ibvs
+  VERSION ${_ibvs_MAJOR}.${_ibvs_MINOR}.${_ibvs_PATCH}
+  DESCRIPTION "Image-based visual servoing for differential-drive robots (header-only, Eigen)"
+  LANGUAGES CXX)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+add_library(ibvs INTERFACE)
+add_library(ibvs::ibvs ALIAS ibvs)
+target_include_directories(ibvs INTERFACE
+  "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>"
+  "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>")
+target_compile_features(ibvs INTERFACE cxx_std_20)
+target_link_libraries(ibvs INTERFACE Eigen3::Eigen)
+
+option(IBVS_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
+option(IBVS_BUILD_EXAMPLES "Build the example programs" ${PROJECT_IS_TOP_LEVEL})
+option(IBVS_BUILD_BENCHMARKS "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(IBVS_INSTALL "Generate the install rules" ON)
+
+if(PROJECT_IS_TOP_LEVEL)
+  # Warnings for this project's own programs; the library itself imposes none on its users.
+  add_library(ibvs_warnings INTERFACE)
+  target_compile_options(ibvs_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
+endif()
+
+if(IBVS_INSTALL)
+  set(IBVS_CMAKE_DIR "${CMAKE_INSTALL_DATADIR}/ibvs/cmake")
+  install(TARGETS ibvs EXPORT ibvsTargets)
+  install(DIRECTORY include/ DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
+  install(EXPORT ibvsTargets NAMESPACE ibvs:: DESTINATION "${IBVS_CMAKE_DIR}")
+  configure_package_config_file(cmake/ibvsConfig.cmake.in
+    "${PROJECT_BINARY_DIR}/ibvsConfig.cmake" INSTALL_DESTINATION "${IBVS_CMAKE_DIR}")
+  write_basic_package_version_file("${PROJECT_BINARY_DIR}/ibvsConfigVersion.cmake"
+    COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+  install(FILES "${PROJECT_BINARY_DIR}/ibvsConfig.cmake" "${PROJECT_BINARY_DIR}/ibvsConfigVersion.cmake"
+    DESTINATION "${IBVS_CMAKE_DIR}")
+  install(FILES LICENSE DESTINATION "${CMAKE_INSTALL_DATADIR}/doc/ibvs")
+endif()
+
+if(IBVS_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(IBVS_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(IBVS_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

@@ -1,0 +1,4 @@
+find_package(benchmark REQUIRED)
+
+
+

@@ -1,0 +1,2 @@
+// Placeholder replaced by the benchmarks issue.
+#include <benchmark/benchmark.h>

@@ -1,0 +1,191 @@
+// The IBVS law as a configured object: robot, camera mount and desired features given once,
+// then one call per image. This is what a servo loop holds.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include "ibvs/feature_check.hpp"
+#include "ibvs/gain.hpp"
+#include "ibvs/interaction.hpp"
+#include "ibvs/kinematics.hpp"
+#include "ibvs/law.hpp"
+#include "ibvs/limits.hpp"
+#include "ibvs/status.hpp"
+#include "ibvs/twist.hpp"
+
+namespace ibvs {
+
+/// Which L̂ the law inverts (Chaumette & Hutchinson's options, ViSP's vpServo DESIRED/CURRENT/MEAN).
+enum class InteractionModel : std::uint8_t {
+  desired,  ///< L(s*, Z*): constant, so the whole law is a constant 2×2N matrix (eq 36/37)
+  current,  ///< L(s, Z) at every step
+  mean,     ///< (L(s, Z) + L(s*, Z*)) / 2 at every step
+};
+
+constexpr const char* to_string(InteractionModel m) {
+  switch (m) {
+    case InteractionModel::desired: return "desired";
+    case InteractionModel::current: return "current";
+    case InteractionModel::mean: return "mean";
+  }
+  return "unknown";
+}
+
+template <class S> struct LawOptions {
+  InteractionModel interaction = InteractionModel::desired;
+  Inversion inversion = Inversion::joint;
+  Gain<S> gain = Gain<S>::constant(S(0.5));
+  WheelLimits<S> limits{};
+  S period = S(1) / S(30);  ///< control period [s]: the acceleration limit and the smooth start use it
+  S smooth_start = S(0);    ///< μ [1/s] of ω − ω(0)·exp(−μt), which starts from rest; 0 is off
+  S rank_threshold = S(1e-6);  ///< relative σ threshold of every pseudo-inverse (as ViSP)
+  FeatureCheckOptions<S> feature_check{};
+};
+
+/// One control step's output. Whenever status is not ok the wheel speeds are zero: stop.
+template <class S> struct Command {
+  WheelSpeeds<S> wheels = WheelSpeeds<S>::Zero();
+  Status status = Status::ok;
+  bool limited = false;  ///< the wheel limits changed the command
+
+  bool ok() const { return status == Status::ok; }
+};
+
+/// ω = −λ(e)·M·e with e = s − s* and M from task_inverse(), then smooth start and wheel limits.
+///
+/// Nothing here allocates, throws or prints once constructed. Bad input (non-finite, Z ≤ 0,
+/// out-of-range, coincident or collinear points, a rank-deficient task) returns its Status with
+/// zero wheel speeds, and the next good step starts again from rest (smooth start and
+/// acceleration limit restart from zero).
+template <class S, int N> class IbvsLaw {
+ public:
+  using Scalar = S;
+  static constexpr int points = N;
+
+  IbvsLaw(const DiffDrive<S>& robot, const CameraMount<S>& mount,
+          const Features<S, N>& desired_features, const Depths<S, N>& desired_depths,
+          const LawOptions<S>& options = {})
+      : robot_(robot),
+        mount_(mount),
+        options_(options),
+        s_star_(desired_features),
+        Z_star_(desired_depths),
+        cVe_(mount.robot_to_camera_twist()),
+        J_(robot.body_jacobian()) {
+    problem_ = check_configuration();
+    if (problem_ != Status::ok) return;
+    L_star_ = stacked_interaction<S, N>(s_star_, Z_star_);
+    const auto inverse = task_inverse<S, N>(L_star_, cVe_, J_, options_.inversion, options_.rank_threshold);
+    if (!inverse.full_rank) {
+      problem_ = Status::rank_deficient;
+      return;
+    }
+    M_star_ = inverse.matrix;
+  }
+
+  /// ok, or why the law refuses to run: invalid_configuration for a bad robot, mount, gain,
+  /// limit or period; a feature or depth status for bad s* or Z*; rank_deficient for an
+  /// uninvertible desired task.
+  Status configuration_problem() const { return problem_; }
+
+  /// A step with the desired depths Z* standing in for the current ones (all the desired
+  /// model needs; an approximation for current and mean).
+  Command<S> step(const Features<S, N>& s) { return step(s, Z_star_); }
+
+  /// A step with the current features s and, for current and mean, the current depths Z.
+  Command<S> step(const Features<S, N>& s, const Depths<S, N>& Z) {
+    if (problem_ != Status::ok) return stop(Status::invalid_configuration);
+    Status status = check_features<S, N>(s, options_.feature_check);
+    if (status != Status::ok) return stop(status);
+    if (options_.interaction != InteractionModel::desired) {
+      status = check_depths<S, N>(Z);
+      if (status != Status::ok) return stop(status);
+    }
+
+    const Features<S, N> e = s - s_star_;
+    ControlGain<S, N> current_matrix;
+    const ControlGain<S, N>* M = &M_star_;
+    if (options_.interaction != InteractionModel::desired) {
+      Interaction<S, N> L = stacked_interaction<S, N>(s, Z);
+      if (options_.interaction == InteractionModel::mean) L = (L + L_star_) / S(2);
+      const auto inverse = task_inverse<S, N>(L, cVe_, J_, options_.inversion, options_.rank_threshold);
+      if (!inverse.full_rank) return stop(Status::rank_deficient);
+      current_matrix = inverse.matrix;
+      M = &current_matrix;
+    }
+
+    const S lambda = options_.gain(e.template lpNorm<Eigen::Infinity>());
+    WheelSpeeds<S> wanted = -lambda * (*M * e);
+    if (options_.smooth_start > S(0)) {
+      if (steps_ == 0) first_ = wanted;
+      wanted -= first_ * std::exp(-options_.smooth_start * S(steps_) * options_.period);
+    }
+    const WheelSpeeds<S> sent = options_.limits.apply(wanted, previous_, options_.period);
+    if (!sent.allFinite()) return stop(Status::numerical_failure);
+
+    ++steps_;
+    previous_ = sent;
+    return {sent, Status::ok, sent != wanted};
+  }
+
+  /// Forget the motion so far: the next step starts from rest.
+  void reset() {
+    steps_ = 0;
+    previous_.setZero();
+  }
+
+  /// e = s − s* (eq 18).
+  Features<S, N> error(const Features<S, N>& s) const { return s - s_star_; }
+
+  /// M of ω = −λ·M·e for the desired model: the constant part of the law.
+  const ControlGain<S, N>& desired_task_inverse() const { return M_star_; }
+  const Interaction<S, N>& desired_interaction() const { return L_star_; }
+  const Features<S, N>& desired_features() const { return s_star_; }
+  const Depths<S, N>& desired_depths() const { return Z_star_; }
+  const Mat6<S>& robot_to_camera_twist() const { return cVe_; }
+  const RobotJacobian<S>& robot_jacobian() const { return J_; }
+  const LawOptions<S>& options() const { return options_; }
+  const DiffDrive<S>& robot() const { return robot_; }
+  const CameraMount<S>& mount() const { return mount_; }
+
+ private:
+  Command<S> stop(Status why) {
+    reset();
+    return {WheelSpeeds<S>::Zero(), why, false};
+  }
+
+  Status check_configuration() const {
+    const bool robot_ok = std::isfinite(robot_.wheel_radius) && std::isfinite(robot_.wheel_separation) &&
+                          robot_.wheel_radius > S(0) && robot_.wheel_separation > S(0);
+    const bool mount_ok = mount_.rotation.allFinite() && mount_.translation.allFinite() &&
+                          (mount_.rotation.transpose() * mount_.rotation - Mat3<S>::Identity())
+                                  .template lpNorm<Eigen::Infinity>() < S(1e-3);
+    const bool timing_ok = options_.period > S(0) && std::isfinite(options_.period) &&
+                           options_.smooth_start >= S(0) && std::isfinite(options_.smooth_start);
+    if (!robot_ok || !mount_ok || !timing_ok || !options_.gain.valid() || !options_.limits.valid() ||
+        !(options_.rank_threshold >= S(0)))
+      return Status::invalid_configuration;
+    const Status s = check_features<S, N>(s_star_, options_.feature_check);
+    return s != Status::ok ? s : check_depths<S, N>(Z_star_);
+  }
+
+  DiffDrive<S> robot_;
+  CameraMount<S> mount_;
+  LawOptions<S> options_;
+  Features<S, N> s_star_;
+  Depths<S, N> Z_star_;
+  Mat6<S> cVe_;
+  RobotJacobian<S> J_;
+  Interaction<S, N> L_star_ = Interaction<S, N>::Zero();
+  ControlGain<S, N> M_star_ = ControlGain<S, N>::Zero();
+  Status problem_ = Status::ok;
+  WheelSpeeds<S> previous_ = WheelSpeeds<S>::Zero();
+  WheelSpeeds<S> first_ = WheelSpeeds<S>::Zero();
+  long steps_ = 0;
+};
+
+template <int N> using IbvsLawf = IbvsLaw<float, N>;
+template <int N> using IbvsLawd = IbvsLaw<double, N>;
+
+}  // namespace ibvs

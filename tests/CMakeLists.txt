@@ -1,0 +1,27 @@
+# One test binary per area keeps the build small on two cores and the qemu run short.
+find_package(GTest REQUIRED)
+find_package(rapidcheck REQUIRED)
+include(GoogleTest)
+
+# Shared helpers for every test binary: scalar lists, tolerances, random generators.
+# Every test TU force-includes eigen_checked.hpp, which makes Eigen's heap use countable by
+# AllocationCounter (allocation_counter.hpp).
+add_library(ibvs_test_support STATIC support/allocation_counter.cpp)
+target_include_directories(ibvs_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_compile_options(ibvs_test_support PUBLIC -include ${CMAKE_CURRENT_SOURCE_DIR}/support/eigen_checked.hpp)
+target_link_libraries(ibvs_test_support PUBLIC ibvs::ibvs ibvs_warnings GTest::gtest GTest::gtest_main rapidcheck)
+
+# ibvs_add_test_binary(name sources...): a GoogleTest binary whose tests ctest lists one by one.
+function(ibvs_add_test_binary name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE ibvs_test_support)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+foreach(area core sim vision hal)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
+    add_subdirectory(${area})
+  endif()
+endforeach()
+
+add_subdirectory(consumer)

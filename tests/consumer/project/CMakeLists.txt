@@ -1,0 +1,17 @@
+cmake_minimum_required(VERSION 3.21)
+project(ibvs_consumer LANGUAGES CXX)
+
+option(USE_SUBDIRECTORY "Take ibvs from IBVS_SOURCE_DIR with add_subdirectory" OFF)
+if(USE_SUBDIRECTORY)
+  add_subdirectory(${IBVS_SOURCE_DIR} ibvs)
+  foreach(t ibvs_quickstart ibvs_bench_core)
+    if(TARGET ${t})
+      message(FATAL_ERROR "ibvs built its own ${t} as a subproject")
+    endif()
+  endforeach()
+else()
+  find_package(ibvs 0.1 CONFIG REQUIRED)
+endif()
+
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE ibvs::ibvs)

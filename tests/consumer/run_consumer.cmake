@@ -1,0 +1,20 @@
+# cmake -DMODE=find_package|add_subdirectory -DIBVS_SOURCE_DIR=... -DIBVS_BINARY_DIR=... -DWORK_DIR=... -P
+file(REMOVE_RECURSE "${WORK_DIR}")
+set(project_dir "${CMAKE_CURRENT_LIST_DIR}/project")
+
+function(run)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "failed (${rc}): ${ARGN}")
+  endif()
+endfunction()
+
+if(MODE STREQUAL "find_package")
+  run(${CMAKE_COMMAND} --install "${IBVS_BINARY_DIR}" --prefix "${WORK_DIR}/prefix")
+  set(args -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix)
+else()
+  set(args -DUSE_SUBDIRECTORY=ON -DIBVS_SOURCE_DIR=${IBVS_SOURCE_DIR})
+endif()
+run(${CMAKE_COMMAND} -S "${project_dir}" -B "${WORK_DIR}/build" -G "${GENERATOR}" ${args})
+run(${CMAKE_COMMAND} --build "${WORK_DIR}/build")
+run("${WORK_DIR}/build/consumer")

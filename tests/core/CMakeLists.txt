@@ -1,0 +1,3 @@
+ibvs_add_test_binary(ibvs_core_tests
+  kinematics_test.cpp
+)

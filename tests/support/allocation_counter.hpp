@@ -1,0 +1,20 @@
+// Counts heap allocations, through global operator new and through Eigen's allocator, while an
+// AllocationCounter is alive.
+#pragma once
+
+#include <cstddef>
+
+namespace ibvs::test {
+
+class AllocationCounter {
+ public:
+  AllocationCounter();
+  ~AllocationCounter();
+  AllocationCounter(const AllocationCounter&) = delete;
+  AllocationCounter& operator=(const AllocationCounter&) = delete;
+
+  /// Allocations since construction.
+  std::size_t count() const;
+};
+
+}  // namespace ibvs::test
