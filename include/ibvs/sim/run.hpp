@@ -1,0 +1,97 @@
+// A whole simulated run and what it comes to: the log and its summary.
+#pragma once
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <vector>
+
+#include "ibvs/sim/simulation.hpp"
+
+namespace ibvs::sim {
+
+/// θ wrapped to (−π, π].
+template <class S> S wrap_angle(S a) {
+  const S two_pi = S(2) * std::numbers::pi_v<S>;
+  a = std::fmod(a + std::numbers::pi_v<S>, two_pi);
+  if (a < S(0)) a += two_pi;
+  return a - std::numbers::pi_v<S>;
+}
+
+/// The pose error expressed in the goal's frame: along (forward), lateral (left) and heading.
+template <class S> struct PoseError {
+  S along = S(0), lateral = S(0), heading = S(0);
+  S distance() const { return std::hypot(along, lateral); }
+};
+
+template <class S> PoseError<S> pose_error(const Pose2<S>& pose, const Pose2<S>& goal) {
+  const S c = std::cos(goal.theta), s = std::sin(goal.theta);
+  const S dx = pose.x - goal.x, dy = pose.y - goal.y;
+  return {c * dx + s * dy, -s * dx + c * dy, wrap_angle<S>(pose.theta - goal.theta)};
+}
+
+template <class S> struct RunSummary {
+  bool configured = true;        ///< the simulation could be set up (see the log's first status)
+  Convergence final_monitor = Convergence::converging;
+  bool converged = false;        ///< the monitor's last word was `converged`
+  bool target_lost = false;      ///< some image missed a point
+  S time_lost = std::numeric_limits<S>::quiet_NaN();          ///< first such image [s]
+  S initial_error = std::numeric_limits<S>::quiet_NaN();      ///< ‖e‖ of the first image
+  S final_error = std::numeric_limits<S>::quiet_NaN();        ///< ‖e‖ of the last image with features
+  S min_error = std::numeric_limits<S>::quiet_NaN();
+  S time_to_1_percent = std::numeric_limits<S>::quiet_NaN();  ///< first t with ‖e‖ ≤ 0.01·‖e(0)‖
+  PoseError<S> final_pose_error{};                            ///< at the end of the run
+  S max_wheel_speed = S(0);                                   ///< max |ω| the motors reached
+  long limited_steps = 0;                                     ///< steps the law's limits acted
+};
+
+template <class S, int N> struct RunResult {
+  std::vector<StepRecord<S, N>> log;
+  RunSummary<S> summary;
+  Pose2<S> final_pose{};
+  Features<S, N> desired_features;
+  Features<S, N> desired_pixels;
+};
+
+template <class S, int N>
+RunSummary<S> summarize(const std::vector<StepRecord<S, N>>& log, const Pose2<S>& final_pose,
+                        const Pose2<S>& goal) {
+  RunSummary<S> sum;
+  for (const auto& r : log) {
+    if (r.outcome == StepOutcome::target_lost && !sum.target_lost) {
+      sum.target_lost = true;
+      sum.time_lost = r.t;
+    }
+    if (r.law_status == Status::invalid_configuration) sum.configured = false;
+    if (std::isfinite(r.error_norm)) {
+      if (!std::isfinite(sum.initial_error)) sum.initial_error = r.error_norm;
+      sum.final_error = r.error_norm;
+      if (!(sum.min_error <= r.error_norm)) sum.min_error = r.error_norm;
+      if (!std::isfinite(sum.time_to_1_percent) && r.error_norm <= S(0.01) * sum.initial_error)
+        sum.time_to_1_percent = r.t;
+    }
+    sum.max_wheel_speed = std::max(sum.max_wheel_speed, r.wheels.cwiseAbs().maxCoeff());
+    if (r.limited) ++sum.limited_steps;
+  }
+  if (!log.empty()) sum.final_monitor = log.back().monitor;
+  sum.converged = sum.final_monitor == Convergence::converged && !log.empty() &&
+                  log.back().outcome == StepOutcome::commanded;
+  sum.final_pose_error = pose_error<S>(final_pose, goal);
+  return sum;
+}
+
+/// Runs `config` to its end. The only allocation is the log, reserved once before the loop.
+template <class S, int N> RunResult<S, N> run(const SimulationConfig<S, N>& config) {
+  Simulation<S, N> sim(config);
+  RunResult<S, N> out;
+  out.log.reserve(static_cast<std::size_t>(sim.total_steps()));
+  while (!sim.finished()) out.log.push_back(sim.step());
+  out.final_pose = sim.pose();
+  out.desired_features = sim.desired_features();
+  out.desired_pixels = sim.desired_pixels();
+  out.summary = summarize<S, N>(out.log, out.final_pose, config.goal);
+  if (sim.configuration_problem() != Status::ok) out.summary.configured = false;
+  return out;
+}
+
+}  // namespace ibvs::sim
