@@ -1,0 +1,3 @@
+ibvs_add_test_binary(ibvs_sim_tests
+  simulation_test.cpp
+)
