@@ -102,7 +102,8 @@ inline void study_inversion(const Options& o, bool plots) {
   csv << "start,x0,y0,theta0,inversion," << summary_columns() << "\n";
   std::ostringstream traj, err;
   traj << terminal(900, 560) << "set output 'inversion_trajectories.png'\nset title 'Factored (dashed) vs joint "
-          "(solid): paths from the same starts'\nset xlabel 'x [m]'\nset ylabel 'y [m]'\nset size ratio -1\n"
+          "(solid): paths from the same starts'\nset xlabel 'x [m] (towards the wall)'\nset ylabel 'y [m]'\n"
+          "set xrange [-1.6:1.2]\nset yrange [-0.3:0.35]\n"
           "set key outside right\nplot ";
   err << terminal(900, 560) << "set output 'inversion_error.png'\nset title '||e||: factored (dashed) vs joint "
          "(solid)'\nset xlabel 't [s]'\nset ylabel '||e||'\nset logscale y\nset format y '%.0e'\n"
@@ -232,7 +233,7 @@ inline void sweep(const Options& o, bool plots, const std::string& name, const s
   g << terminal(900, 420) << "set output '" << name << ".png'\nset multiplot layout 1,2 title '" << xlabel
     << ": final pixel error and time to 1% of the initial error'\n"
     << "set xlabel '" << xlabel << "'\nset ylabel 'final RMS pixel error [pixel]'\nset logscale y\n"
-       "set format y '%.0e'\nset key top left\n"
+       "set format y '%.0e'\nset key below\n"
     << "f(s,i) = (strcol(1) eq s && strcol(2) eq i) ? 1 : NaN\n"
     << "plot for [st in 'behind paper'] for [inv in 'joint factored'] '" << name
     << ".csv' skip 1 u 3:($7*f(st,inv)) w lp lw 2 t st.' '.inv\n"
@@ -285,19 +286,21 @@ inline void study_noise(const Options& o, bool plots) {
     }
   const auto results = run_all(configs, o.threads, "noise");
   std::ostringstream csv;
-  csv << "sigma,seed,verdict,residual_e,residual_pixel,jitter_wheel,jitter_step,lost\n";
-  std::printf("%6s %5s %-10s %12s %12s %12s %12s\n", "sigma", "seed", "verdict", "resid_e", "resid_px", "jitter",
-              "step_jitter");
+  csv << "sigma,seed,verdict,residual_e,residual_pixel,jitter_wheel,jitter_step,lost,residual_position\n";
+  std::printf("%6s %5s %-10s %12s %12s %12s %12s %12s\n", "sigma", "seed", "verdict", "resid_e", "resid_px", "jitter",
+              "step_jitter", "resid_pos_m");
   for (std::size_t i = 0; i < results.size(); ++i) {
     const auto& r = results[i];
     const double window = 5.0, t_end = configs[i].duration;
-    double se = 0, sp = 0, sw = 0, sw2 = 0, sd = 0;
+    double se = 0, sp = 0, sw = 0, sw2 = 0, sd = 0, sq = 0;
     int n = 0;
     const ibvs::sim::StepRecord<S, 4>* prev = nullptr;
     for (const auto& rec : r.log) {
       if (rec.t < t_end - window || !std::isfinite(rec.error_norm)) continue;
       se += rec.V;
       sp += (rec.pixels - r.desired_pixels).squaredNorm() / 4.0;
+      const auto pe = ibvs::sim::pose_error<S>(rec.pose, configs[i].goal);
+      sq += pe.along * pe.along + pe.lateral * pe.lateral;
       sw += rec.command(0);
       sw2 += rec.command(0) * rec.command(0);
       if (prev) sd += (rec.command - prev->command).squaredNorm() / 2.0;
@@ -305,19 +308,21 @@ inline void study_noise(const Options& o, bool plots) {
       ++n;
     }
     const double mean_w = sw / n;
-    const double resid_e = std::sqrt(se / n), resid_px = std::sqrt(sp / n);
+    const double resid_e = std::sqrt(se / n), resid_px = std::sqrt(sp / n), resid_pose = std::sqrt(sq / n);
     const double jitter = std::sqrt(std::max(0.0, sw2 / n - mean_w * mean_w)), step_jitter = std::sqrt(sd / (n - 1));
     csv << configs[i].pixel_noise << "," << configs[i].seed << "," << verdict(r) << "," << resid_e << "," << resid_px
-        << "," << jitter << "," << step_jitter << "," << (r.summary.target_lost ? 1 : 0) << "\n";
-    std::printf("%6.2f %5u %-10s %12.4g %12.4g %12.4g %12.4g\n", configs[i].pixel_noise, configs[i].seed,
-                verdict(r).c_str(), resid_e, resid_px, jitter, step_jitter);
+        << "," << jitter << "," << step_jitter << "," << (r.summary.target_lost ? 1 : 0) << "," << resid_pose << "\n";
+    std::printf("%6.2f %5u %-10s %12.4g %12.4g %12.4g %12.4g %12.4g\n", configs[i].pixel_noise, configs[i].seed,
+                verdict(r).c_str(), resid_e, resid_px, jitter, step_jitter, resid_pose);
   }
   write_text(dir + "/noise.csv", csv.str());
   if (!plots) return;
   std::ostringstream g;
   g << terminal(900, 420) << "set output 'noise.png'\nset multiplot layout 1,2 title 'Pixel noise (start behind, "
-       "last 5 s of 20 s, 3 seeds)'\nset xlabel 'noise sigma [pixel]'\nset key top left\n"
-       "set ylabel 'RMS ||e|| (normalized)'\nplot 'noise.csv' skip 1 u 1:4 w p pt 7 t 'residual ||e||'\n"
+       "last 5 s of the run, 3 seeds)'\nset xlabel 'noise sigma [pixel]'\nset key top left\n"
+       "set ylabel 'RMS ||e|| (normalized)'\nset y2label 'RMS position error [mm]'\nset y2tics\n"
+       "plot 'noise.csv' skip 1 u 1:4 w p pt 7 t 'residual ||e|| (measured)', '' skip 1 u 1:($9*1000) axes x1y2 w p pt 6 "
+       "t 'true position error (right axis)'\nunset y2tics\nunset y2label\n"
        "set ylabel 'wheel command jitter [rad/s]'\nplot 'noise.csv' skip 1 u 1:6 w p pt 7 t 'std of omega_r', "
        "'' skip 1 u 1:7 w p pt 6 t 'RMS step change'\nunset multiplot\n";
   run_gnuplot(dir, "noise.gp", g.str());
@@ -366,7 +371,7 @@ inline void study_map(const Options& o, bool plots) {
       << (what == "error" ? "log10 final ||e|| (grey: target lost or unseen)"
                           : "final distance to the goal [m] (grey: target lost or unseen)")
       << " by start (x0, y0)'\nset xlabel 'x0 [m]'\nset ylabel 'y0 [m]'\nset xrange [-2.1:-0.3]\n"
-         "set yrange [-0.55:0.55]\nset palette rgbformulae 33,13,10\n"
+         "set yrange [-0.55:0.55]\nset xtics 0.4\nset palette rgbformulae 33,13,10\n"
       << (what == "error" ? "set cbrange [-4:0]\n" : "set cbrange [0:0.5]\n")
       << "ok(v) = (v eq 'lost' || v eq 'unseen') ? 0 : 1\n";
     for (const std::string inv : {"joint", "factored"})
