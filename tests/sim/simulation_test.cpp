@@ -1,6 +1,7 @@
 // The simulator: its sensing and actuation models, and the closed-loop behaviour the issue asks
 // for (convergence from behind, the lateral-offset stall, calibration, reproducibility, lost
 // target, the CSV log). Every test runs for float and double.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
