@@ -1,0 +1,21 @@
+# Hardware layer: protocol, serial over a real pseudo-terminal, V4L2 error paths, the simulated
+# motor controller.
+ibvs_add_test_binary(ibvs_hal_tests
+  protocol_test.cpp
+  serial_test.cpp
+  v4l2_test.cpp
+)
+
+# libFuzzer target for the protocol decoder: clang only, opt-in (scripts/fuzz turns it on).
+option(IBVS_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+if(IBVS_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "IBVS_BUILD_FUZZERS needs clang (libFuzzer); CMAKE_CXX_COMPILER is ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_executable(ibvs_fuzz_decoder fuzz_decoder.cpp)
+  target_link_libraries(ibvs_fuzz_decoder PRIVATE ibvs::ibvs ibvs_warnings)
+  target_compile_options(ibvs_fuzz_decoder PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  target_link_options(ibvs_fuzz_decoder PRIVATE -fsanitize=fuzzer,address,undefined)
+  # A short smoke run under ctest; scripts/fuzz runs it for a set time.
+  add_test(NAME hal_fuzz_decoder_smoke COMMAND ibvs_fuzz_decoder -runs=200000 -seed=1)
+endif()
