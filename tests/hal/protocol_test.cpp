@@ -208,6 +208,37 @@ TEST(Decoder, DetectsEverySingleBitErrorAndRecoversOnTheNextFrame) {
   EXPECT_EQ(flips, 200u * 96u);
 }
 
+TEST(Decoder, DetectsEveryDoubleBitErrorAndEveryBurstUpTo16Bits) {
+  std::mt19937 rng(17);
+  std::size_t patterns = 0;
+  for (int trial = 0; trial < 10; ++trial) {
+    const p::FrameBytes good = bytes_of(random_command(rng));
+    for (std::size_t i = 0; i < 8 * p::frame_size; ++i)
+      for (std::size_t j = i + 1; j < 8 * p::frame_size; ++j) {
+        p::FrameBytes bad = good;
+        bad[i / 8] = std::uint8_t(bad[i / 8] ^ (1u << (i % 8)));
+        bad[j / 8] = std::uint8_t(bad[j / 8] ^ (1u << (j % 8)));
+        p::Decoder d;
+        ASSERT_TRUE(feed(d, bad.data(), bad.size()).empty()) << "bits " << i << ", " << j;
+        ++patterns;
+      }
+    // Bursts: first and last bit of the span flipped, bits between at random (bit k is bit
+    // k % 8 of byte k / 8, counting in the order the UART sends them, LSB first).
+    for (std::size_t start = 0; start < 8 * p::frame_size; ++start)
+      for (std::size_t length = 3; length <= 16 && start + length <= 8 * p::frame_size; ++length)
+        for (int k = 0; k < 4; ++k) {
+          p::FrameBytes bad = good;
+          for (std::size_t b = start; b < start + length; ++b)
+            if (b == start || b == start + length - 1 || (rng() & 1))
+              bad[b / 8] = std::uint8_t(bad[b / 8] ^ (1u << (b % 8)));
+          p::Decoder d;
+          ASSERT_TRUE(feed(d, bad.data(), bad.size()).empty()) << "burst at " << start << " of " << length;
+          ++patterns;
+        }
+  }
+  EXPECT_GT(patterns, 10u * 4560u);
+}
+
 TEST(Decoder, RejectsEachKindOfBadFrameByName) {
   const p::FrameBytes good = bytes_of({p::FrameType::wheel_command, 1, 0, 10, 20});
   auto resealed = [](p::FrameBytes b) {  // a valid CRC over modified fields
