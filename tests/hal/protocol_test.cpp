@@ -46,6 +46,19 @@ TEST(Crc16, MatchesTheCcittFalseCheckValue) {
   static_assert(p::crc16(std::array<std::uint8_t, 1>{0x00}) == 0xE1F0);
 }
 
+// Encoder and decoder are constexpr: a round trip at compile time.
+constexpr bool round_trips_at_compile_time() {
+  p::FrameBytes b{};
+  const p::Frame f{p::FrameType::wheel_command, 200, 0, -32767, 32767};
+  if (p::encode(f, b) != p::FrameCheck::ok) return false;
+  p::Decoder d;
+  p::Frame out;
+  bool got = false;
+  for (const std::uint8_t byte : b) got = d.push(byte, out);
+  return got && out == f;
+}
+static_assert(round_trips_at_compile_time());
+
 TEST(Protocol, FrameBytesAreTheOnesInTheDocs) {
   // docs/protocol.md, "Example": sequence 7, ω_r = +1.5 rad/s, ω_l = −0.25 rad/s.
   const p::FrameBytes b = bytes_of({p::FrameType::wheel_command, 7, 0, 1500, -250});

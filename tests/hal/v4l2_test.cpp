@@ -23,6 +23,42 @@ using linux_hal::V4l2Camera;
 
 static_assert(hal::FrameSource<V4l2Camera>);
 
+/// Any type with next_frame(timeout, GrayFrame&) → IoStatus is a frame source: here, one still
+/// image, then silence.
+struct StillImage {
+  std::array<std::uint8_t, 12> pixels{};
+  bool given = false;
+  IoStatus next_frame(std::chrono::nanoseconds, hal::GrayFrame& frame) {
+    if (given) return IoStatus::timeout;
+    given = true;
+    frame = {pixels.data(), 4, 3, 4, std::chrono::nanoseconds(5), 1};
+    return IoStatus::ok;
+  }
+};
+struct NotASource {
+  bool next_frame(hal::GrayFrame&) { return true; }
+};
+static_assert(hal::FrameSource<StillImage>);
+static_assert(!hal::FrameSource<NotASource>);
+
+template <hal::FrameSource Source> int frames_until_silence(Source& source) {
+  int n = 0;
+  hal::GrayFrame frame;
+  while (source.next_frame(std::chrono::milliseconds(1), frame) == IoStatus::ok) ++n;
+  return n;
+}
+
+TEST(FrameSource, AnyTypeWithTheCallPlugsIn) {
+  StillImage still;
+  still.pixels[5] = 77;
+  hal::GrayFrame frame;
+  ASSERT_EQ(still.next_frame(0ms, frame), IoStatus::ok);
+  EXPECT_EQ(frame.at(1, 1), 77);
+  EXPECT_FALSE(frame.empty());
+  StillImage fresh;
+  EXPECT_EQ(frames_until_silence(fresh), 1);
+}
+
 TEST(V4l2Camera, AMissingPathIsNoSuchDevice) {
   V4l2Camera camera;
   EXPECT_EQ(camera.open("/dev/video-ibvs-does-not-exist"), IoStatus::no_such_device);
@@ -45,6 +81,13 @@ TEST(V4l2Camera, DevNullIsNotACaptureDevice) {
   V4l2Camera camera;
   EXPECT_EQ(camera.open("/dev/null"), IoStatus::not_a_capture_device);
   EXPECT_FALSE(camera.is_streaming());
+}
+
+TEST(V4l2Camera, ASizeOfZeroIsRefusedBeforeTouchingTheDevice) {
+  V4l2Camera camera;
+  linux_hal::CaptureConfig config;
+  config.width = 0;
+  EXPECT_EQ(camera.open("/dev/null", config), IoStatus::invalid_argument);
 }
 
 TEST(V4l2Camera, AClosedCameraGivesNoFrame) {

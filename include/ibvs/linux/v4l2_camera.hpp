@@ -89,6 +89,7 @@ class V4l2Camera {
 
   IoStatus open(const char* path, const CaptureConfig& config = {}) {
     stop();
+    if (config.width <= 0 || config.height <= 0 || config.frames_per_second < 0) return IoStatus::invalid_argument;
     UniqueFd fd(::open(path, O_RDWR | O_NONBLOCK | O_CLOEXEC));
     if (!fd.valid()) return status_from_open_errno(errno);
     struct stat st {};
@@ -183,7 +184,8 @@ class V4l2Camera {
       buf.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
       buf.memory = V4L2_MEMORY_MMAP;
       if (xioctl(fd_.get(), VIDIOC_DQBUF, &buf) != 0) {
-        if (errno == EAGAIN) continue;  // woken without a frame: wait for the time left
+        if (errno == EAGAIN && !(ev & POLLERR)) continue;  // woken without a frame: wait for the time left
+        if (errno == EAGAIN) return IoStatus::io_error;    // an error condition and no frame: do not spin
         return status_from_io_errno(errno);  // ENODEV: unplugged → disconnected
       }
       if ((buf.flags & V4L2_BUF_FLAG_ERROR) || buf.index >= std::uint32_t(buffer_count_)) {

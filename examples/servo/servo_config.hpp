@@ -1,0 +1,348 @@
+// ibvs_servo's configuration file: robot, camera intrinsics, camera mount, law, target and link,
+// in a small INI dialect (documented in examples/servo/robot.ini). Parsing happens once at
+// start-up, so it may allocate; it never throws for bad input: every problem is an error with
+// its line number, and an unknown section or key is an error (a typo must not silently fall
+// back to a default).
+#pragma once
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <ibvs/camera.hpp>
+#include <ibvs/gain.hpp>
+#include <ibvs/ibvs_law.hpp>
+#include <ibvs/kinematics.hpp>
+#include <ibvs/limits.hpp>
+#include <ibvs/twist.hpp>
+
+namespace ibvs::servo {
+
+inline constexpr int kDots = 4;
+
+struct ServoConfig {
+  // [robot]
+  DiffDrive<double> robot{0.03, 0.20};
+  WheelLimits<double> limits{10.0, std::numeric_limits<double>::infinity()};
+  // [camera]
+  int width = 640;
+  int height = 480;
+  int fps = 30;
+  Intrinsics<double> intrinsics{600.0, 600.0, 320.0, 240.0};
+  // [mount]
+  Vec3<double> mount_position{0.10, 0.0, 0.20};  ///< camera centre in the robot frame [m]
+  double mount_tilt = 0.0;                       ///< optical axis below the horizontal [rad]
+  // [law]
+  InteractionModel interaction = InteractionModel::desired;
+  Inversion inversion = Inversion::joint;
+  Gain<double> gain = Gain<double>::constant(0.5);
+  double smooth_start = 0.0;
+  // [target]
+  bool has_target = false;  ///< false until dots are given (or taught)
+  Features<double, kDots> target_pixels = Features<double, kDots>::Zero();
+  Depths<double, kDots> target_depths = Depths<double, kDots>::Constant(1.0);
+  // [link]
+  unsigned baud = 115200;
+  double camera_timeout = 0.1;  ///< [s] without a frame: stop
+  double write_timeout = 0.02;  ///< [s] per wheel command
+
+  /// The mount as the law wants it: looking forward, tilted down by mount_tilt about the robot's
+  /// y axis. Columns are the camera axes in the robot frame: x_c = −y_d, z_c = (cos t, 0, −sin t).
+  CameraMount<double> mount() const {
+    const double c = std::cos(mount_tilt), s = std::sin(mount_tilt);
+    Mat3<double> r;
+    r << 0.0, -s, c,  //
+        -1.0, 0.0, 0.0,  //
+        0.0, -c, -s;
+    return {r, mount_position};
+  }
+
+  LawOptions<double> law_options() const {
+    LawOptions<double> o;
+    o.interaction = interaction;
+    o.inversion = inversion;
+    o.gain = gain;
+    o.limits = limits;
+    o.period = 1.0 / double(fps);
+    o.smooth_start = smooth_start;
+    return o;
+  }
+
+  bool operator==(const ServoConfig& o) const {
+    return robot.wheel_radius == o.robot.wheel_radius && robot.wheel_separation == o.robot.wheel_separation &&
+           limits.max_speed == o.limits.max_speed && limits.max_acceleration == o.limits.max_acceleration &&
+           width == o.width && height == o.height && fps == o.fps && intrinsics.px == o.intrinsics.px &&
+           intrinsics.py == o.intrinsics.py && intrinsics.u0 == o.intrinsics.u0 && intrinsics.v0 == o.intrinsics.v0 &&
+           mount_position == o.mount_position && mount_tilt == o.mount_tilt && interaction == o.interaction &&
+           inversion == o.inversion && gain.at_zero == o.gain.at_zero && gain.at_infinity == o.gain.at_infinity &&
+           gain.slope_at_zero == o.gain.slope_at_zero && smooth_start == o.smooth_start &&
+           has_target == o.has_target && (!has_target || (target_pixels == o.target_pixels && target_depths == o.target_depths)) &&
+           baud == o.baud && camera_timeout == o.camera_timeout && write_timeout == o.write_timeout;
+  }
+};
+
+struct ConfigError {
+  int line = 0;  ///< 1-based; 0 for the file as a whole
+  std::string message;
+};
+
+struct ConfigResult {
+  ServoConfig config;
+  std::vector<ConfigError> errors;
+  bool ok() const { return errors.empty(); }
+};
+
+namespace detail {
+
+inline std::string_view trim(std::string_view s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string_view::npos) return {};
+  const auto e = s.find_last_not_of(" \t\r");
+  return s.substr(b, e - b + 1);
+}
+
+/// The whitespace-separated words of `s`.
+inline std::vector<std::string_view> words(std::string_view s) {
+  std::vector<std::string_view> out;
+  std::size_t i = 0;
+  while (i < s.size()) {
+    while (i < s.size() && (s[i] == ' ' || s[i] == '\t')) ++i;
+    const std::size_t b = i;
+    while (i < s.size() && s[i] != ' ' && s[i] != '\t') ++i;
+    if (i > b) out.push_back(s.substr(b, i - b));
+  }
+  return out;
+}
+
+/// A real number, all of the word; "inf" only if allowed; never NaN.
+inline bool parse_real(std::string_view w, double& out, bool allow_infinity = false) {
+  if (allow_infinity && (w == "inf" || w == "off")) {
+    out = std::numeric_limits<double>::infinity();
+    return true;
+  }
+  double v = 0;
+  const auto [p, ec] = std::from_chars(w.data(), w.data() + w.size(), v);
+  if (ec != std::errc() || p != w.data() + w.size() || !std::isfinite(v)) return false;
+  out = v;
+  return true;
+}
+
+inline bool parse_integer(std::string_view w, long& out) {
+  long v = 0;
+  const auto [p, ec] = std::from_chars(w.data(), w.data() + w.size(), v);
+  if (ec != std::errc() || p != w.data() + w.size()) return false;
+  out = v;
+  return true;
+}
+
+inline std::string real_text(double v) {
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+}  // namespace detail
+
+/// Parses `text` on top of `defaults`: keys not given keep their default.
+inline ConfigResult parse_config(std::string_view text, const ServoConfig& defaults = {}) {
+  using detail::parse_real;
+  ConfigResult result{defaults, {}};
+  ServoConfig& c = result.config;
+  auto error = [&](int line, std::string message) { result.errors.push_back({line, std::move(message)}); };
+
+  std::string section;
+  std::vector<std::string> seen;  // "section.key" already given
+  bool dots_given = false;
+  int line_no = 0;
+  std::size_t pos = 0;
+  while (pos <= text.size()) {
+    const std::size_t end = std::min(text.find('\n', pos), text.size());
+    std::string_view line = text.substr(pos, end - pos);
+    pos = end + 1;
+    ++line_no;
+    if (const auto hash = line.find_first_of("#;"); hash != std::string_view::npos) line = line.substr(0, hash);
+    line = detail::trim(line);
+    if (line.empty()) continue;
+    if (line.front() == '[') {
+      if (line.back() != ']') { error(line_no, "a section header must end with ']'"); continue; }
+      section = std::string(detail::trim(line.substr(1, line.size() - 2)));
+      if (section != "robot" && section != "camera" && section != "mount" && section != "law" &&
+          section != "target" && section != "link") {
+        error(line_no, "unknown section [" + section + "] (known: robot, camera, mount, law, target, link)");
+      }
+      continue;
+    }
+    const auto eq = line.find('=');
+    if (eq == std::string_view::npos) { error(line_no, "expected 'key = value'"); continue; }
+    const std::string key(detail::trim(line.substr(0, eq)));
+    const std::string_view value = detail::trim(line.substr(eq + 1));
+    if (section.empty()) { error(line_no, "'" + key + "' is outside any section"); continue; }
+    const std::string where = section + "." + key;
+    bool duplicate = false;
+    for (const auto& s : seen) duplicate = duplicate || s == where;
+    if (duplicate) { error(line_no, "'" + where + "' is given twice"); continue; }
+    seen.push_back(where);
+
+    const auto w = detail::words(value);
+    auto one_real = [&](double& out, bool allow_infinity = false) {
+      if (w.size() != 1 || !parse_real(w[0], out, allow_infinity))
+        error(line_no, "'" + where + "' wants one number" + (allow_infinity ? " or 'inf'" : "") + ", got '" + std::string(value) + "'");
+    };
+    auto one_integer = [&](int& out) {
+      long v = 0;
+      if (w.size() != 1 || !detail::parse_integer(w[0], v) || v <= 0 || v > 100000)
+        error(line_no, "'" + where + "' wants a positive integer, got '" + std::string(value) + "'");
+      else out = int(v);
+    };
+
+    if (section == "robot" && key == "wheel_radius") one_real(c.robot.wheel_radius);
+    else if (section == "robot" && key == "wheel_separation") one_real(c.robot.wheel_separation);
+    else if (section == "robot" && key == "max_wheel_speed") one_real(c.limits.max_speed, true);
+    else if (section == "robot" && key == "max_wheel_acceleration") one_real(c.limits.max_acceleration, true);
+    else if (section == "camera" && key == "width") one_integer(c.width);
+    else if (section == "camera" && key == "height") one_integer(c.height);
+    else if (section == "camera" && key == "fps") one_integer(c.fps);
+    else if (section == "camera" && key == "px") one_real(c.intrinsics.px);
+    else if (section == "camera" && key == "py") one_real(c.intrinsics.py);
+    else if (section == "camera" && key == "u0") one_real(c.intrinsics.u0);
+    else if (section == "camera" && key == "v0") one_real(c.intrinsics.v0);
+    else if (section == "mount" && key == "x") one_real(c.mount_position.x());
+    else if (section == "mount" && key == "y") one_real(c.mount_position.y());
+    else if (section == "mount" && key == "z") one_real(c.mount_position.z());
+    else if (section == "mount" && key == "tilt") one_real(c.mount_tilt);
+    else if (section == "law" && key == "interaction") {
+      if (value == "desired") c.interaction = InteractionModel::desired;
+      else if (value == "current") c.interaction = InteractionModel::current;
+      else if (value == "mean") c.interaction = InteractionModel::mean;
+      else error(line_no, "'law.interaction' is desired, current or mean, got '" + std::string(value) + "'");
+    } else if (section == "law" && key == "inversion") {
+      if (value == "joint") c.inversion = Inversion::joint;
+      else if (value == "factored") c.inversion = Inversion::factored;
+      else error(line_no, "'law.inversion' is joint or factored, got '" + std::string(value) + "'");
+    } else if (section == "law" && key == "gain") {
+      double l = 0;
+      one_real(l);
+      c.gain = Gain<double>::constant(l);
+    } else if (section == "law" && key == "adaptive_gain") {
+      double v[3] = {0, 0, 0};
+      bool ok = w.size() == 3;
+      for (std::size_t i = 0; ok && i < 3; ++i) ok = parse_real(w[i], v[i]);
+      if (!ok) error(line_no, "'law.adaptive_gain' wants three numbers: λ0 λ∞ λ'0, got '" + std::string(value) + "'");
+      else c.gain = Gain<double>::adaptive(v[0], v[1], v[2]);
+    } else if (section == "law" && key == "smooth_start") one_real(c.smooth_start);
+    else if (section == "target" && key == "dots") {
+      Features<double, kDots> dots;
+      bool ok = w.size() == 2 * kDots;
+      for (std::size_t i = 0; ok && i < w.size(); ++i) ok = parse_real(w[i], dots(int(i)));
+      if (!ok) error(line_no, "'target.dots' wants 8 numbers: u1 v1 u2 v2 u3 v3 u4 v4 [pixel]");
+      else {
+        c.target_pixels = dots;
+        dots_given = true;
+      }
+    } else if (section == "target" && key == "depth") {
+      bool ok = w.size() == 1 || w.size() == std::size_t(kDots);
+      double z[kDots] = {};
+      for (std::size_t i = 0; ok && i < w.size(); ++i) ok = parse_real(w[i], z[i]);
+      if (!ok) error(line_no, "'target.depth' wants 1 or 4 numbers [m]");
+      else for (int i = 0; i < kDots; ++i) c.target_depths(i) = w.size() == 1 ? z[0] : z[i];
+    } else if (section == "link" && key == "baud") {
+      long b = 0;
+      if (w.size() != 1 || !detail::parse_integer(w[0], b) || b <= 0) error(line_no, "'link.baud' wants a positive integer");
+      else c.baud = unsigned(b);
+    } else if (section == "link" && key == "camera_timeout") one_real(c.camera_timeout);
+    else if (section == "link" && key == "write_timeout") one_real(c.write_timeout);
+    else if (section == "robot" || section == "camera" || section == "mount" || section == "law" ||
+             section == "target" || section == "link")
+      error(line_no, "unknown key '" + key + "' in [" + section + "]");
+    // keys of an unknown section were reported with the section
+  }
+  if (dots_given) c.has_target = true;
+
+  // Values that parse but cannot work.
+  if (!(c.robot.wheel_radius > 0)) error(0, "robot.wheel_radius must be > 0");
+  if (!(c.robot.wheel_separation > 0)) error(0, "robot.wheel_separation must be > 0");
+  if (!c.limits.valid()) error(0, "robot.max_wheel_speed and max_wheel_acceleration must be > 0 (or inf)");
+  if (!(c.intrinsics.px > 0) || !(c.intrinsics.py > 0)) error(0, "camera.px and camera.py must be > 0");
+  if (!c.gain.valid()) error(0, "law gain must be finite and >= 0");
+  if (!(c.smooth_start >= 0)) error(0, "law.smooth_start must be >= 0");
+  if (!(c.target_depths.minCoeff() > 0)) error(0, "target.depth must be > 0");
+  if (!(c.camera_timeout > 0) || !(c.write_timeout > 0)) error(0, "link timeouts must be > 0");
+  if (c.has_target)
+    for (int i = 0; i < kDots; ++i) {
+      const double u = c.target_pixels(2 * i), v = c.target_pixels(2 * i + 1);
+      if (u < 0 || v < 0 || u >= c.width || v >= c.height)
+        error(0, "target dot " + std::to_string(i + 1) + " lies outside the " + std::to_string(c.width) + "x" +
+                     std::to_string(c.height) + " image");
+    }
+  return result;
+}
+
+/// Reads and parses a file.
+inline ConfigResult load_config(const std::string& path, const ServoConfig& defaults = {}) {
+  std::ifstream in(path);
+  if (!in) return {defaults, {{0, "cannot read " + path}}};
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_config(text.str(), defaults);
+}
+
+/// The configuration as a file parse_config() reads back to the same values.
+inline std::string format_config(const ServoConfig& c) {
+  using detail::real_text;
+  std::string s;
+  auto line = [&](const std::string& l) { s += l + "\n"; };
+  line("[robot]");
+  line("wheel_radius = " + real_text(c.robot.wheel_radius));
+  line("wheel_separation = " + real_text(c.robot.wheel_separation));
+  line("max_wheel_speed = " + real_text(c.limits.max_speed));
+  line("max_wheel_acceleration = " + real_text(c.limits.max_acceleration));
+  line("");
+  line("[camera]");
+  line("width = " + std::to_string(c.width));
+  line("height = " + std::to_string(c.height));
+  line("fps = " + std::to_string(c.fps));
+  line("px = " + real_text(c.intrinsics.px));
+  line("py = " + real_text(c.intrinsics.py));
+  line("u0 = " + real_text(c.intrinsics.u0));
+  line("v0 = " + real_text(c.intrinsics.v0));
+  line("");
+  line("[mount]");
+  line("x = " + real_text(c.mount_position.x()));
+  line("y = " + real_text(c.mount_position.y()));
+  line("z = " + real_text(c.mount_position.z()));
+  line("tilt = " + real_text(c.mount_tilt));
+  line("");
+  line("[law]");
+  line(std::string("interaction = ") + to_string(c.interaction));
+  line(std::string("inversion = ") + to_string(c.inversion));
+  if (c.gain.is_constant()) line("gain = " + real_text(c.gain.at_zero));
+  else
+    line("adaptive_gain = " + real_text(c.gain.at_zero) + " " + real_text(c.gain.at_infinity) + " " +
+         real_text(c.gain.slope_at_zero));
+  line("smooth_start = " + real_text(c.smooth_start));
+  line("");
+  line("[target]");
+  if (c.has_target) {
+    std::string dots = "dots =";
+    for (int i = 0; i < 2 * kDots; ++i) dots += " " + real_text(c.target_pixels(i));
+    line(dots);
+  }
+  std::string depth = "depth =";
+  for (int i = 0; i < kDots; ++i) depth += " " + real_text(c.target_depths(i));
+  line(depth);
+  line("");
+  line("[link]");
+  line("baud = " + std::to_string(c.baud));
+  line("camera_timeout = " + real_text(c.camera_timeout));
+  line("write_timeout = " + real_text(c.write_timeout));
+  return s;
+}
+
+}  // namespace ibvs::servo

@@ -1,0 +1,192 @@
+// ibvs_servo's configuration file and command line (examples/servo): the example file reads as
+// documented, every value written reads back the same, mistakes are errors with line numbers.
+#include <string>
+#include <vector>
+
+#include <ibvs/ibvs_law.hpp>
+
+#include "servo_cli.hpp"
+#include "servo_config.hpp"
+#include "test_support.hpp"
+
+namespace ibvs::test {
+namespace {
+
+using servo::ConfigResult;
+using servo::ServoConfig;
+
+bool has_error(const ConfigResult& r, int line, const std::string& part) {
+  for (const auto& e : r.errors)
+    if (e.line == line && e.message.find(part) != std::string::npos) return true;
+  return false;
+}
+
+TEST(ServoConfig, TheExampleFileReadsAsDocumented) {
+  const ConfigResult r = servo::load_config(IBVS_SERVO_EXAMPLE_CONFIG);
+  for (const auto& e : r.errors) ADD_FAILURE() << e.line << ": " << e.message;
+  ASSERT_TRUE(r.ok());
+  const ServoConfig& c = r.config;
+  EXPECT_EQ(c.robot.wheel_radius, 0.03);
+  EXPECT_EQ(c.robot.wheel_separation, 0.20);
+  EXPECT_EQ(c.limits.max_speed, 10.0);
+  EXPECT_EQ(c.limits.max_acceleration, 40.0);
+  EXPECT_EQ(c.width, 640);
+  EXPECT_EQ(c.fps, 30);
+  EXPECT_EQ(c.intrinsics.px, 600.0);
+  EXPECT_EQ(c.intrinsics.v0, 240.0);
+  EXPECT_EQ(c.mount_position, Vec3<double>(0.10, 0.0, 0.20));
+  EXPECT_EQ(c.interaction, InteractionModel::desired);
+  EXPECT_EQ(c.inversion, Inversion::joint);
+  EXPECT_TRUE(c.gain.is_constant());
+  EXPECT_EQ(c.gain.at_zero, 0.5);
+  ASSERT_TRUE(c.has_target);
+  Features<double, 4> dots;
+  dots << 260, 180, 380, 180, 380, 300, 260, 300;
+  EXPECT_EQ(c.target_pixels, dots);
+  EXPECT_EQ(c.target_depths, (Depths<double, 4>::Constant(1.0)));
+  EXPECT_EQ(c.baud, 115200u);
+  // The law accepts it.
+  const IbvsLaw<double, 4> law(c.robot, c.mount(), c.intrinsics.normalized_features<4>(c.target_pixels),
+                               c.target_depths, c.law_options());
+  EXPECT_EQ(law.configuration_problem(), Status::ok);
+  EXPECT_NEAR(c.law_options().period, 1.0 / 30.0, 1e-15);
+}
+
+TEST(ServoConfig, MountTiltRotatesTheOpticalAxisDown) {
+  ServoConfig c;
+  EXPECT_TRUE(near(c.mount().rotation, CameraMount<double>::forward_looking(c.mount_position).rotation, 1e-15));
+  c.mount_tilt = 0.3;
+  const Mat3<double> R = c.mount().rotation;
+  EXPECT_TRUE(near(R.transpose() * R, Mat3<double>::Identity(), 1e-12));
+  EXPECT_NEAR(R.determinant(), 1.0, 1e-12);
+  const Vec3<double> optical_axis = R.col(2);  // z_c in the robot frame
+  EXPECT_TRUE(near(optical_axis, Vec3<double>(std::cos(0.3), 0.0, -std::sin(0.3)), 1e-12));
+  EXPECT_TRUE(near(Vec3<double>(R.col(0)), Vec3<double>(0, -1, 0), 1e-12)) << "image x stays to the robot's right";
+}
+
+TEST(ServoConfig, EveryConfigurationReadsBackExactly) {
+  rc::check("parse(format(c)) == c", [] {
+    ServoConfig c;
+    c.robot = {*real(0.01, 0.2), *real(0.05, 1.0)};
+    c.limits.max_speed = *rc::gen::element(1.5, 32.0, std::numeric_limits<double>::infinity());
+    c.limits.max_acceleration = *rc::gen::element(3.25, std::numeric_limits<double>::infinity());
+    c.width = *rc::gen::inRange(100, 2000);
+    c.height = *rc::gen::inRange(100, 2000);
+    c.fps = *rc::gen::inRange(1, 120);
+    c.intrinsics = {*real(100, 2000), *real(100, 2000), *real(0, 99), *real(0, 99)};
+    c.mount_position = Vec3<double>(*real(-1, 1), *real(-1, 1), *real(0, 1));
+    c.mount_tilt = *real(-0.5, 0.5);
+    c.interaction = *rc::gen::element(InteractionModel::desired, InteractionModel::current, InteractionModel::mean);
+    c.inversion = *rc::gen::element(Inversion::joint, Inversion::factored);
+    c.gain = *rc::gen::element(0, 1) ? Gain<double>::constant(*real(0, 3)) : Gain<double>::adaptive(*real(2, 4), *real(0.1, 1), *real(0, 30));
+    c.smooth_start = *real(0, 10);
+    c.has_target = *rc::gen::arbitrary<bool>();
+    for (int i = 0; i < 8; ++i) c.target_pixels(i) = *real(0, 99);
+    for (int i = 0; i < 4; ++i) c.target_depths(i) = *real(0.2, 5);
+    c.baud = *rc::gen::element(9600u, 115200u, 921600u);
+    c.camera_timeout = *real(0.01, 1);
+    c.write_timeout = *real(0.001, 0.1);
+    const std::string text = servo::format_config(c);
+    // Read on top of different defaults: every value must come from the text.
+    ServoConfig other;
+    other.robot = {1, 1};
+    other.width = 7;
+    other.gain = Gain<double>::constant(9);
+    other.inversion = c.inversion == Inversion::joint ? Inversion::factored : Inversion::joint;
+    const ConfigResult r = servo::parse_config(text, other);
+    for (const auto& e : r.errors) RC_LOG() << e.line << ": " << e.message << "\n";
+    RC_ASSERT(r.ok());
+    if (!c.has_target) other.has_target = false;
+    RC_ASSERT(r.config == c);
+  });
+}
+
+TEST(ServoConfig, MistakesAreErrorsWithTheirLine) {
+  const ConfigResult r = servo::parse_config(
+      "[robot]\n"
+      "wheel_radius = 0.03\n"
+      "wheel_radus = 0.03\n"             // 3: typo
+      "wheel_separation = twenty\n"      // 4: not a number
+      "wheel_radius = 0.04\n"            // 5: twice
+      "[wheels]\n"                       // 6: unknown section
+      "speed = 3\n"                      // 7: ignored, its section was reported
+      "[law]\n"
+      "inversion = pseudo\n"             // 9
+      "gain\n"                           // 10: no '='
+      "[target]\n"
+      "dots = 1 2 3\n"                   // 12: too few
+      "depth = 1 2\n"                    // 13: neither 1 nor 4
+      "[camera]\n"
+      "fps = -30\n"                      // 15
+      "px = nan\n"                       // 16
+      "[link\n");                        // 17
+  EXPECT_FALSE(r.ok());
+  EXPECT_TRUE(has_error(r, 3, "unknown key 'wheel_radus' in [robot]"));
+  EXPECT_TRUE(has_error(r, 4, "'robot.wheel_separation' wants one number"));
+  EXPECT_TRUE(has_error(r, 5, "given twice"));
+  EXPECT_TRUE(has_error(r, 6, "unknown section [wheels]"));
+  EXPECT_TRUE(has_error(r, 9, "joint or factored"));
+  EXPECT_TRUE(has_error(r, 10, "expected 'key = value'"));
+  EXPECT_TRUE(has_error(r, 12, "8 numbers"));
+  EXPECT_TRUE(has_error(r, 13, "1 or 4 numbers"));
+  EXPECT_TRUE(has_error(r, 15, "positive integer"));
+  EXPECT_TRUE(has_error(r, 16, "wants one number"));
+  EXPECT_TRUE(has_error(r, 17, "must end with ']'"));
+  EXPECT_EQ(r.errors.size(), 11u);
+  EXPECT_FALSE(r.config.has_target) << "a bad dots line gives no target";
+}
+
+TEST(ServoConfig, ValuesThatParseButCannotWorkAreRefused) {
+  EXPECT_TRUE(has_error(servo::parse_config("[robot]\nwheel_radius = 0\n"), 0, "wheel_radius must be > 0"));
+  EXPECT_TRUE(has_error(servo::parse_config("[robot]\nmax_wheel_speed = -1\n"), 0, "max_wheel_speed"));
+  EXPECT_TRUE(servo::parse_config("[robot]\nmax_wheel_speed = inf\n").ok());
+  EXPECT_TRUE(has_error(servo::parse_config("[robot]\nwheel_radius = inf\n"), 2, "wants one number"));
+  EXPECT_TRUE(has_error(servo::parse_config("[law]\ngain = -0.5\n"), 0, "gain"));
+  EXPECT_TRUE(has_error(servo::parse_config("[target]\ndots = 0 0 1 1 2 2 640 3\n"), 0, "dot 4 lies outside"));
+  EXPECT_TRUE(has_error(servo::parse_config("[target]\ndepth = 0\n"), 0, "target.depth must be > 0"));
+  EXPECT_TRUE(has_error(servo::parse_config("wheel_radius = 1\n"), 1, "outside any section"));
+  EXPECT_TRUE(has_error(servo::load_config("/nonexistent/ibvs.ini"), 0, "cannot read"));
+  // Comments and blank lines are nothing.
+  const ConfigResult r = servo::parse_config("# a comment\n\n  [robot]  ; another\n  wheel_radius=0.05   # r\n");
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r.config.robot.wheel_radius, 0.05);
+}
+
+servo::CliResult cli(std::vector<const char*> args) {
+  args.insert(args.begin(), "ibvs_servo");
+  return servo::parse_command_line(int(args.size()), args.data());
+}
+
+TEST(ServoCli, DefaultsRunAnywhereInSimulation) {
+  const auto r = cli({});
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r.options.camera, "sim");
+  EXPECT_EQ(r.options.serial, "sim");
+  EXPECT_FALSE(r.options.dry_run);
+}
+
+TEST(ServoCli, ReadsEveryOptionInBothSpellings) {
+  const auto r = cli({"--camera", "/dev/video0", "--serial=/dev/ttyS1", "--config", "robot.ini", "--log=run.csv",
+                      "--dry-run", "--print-config"});
+  ASSERT_TRUE(r.ok()) << r.error;
+  EXPECT_EQ(r.options.camera, "/dev/video0");
+  EXPECT_EQ(r.options.serial, "/dev/ttyS1");
+  EXPECT_EQ(r.options.config, "robot.ini");
+  EXPECT_EQ(r.options.log, "run.csv");
+  EXPECT_TRUE(r.options.dry_run);
+  EXPECT_TRUE(r.options.print_config);
+  EXPECT_TRUE(cli({"--teach", "--config", "r.ini"}).options.teach);
+  EXPECT_TRUE(cli({"-h"}).options.help);
+}
+
+TEST(ServoCli, RefusesWhatItCannotDo) {
+  EXPECT_NE(cli({"--camara", "x"}).error.find("unknown option '--camara'"), std::string::npos);
+  EXPECT_NE(cli({"--camera"}).error.find("needs a value"), std::string::npos);
+  EXPECT_NE(cli({"--serial="}).error.find("non-empty"), std::string::npos);
+  EXPECT_NE(cli({"--dry-run=yes"}).error.find("takes no value"), std::string::npos);
+  EXPECT_NE(cli({"--teach"}).error.find("give one"), std::string::npos);
+  EXPECT_NE(cli({"--teach", "--config", "r.ini", "--dry-run"}).error.find("exclude"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace ibvs::test
