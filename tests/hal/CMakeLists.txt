@@ -5,6 +5,7 @@ ibvs_add_test_binary(ibvs_hal_tests
   serial_test.cpp
   v4l2_test.cpp
   servo_config_test.cpp
+  servo_step_test.cpp
 )
 # ibvs_servo's configuration and command line live with the program (examples/servo).
 target_include_directories(ibvs_hal_tests PRIVATE ${PROJECT_SOURCE_DIR}/examples/servo)
