@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 #include <vector>
 
 #include <ibvs/camera.hpp>
@@ -52,7 +53,9 @@ static_assert(hal::FrameSource<ScriptedCamera>);
 static_assert(hal::FeatureExtractor<ScriptedDots<float>, float, 4>);
 static_assert(!hal::FeatureExtractor<ScriptedDots<float>, double, 4>);
 static_assert(hal::ServoLaw<IbvsLaw<double, 4>>);
-static_assert(hal::WheelDriver<hal::NoWheels<float>>);
+static_assert(hal::WheelDriver<hal::NoWheelsf>);
+static_assert(std::is_same_v<hal::ProtocolWheelDriverd<MemoryPort>, hal::ProtocolWheelDriver<double, MemoryPort>>);
+static_assert(std::is_same_v<hal::SimulatedMotorControllerf<MemoryPort>::Config, hal::MotorControllerConfigf>);
 
 template <class S> struct Setup {
   Intrinsics<S> camera{S(600), S(600), S(320), S(240)};

@@ -90,4 +90,9 @@ template <class S, SerialPort Port> class ProtocolWheelDriver {
   protocol::Decoder decoder_{};
 };
 
+using Telemetryf = Telemetry<float>;
+using Telemetryd = Telemetry<double>;
+template <class Port> using ProtocolWheelDriverf = ProtocolWheelDriver<float, Port>;
+template <class Port> using ProtocolWheelDriverd = ProtocolWheelDriver<double, Port>;
+
 }  // namespace ibvs::hal

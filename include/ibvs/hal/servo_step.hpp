@@ -104,4 +104,7 @@ template <class S> struct NoWheels {
   }
 };
 
+using NoWheelsf = NoWheels<float>;
+using NoWheelsd = NoWheels<double>;
+
 }  // namespace ibvs::hal

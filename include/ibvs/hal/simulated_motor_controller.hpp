@@ -178,4 +178,9 @@ template <class S, SerialPort Port> class SimulatedMotorController {
   std::uint32_t gaps_ = 0;
 };
 
+using MotorControllerConfigf = MotorControllerConfig<float>;
+using MotorControllerConfigd = MotorControllerConfig<double>;
+template <class Port> using SimulatedMotorControllerf = SimulatedMotorController<float, Port>;
+template <class Port> using SimulatedMotorControllerd = SimulatedMotorController<double, Port>;
+
 }  // namespace ibvs::hal
