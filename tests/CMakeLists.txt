@@ -24,4 +24,8 @@ foreach(area core sim vision hal)
   endif()
 endforeach()
 
-add_subdirectory(consumer)
+# Building a downstream project against the installed package takes a minute; the dev build does it.
+option(IBVS_TEST_CONSUMER "Test find_package(ibvs) and add_subdirectory from an outside project" ON)
+if(IBVS_TEST_CONSUMER)
+  add_subdirectory(consumer)
+endif()

@@ -109,6 +109,7 @@ template <class S, int N> class IbvsLaw {
     if (options_.interaction != InteractionModel::desired) {
       Interaction<S, N> L = stacked_interaction<S, N>(s, Z);
       if (options_.interaction == InteractionModel::mean) L = (L + L_star_) / S(2);
+      if (!L.allFinite()) return stop(Status::numerical_failure);  // 1/Z overflowed
       const auto inverse = task_inverse<S, N>(L, cVe_, J_, options_.inversion, options_.rank_threshold);
       if (!inverse.full_rank) return stop(Status::rank_deficient);
       current_matrix = inverse.matrix;
