@@ -28,6 +28,7 @@ option(IBVS_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(IBVS_BUILD_EXAMPLES "Build the example programs" ${PROJECT_IS_TOP_LEVEL})
 option(IBVS_BUILD_BENCHMARKS "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(IBVS_INSTALL "Generate the install rules" ON)
+option(IBVS_STATIC_PROGRAMS "Link the example programs statically, to run on any board image" OFF)
 
 if(PROJECT_IS_TOP_LEVEL)
   # Warnings for this project's own programs; the library itself imposes none on its users.

@@ -1,3 +1,8 @@
+# Statically linked programs run on any BeagleBone Black image whatever its glibc.
+if(IBVS_STATIC_PROGRAMS)
+  add_link_options(-static)
+endif()
+
 add_executable(ibvs_quickstart quickstart.cpp)
 target_link_libraries(ibvs_quickstart PRIVATE ibvs::ibvs ibvs_warnings)
 
@@ -7,3 +12,7 @@ foreach(program paper_sim servo tools)
     add_subdirectory(${program})
   endif()
 endforeach()
+
+if(IBVS_INSTALL)
+  install(TARGETS ibvs_quickstart RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
