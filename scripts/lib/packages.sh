@@ -1,0 +1,30 @@
+# Sourced by the scripts in scripts/: ensure_packages PKG... installs the Debian packages that are
+# missing (as root, with apt-get) or prints the exact command to run and fails.
+
+ensure_packages() {
+  local missing=() pkg
+  for pkg in "$@"; do
+    if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed"; then
+      missing+=("$pkg")
+    fi
+  done
+  [ ${#missing[@]} -eq 0 ] && return 0
+  if [ "$(id -u)" -ne 0 ]; then
+    echo "error: missing Debian packages. Run:" >&2
+    echo "  sudo apt-get update && sudo apt-get install -y ${missing[*]}" >&2
+    return 1
+  fi
+  echo "==> installing ${missing[*]}"
+  if [[ " ${missing[*]}" == *":armhf"* ]] && ! dpkg --print-foreign-architectures | grep -qx armhf; then
+    dpkg --add-architecture armhf
+  fi
+  apt-get update -q
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends "${missing[@]}"
+}
+
+# The build tools and libraries every build of this project needs.
+IBVS_BUILD_PACKAGES=(cmake ninja-build g++ libeigen3-dev)
+# What the tests add.
+IBVS_TEST_PACKAGES=(libgtest-dev libgmock-dev librapidcheck-dev libbenchmark-dev gnuplot-nox clang)
+# The BeagleBone Black cross build and its test run under qemu (multiarch armhf libraries).
+IBVS_BBB_PACKAGES=(g++-arm-linux-gnueabihf qemu-user libgtest-dev:armhf librapidcheck-dev:armhf libbenchmark-dev:armhf)
