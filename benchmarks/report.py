@@ -1,0 +1,174 @@
+#!/usr/bin/env python3
+"""Turns the Google Benchmark JSON files of scripts/bench into the Markdown tables of
+docs/performance.md: ibvs vs ViSP with the ratios and the issue's targets, the control step in
+every mode, the cost growth in N, and the pieces. Exits 1 if a benchmark reported an error."""
+import json
+import math
+import pathlib
+import sys
+
+out = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else "out/bench")
+runs = {}    # run name -> {"ns": median cpu time per iteration, "allocs": ..., counters}
+errors = []  # (name, message)
+to_ns = {"ns": 1.0, "us": 1e3, "ms": 1e6, "s": 1e9}
+
+for path in sorted(out.glob("*.json")):
+    data = json.loads(path.read_text())
+    for b in data.get("benchmarks", []):
+        name = b.get("run_name", b["name"])
+        if b.get("error_occurred"):
+            errors.append((name, b.get("error_message", "")))
+            continue
+        # With repetitions, keep the median aggregate; a single run has only its iteration.
+        is_median = b.get("run_type") == "aggregate" and b.get("aggregate_name") == "median"
+        if b.get("run_type") == "aggregate" and not is_median:
+            continue
+        if not is_median and runs.get(name, {}).get("median"):
+            continue
+        entry = {k: v for k, v in b.items() if isinstance(v, (int, float))}
+        entry["ns"] = b["cpu_time"] * to_ns[b.get("time_unit", "ns")]
+        entry["median"] = is_median
+        runs[name] = entry
+
+
+def ns(name):
+    r = runs.get(name)
+    return r["ns"] if r else None
+
+
+def fmt_ns(v):
+    if v is None:
+        return "—"
+    return f"{v:.0f}" if v >= 100 else f"{v:.1f}"
+
+
+def allocs(name):
+    r = runs.get(name)
+    if not r or "allocs_per_step" not in r:
+        return None
+    return r["allocs_per_step"]
+
+
+def fmt_allocs(v):
+    if v is None:
+        return "—"
+    return "0" if v == 0 else f"{v:.3g}"
+
+
+def ratio(a, b):
+    return a / b if a is not None and b else None
+
+
+def fmt_ratio(v):
+    return "—" if v is None else f"{v:.0f}×" if v >= 10 else f"{v:.1f}×"
+
+
+lines = []
+emit = lines.append
+
+machine = out / "machine.md"
+if machine.exists():
+    emit("Machine and run:\n")
+    emit(machine.read_text().rstrip() + "\n")
+
+# --- ibvs vs ViSP --------------------------------------------------------------------------
+targets = {"desired": 100.0, "current": 20.0}
+if any(n.startswith("visp/") for n in runs) or any(n.startswith("visp/") for n, _ in errors):
+    emit("### ibvs vs ViSP 3.5 `vpServo` (EYEINHAND_L_cVe_eJe), 4 points, joint inversion\n")
+    emit("Same binary, same run, same views. ViSP/ibvs is how many times faster ibvs is. "
+         "|Δω| is the largest difference between the two commands over all 64 views [rad/s].\n")
+    emit("| interaction | ViSP double [ns] | ibvs double [ns] | ibvs float [ns] | ViSP/ibvs double | "
+         "ViSP/ibvs float | target | met (double, float) | allocs/step ViSP | allocs/step ibvs (d, f) | "
+         "max \\|Δω\\| double | max \\|Δω\\| float |")
+    emit("|---|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|")
+    for model in ("desired", "current", "mean"):
+        v = f"visp/double/N4/{model}/joint"
+        d = f"ibvs/double/N4/{model}/joint"
+        f = f"ibvs/float/N4/{model}/joint"
+        rd, rf = ratio(ns(v), ns(d)), ratio(ns(v), ns(f))
+        t = targets.get(model)
+        met = "—"
+        if t is not None and rd is not None and rf is not None:
+            met = f"{'yes' if rd >= t else 'NO'}, {'yes' if rf >= t else 'NO'}"
+        diff_d = runs.get(d, {}).get("max_abs_diff")
+        diff_f = runs.get(f, {}).get("max_abs_diff")
+        emit(f"| {model} | {fmt_ns(ns(v))} | {fmt_ns(ns(d))} | {fmt_ns(ns(f))} | {fmt_ratio(rd)} | "
+             f"{fmt_ratio(rf)} | {'≥ %d×' % t if t else '—'} | {met} | {fmt_allocs(allocs(v))} | "
+             f"{fmt_allocs(allocs(d))}, {fmt_allocs(allocs(f))} | "
+             f"{'—' if diff_d is None else f'{diff_d:.1e}'} | {'—' if diff_f is None else f'{diff_f:.1e}'} |")
+    io = "visp/double/N4/inputs_only"
+    if io in runs:
+        emit(f"\nOf ViSP's step, {fmt_ns(ns(io))} ns ({fmt_allocs(allocs(io))} allocations) is the feature "
+             "update and `set_eJe` alone, outside `computeControlLaw()`.\n")
+
+# --- the control step, N = 4 ----------------------------------------------------------------
+models = ("desired", "current", "mean")
+inversions = ("factored", "joint")
+extras = ("plain", "limits", "monitor", "limits+monitor")
+emit("### Control step `IbvsLaw<S,4>::step` [ns], every mode\n")
+emit("plain: the law alone; limits: with `LawOptions::limits` (10 rad/s, 60 rad/s²); monitor: plus "
+     "`LyapunovMonitor::update(‖e‖²)` after the step. allocs: the largest allocs/step of the row.\n")
+emit("| interaction | inversion | " + " | ".join(f"float {x}" for x in extras) + " | " +
+     " | ".join(f"double {x}" for x in extras) + " | allocs |")
+emit("|---|---|" + "---:|" * (2 * len(extras) + 1))
+for m in models:
+    for inv in inversions:
+        cells, worst = [], None
+        for s in ("float", "double"):
+            for x in extras:
+                n = f"step/{s}/N4/{m}/{inv}/{x}"
+                cells.append(fmt_ns(ns(n)))
+                a = allocs(n)
+                if a is not None:
+                    worst = a if worst is None else max(worst, a)
+        emit(f"| {m} | {inv} | " + " | ".join(cells) + f" | {fmt_allocs(worst)} |")
+
+# --- cost growth in N ----------------------------------------------------------------------
+sizes = (4, 8, 16, 32)
+emit("\n### Cost growth in N (plain step) [ns]\n")
+emit("Target: no faster than linear, i.e. t(N)/t(4) ≤ N/4 (≤ 8 at N = 32). The exponent is the "
+     "log-log slope between N = 4 and N = 32 (1 = linear, 2 = quadratic).\n")
+emit("| scalar | interaction | inversion | " + " | ".join(f"N={n}" for n in sizes) +
+     " | t(32)/t(4) | exponent | met |")
+emit("|---|---|---|" + "---:|" * (len(sizes) + 2) + "---|")
+for s in ("float", "double"):
+    for m in models:
+        for inv in inversions:
+            t = [ns(f"step/{s}/N{n}/{m}/{inv}/plain") for n in sizes]
+            g = ratio(t[-1], t[0])
+            worst = max((ratio(t[i], t[0]) / (sizes[i] / 4) for i in range(1, len(sizes))
+                         if t[i] is not None and t[0]), default=None)
+            exponent = math.log(g) / math.log(8) if g else None
+            met = "—" if worst is None else "yes" if worst <= 1.0 else f"NO ({worst:.1f}× over linear)"
+            emit(f"| {s} | {m} | {inv} | " + " | ".join(fmt_ns(x) for x in t) +
+                 f" | {'—' if g is None else f'{g:.1f}'} | {'—' if exponent is None else f'{exponent:.2f}'} | {met} |")
+
+# --- pieces --------------------------------------------------------------------------------
+emit("\n### Building the law and each piece alone [ns]\n")
+emit("| piece | float | double | allocs/step (f, d) |")
+emit("|---|---:|---:|---:|")
+names = sorted({n.split("/", 2)[2] for n in runs if n.startswith(("piece/", "construct/"))},
+               key=lambda x: (x.split("/")[0], len(x), x))
+for kind in ("construct", "piece"):
+    for rest in names:
+        f, d = f"{kind}/float/{rest}", f"{kind}/double/{rest}"
+        if f not in runs and d not in runs:
+            continue
+        label = f"law construction {rest}" if kind == "construct" else rest
+        emit(f"| {label} | {fmt_ns(ns(f))} | {fmt_ns(ns(d))} | {fmt_allocs(allocs(f))}, {fmt_allocs(allocs(d))} |")
+
+# --- allocations and errors ----------------------------------------------------------------
+ours = [n for n in runs if not n.startswith("visp/")]
+allocating = [n for n in ours if (allocs(n) or 0) > 0]
+emit("\n### Allocations\n")
+if allocating:
+    emit("ibvs benchmarks that allocated in their timed loop: " + ", ".join(f"`{n}` ({allocs(n):.3g})" for n in allocating))
+else:
+    emit(f"All {len(ours)} ibvs benchmarks: 0 heap allocations per step (operator new and the malloc family counted).")
+if errors:
+    emit("\n### Errors\n")
+    for n, msg in errors:
+        emit(f"- `{n}`: {msg}")
+
+print("\n".join(lines))
+sys.exit(1 if errors else 0)
