@@ -25,7 +25,7 @@ function(ibvs_add_benchmark name)
   set(IBVS_BENCHMARK_TARGETS ${IBVS_BENCHMARK_TARGETS} ${name} PARENT_SCOPE)
 endfunction()
 
-ibvs_add_benchmark(ibvs_bench_core core_bench.cpp)
+ibvs_add_benchmark(ibvs_bench_core core_bench.cpp experiments_bench.cpp)
 
 # --- ViSP, the reference the paper used: optional -------------------------------------------
 # Debian's ViSP CMake package comes with libvisp-dev (every module); with only the modules this
