@@ -4,14 +4,15 @@
 #
 # To add a benchmark file later (vision, the frame-to-command loop):
 #   ibvs_add_benchmark(ibvs_bench_vision vision_bench.cpp)            # a new binary, or
-#   list(APPEND IBVS_VISP_BENCH_SOURCES visp_dot_bench.cpp)           # more ViSP comparisons
+#   list(APPEND IBVS_VISP_BENCH_SOURCES visp_dot_bench.cpp)           # more ViSP comparisons,
+#   list(APPEND IBVS_VISP_ADAPTER_SOURCES visp_dot.cpp)               # with their C++17 ViSP side
 # Files register their benchmarks themselves (benchmark::RegisterBenchmark from a static
-# initializer); benchmark_main supplies main().
+# initializer); bench_main.cpp supplies main(), which exits 1 if a benchmark reported an error.
 find_package(benchmark REQUIRED)
 
-# Counts operator new and (glibc) the malloc family in the whole binary: the "allocs_per_step"
-# counter. An OBJECT library, so its replacements of operator new and malloc are always linked.
-add_library(ibvs_bench_support OBJECT heap_counter.cpp)
+# main() and the heap counter (operator new and, with glibc, the malloc family of the whole binary:
+# the "allocs_per_step" counter). An OBJECT library, so the replacements are always linked.
+add_library(ibvs_bench_support OBJECT heap_counter.cpp bench_main.cpp)
 target_link_libraries(ibvs_bench_support PUBLIC ibvs::ibvs ibvs_warnings benchmark::benchmark)
 target_include_directories(ibvs_bench_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
@@ -20,7 +21,7 @@ set(IBVS_BENCHMARK_TARGETS "")
 
 function(ibvs_add_benchmark name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE ibvs_bench_support benchmark::benchmark_main)
+  target_link_libraries(${name} PRIVATE ibvs_bench_support)
   add_dependencies(ibvs_benchmarks ${name})
   set(IBVS_BENCHMARK_TARGETS ${IBVS_BENCHMARK_TARGETS} ${name} PARENT_SCOPE)
 endfunction()
