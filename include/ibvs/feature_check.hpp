@@ -44,7 +44,8 @@ Status check_features(const Features<S, N>& s, const FeatureCheckOptions<S>& opt
     }
     // Eigenvalues of the symmetric 2×2 scatter [a b; b c]: m ± r.
     const S m = (scatter(0, 0) + scatter(1, 1)) / S(2);
-    const S r = std::hypot((scatter(0, 0) - scatter(1, 1)) / S(2), scatter(0, 1));
+    const S h = (scatter(0, 0) - scatter(1, 1)) / S(2);  // bounded by max_coordinate: no overflow
+    const S r = std::sqrt(h * h + scatter(0, 1) * scatter(0, 1));
     if (!(std::sqrt(std::max(m - r, S(0)) / (m + r)) >= options.collinearity_tolerance))
       return Status::collinear_points;
   }
