@@ -26,7 +26,10 @@ function(ibvs_add_benchmark name)
   set(IBVS_BENCHMARK_TARGETS ${IBVS_BENCHMARK_TARGETS} ${name} PARENT_SCOPE)
 endfunction()
 
-ibvs_add_benchmark(ibvs_bench_core core_bench.cpp experiments_bench.cpp)
+ibvs_add_benchmark(ibvs_bench_core core_bench.cpp)
+# N = 8, 16, 32 besides N = 4: the growth targets. The armhf smoke build under qemu leaves them out.
+option(IBVS_BENCH_GROWTH "Benchmark the control step for N = 8, 16, 32 too" ON)
+target_compile_definitions(ibvs_bench_core PRIVATE IBVS_BENCH_GROWTH=$<BOOL:${IBVS_BENCH_GROWTH}>)
 
 # --- ViSP, the reference the paper used: optional -------------------------------------------
 # Debian's ViSP CMake package comes with libvisp-dev (every module); with only the modules this

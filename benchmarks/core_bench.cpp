@@ -292,13 +292,15 @@ template <class S, int N> void register_sized_pieces() {
 
 template <class S> void register_scalar() {
   register_steps<S, 4>(true);
+  register_sized_pieces<S, 4>();
+#if IBVS_BENCH_GROWTH  // how the cost grows with N; most of this file's compile time
   register_steps<S, 8>(false);
   register_steps<S, 16>(false);
   register_steps<S, 32>(false);
-  register_sized_pieces<S, 4>();
   register_sized_pieces<S, 8>();
   register_sized_pieces<S, 16>();
   register_sized_pieces<S, 32>();
+#endif
   const std::string p = prefix("piece", scalar_name<S>());
   benchmark::RegisterBenchmark((p + "/point_interaction").c_str(), point_interaction_bench<S>);
   benchmark::RegisterBenchmark((p + "/velocity_twist").c_str(), twist_bench<S>, TwistKind::forward);
