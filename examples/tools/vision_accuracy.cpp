@@ -1,0 +1,113 @@
+// Accuracy report of the dot detector on rendered frames: RMS distance between the detected
+// centre and the true centroid of the dot's image, per radius and noise level. Built with ViSP
+// (IBVS_HAVE_VISP), it also runs vpDot2 on the very same frames, side by side.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <random>
+#include <string>
+
+#include <ibvs/vision/blob_detector.hpp>
+
+#include "dot_scene.hpp"
+
+#ifdef IBVS_HAVE_VISP
+#include "visp_dot2.hpp"
+#endif
+
+namespace {
+
+struct Rms {
+  double sum = 0;
+  int n = 0, failures = 0;
+  void add(double e2) { sum += e2, ++n; }
+  double value() const { return n ? std::sqrt(sum / n) : NAN; }
+};
+
+void usage() {
+  std::puts(
+      "usage: ibvs_vision_accuracy [--trials N] [--tilt DEG] [--seed S] [--blur SIGMA]\n"
+      "Renders N random frames per (radius, noise) with the dot renderer (anti-aliased,\n"
+      "random contrast 80-200, random sub-pixel position, tilt uniform in [0, DEG]) and prints\n"
+      "the RMS error [pixel] of the detector's centre against the true image centroid"
+#ifdef IBVS_HAVE_VISP
+      ",\nand of ViSP's vpDot2 on the same frames"
+#endif
+      ".");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int trials = 500;
+  double tilt = 0, blur = 0;
+  unsigned seed = 7;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      usage();
+      return 0;
+    } else if (a == "--trials" && i + 1 < argc) {
+      trials = std::atoi(argv[++i]);
+    } else if (a == "--tilt" && i + 1 < argc) {
+      tilt = std::atof(argv[++i]);
+    } else if (a == "--seed" && i + 1 < argc) {
+      seed = unsigned(std::atoi(argv[++i]));
+    } else if (a == "--blur" && i + 1 < argc) {
+      blur = std::atof(argv[++i]);
+    } else {
+      usage();
+      return 2;
+    }
+  }
+  std::printf("trials %d, tilt up to %.0f deg, blur %.2f px, seed %u\n", trials, tilt, blur, seed);
+  std::printf("radius  noise  ibvs_rms  ibvs_max  ibvs_fail");
+#ifdef IBVS_HAVE_VISP
+  std::printf("  vpDot2_rms  vpDot2_max  vpDot2_fail");
+#endif
+  std::printf("  centroid-vs-projected_rms\n");
+  for (double sigma : {0.0, 5.0})
+    for (double radius : {4.0, 8.0, 16.0}) {
+      std::mt19937 rng(seed);
+      Rms ours, bias;
+      double ours_max = 0;
+#ifdef IBVS_HAVE_VISP
+      Rms visp;
+      double visp_max = 0;
+#endif
+      ibvs::vision::DetectorConfig config;
+      config.refine_margin = 2 + int(std::ceil(2 * blur));
+      ibvs::vision::BlobDetector<double> detector(config, 256);
+      for (int t = 0; t < trials; ++t) {
+        const ibvs::tools::DotScene scene = ibvs::tools::random_dot_scene(rng, radius, tilt, sigma, blur);
+        const Eigen::Vector2d truth = scene.truth.image_centroid;
+        bias.add((scene.truth.projected_centre - truth).squaredNorm());
+        if (detector.detect(scene.image.view()) == ibvs::vision::DetectionStatus::ok && detector.blobs().size() == 1) {
+          const double e = (detector.blobs()[0].centre - truth).norm();
+          ours.add(e * e);
+          ours_max = std::max(ours_max, e);
+        } else {
+          ++ours.failures;
+        }
+#ifdef IBVS_HAVE_VISP
+        // Seeded on the truth rounded to a pixel, as a user clicking on the dot would.
+        double u = 0, v = 0;
+        if (ibvs::tools::visp_dot2_centre(scene.image.data(), scene.image.width(), scene.image.height(),
+                                          std::round(truth.x()), std::round(truth.y()), u, v)) {
+          const double e = std::hypot(u - truth.x(), v - truth.y());
+          visp.add(e * e);
+          visp_max = std::max(visp_max, e);
+        } else {
+          ++visp.failures;
+        }
+#endif
+      }
+      std::printf("%6.0f  %5.0f  %8.4f  %8.4f  %9d", radius, sigma, ours.value(), ours_max, ours.failures);
+#ifdef IBVS_HAVE_VISP
+      std::printf("  %10.4f  %10.4f  %11d", visp.value(), visp_max, visp.failures);
+#endif
+      std::printf("  %8.4f\n", bias.value());
+    }
+  return 0;
+}

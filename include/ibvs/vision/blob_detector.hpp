@@ -1,0 +1,345 @@
+// Dot detection: threshold (fixed or Otsu), connected components in one pass over the pixels, and
+// per blob its area, bounding box, second moments, ellipse fit and a sub-pixel centre from
+// gray-level-weighted moments.
+//
+// Labelling is run-based: each row is cut into runs of foreground pixels, a run joins the
+// components of the runs it touches in the row above (8-connectivity, union-find), and the
+// integer moments (area, Σx, Σy, Σx², Σxy, Σy²) are summed per run in closed form. Only two rows
+// of runs and a fixed table of components are kept: no label image, memory fixed at construction.
+//
+// The sub-pixel centre of an accepted blob comes from a second, local look at the pixels of its
+// box grown by `refine_margin`: the background is a plane fitted to the box's outer ring (which
+// absorbs an illumination gradient), the dot level the mean of the blob's interior pixels, and
+// each pixel's weight its estimated coverage w = (d − δ)/(C − 2δ) clamped to [0, 1], where d is
+// its contrast to the background, C the dot's contrast, δ = k·σ a dead zone of k times the
+// ring's noise. Without noise w is the anti-aliased coverage itself, so the weighted centroid is
+// the centroid of the dot's image; the dead zone stops background noise from pulling the centre
+// towards the box centre and saturation removes the interior's noise. Both distortions are
+// symmetric in the contrast, so they shift a centrally symmetric image (an ellipse) not at all.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <Eigen/LU>
+
+#include "ibvs/types.hpp"
+#include "ibvs/vision/gray_image.hpp"
+#include "ibvs/vision/threshold.hpp"
+
+namespace ibvs::vision {
+
+enum class Polarity : std::uint8_t {
+  dark_on_light,  ///< dark dots on a light target (the paper's black dots on white)
+  light_on_dark,
+};
+
+enum class ThresholdMode : std::uint8_t {
+  fixed,  ///< DetectorConfig::threshold
+  otsu,   ///< Otsu's threshold of the searched region
+};
+
+struct DetectorConfig {
+  Polarity polarity = Polarity::dark_on_light;
+  ThresholdMode threshold_mode = ThresholdMode::otsu;
+  int threshold = 128;         ///< fixed mode: a dark dot's pixels are < threshold, a light one's > threshold
+  int min_contrast = 20;       ///< Otsu: class means closer than this [gray level] make the region uniform
+  int min_area = 5;            ///< [pixel] blobs outside [min_area, max_area] are rejected
+  int max_area = 40000;
+  double max_aspect = 4.0;     ///< semi-major / semi-minor of the moments' ellipse
+  double min_ellipse_fit = 0.8;  ///< area / area of the moments' ellipse (or its inverse), 1 for an ellipse
+  int refine_margin = 2;       ///< [pixel] box growth for the sub-pixel centre (more for blurred images)
+  double noise_dead_zone = 2.0;  ///< k of δ = k·σ
+};
+
+/// One detected dot. Moments are of the thresholded pixels, taken as unit squares.
+template <class S> struct Blob {
+  Vec2<S> centre = Vec2<S>::Zero();         ///< sub-pixel, gray-level weighted [pixel]
+  Vec2<S> binary_centre = Vec2<S>::Zero();  ///< centroid of the thresholded pixels [pixel]
+  int area = 0;                             ///< thresholded pixels
+  Rect box;                                 ///< their bounding box
+  S mu20 = S(0), mu11 = S(0), mu02 = S(0);  ///< central second moments / area [pixel²]
+  S semi_major = S(0), semi_minor = S(0);   ///< of the ellipse with those moments [pixel]
+  S ellipse_fit = S(0);                     ///< in (0, 1], 1 for a filled ellipse
+  S contrast = S(0);                        ///< |dot level − background| [gray level]
+};
+
+enum class DetectionStatus : std::uint8_t {
+  ok,                   ///< at least one blob
+  no_blob,              ///< the region was searched and no blob passed the filters
+  invalid_image,        ///< null data, non-positive size or stride < width
+  empty_region,         ///< the region does not overlap the image
+  region_too_wide,      ///< wider than the detector was built for
+  uniform_region,       ///< Otsu found no two classes (an all-black or all-white region)
+  too_many_components,  ///< more components than the table holds (a textured or noisy scene)
+  too_many_blobs,       ///< more blobs than the output holds: the first ones are kept
+};
+
+constexpr const char* to_string(DetectionStatus s) {
+  switch (s) {
+    case DetectionStatus::ok: return "ok";
+    case DetectionStatus::no_blob: return "no_blob";
+    case DetectionStatus::invalid_image: return "invalid_image";
+    case DetectionStatus::empty_region: return "empty_region";
+    case DetectionStatus::region_too_wide: return "region_too_wide";
+    case DetectionStatus::uniform_region: return "uniform_region";
+    case DetectionStatus::too_many_components: return "too_many_components";
+    case DetectionStatus::too_many_blobs: return "too_many_blobs";
+  }
+  return "unknown";
+}
+
+/// Finds dots in a frame or a region of it. Every buffer is sized at construction; detect()
+/// allocates nothing, throws nothing and prints nothing.
+template <class S> class BlobDetector {
+ public:
+  explicit BlobDetector(const DetectorConfig& config = {}, int max_width = 1920, int max_components = 8192,
+                        int max_blobs = 64)
+      : config_(config), max_width_(std::max(1, max_width)) {
+    runs_a_.resize(static_cast<std::size_t>(max_width_ / 2 + 1));
+    runs_b_.resize(runs_a_.size());
+    components_.resize(static_cast<std::size_t>(std::max(1, max_components)));
+    blobs_.reserve(static_cast<std::size_t>(std::max(1, max_blobs)));
+    max_blobs_ = std::max(1, max_blobs);
+  }
+
+  DetectorConfig& config() { return config_; }
+  const DetectorConfig& config() const { return config_; }
+  int max_width() const { return max_width_; }
+
+  /// The blobs of the last detect(), in the order their first row was met.
+  std::span<const Blob<S>> blobs() const { return {blobs_.data(), blobs_.size()}; }
+  /// The threshold of the last detect() (for a dark polarity, foreground is < this).
+  int threshold() const { return threshold_; }
+
+  DetectionStatus detect(const GrayImageView& image) { return detect(image, image.bounds()); }
+
+  /// Detects in `region` (clipped to the image). A blob touching the region's edge is rejected:
+  /// its centre would be biased by the cut.
+  DetectionStatus detect(const GrayImageView& image, const Rect& region) {
+    blobs_.clear();
+    if (!image.valid()) return DetectionStatus::invalid_image;
+    const Rect roi = region.clipped_to(image.bounds());
+    if (roi.empty()) return DetectionStatus::empty_region;
+    if (roi.width > max_width_) return DetectionStatus::region_too_wide;
+
+    const bool dark = config_.polarity == Polarity::dark_on_light;
+    if (config_.threshold_mode == ThresholdMode::otsu) {
+      histogram(image, roi, histogram_);
+      const OtsuSplit split = otsu(histogram_);
+      if (split.threshold < 0 || split.light_mean - split.dark_mean < double(config_.min_contrast))
+        return DetectionStatus::uniform_region;
+      threshold_ = dark ? split.threshold + 1 : split.threshold;
+    } else {
+      threshold_ = std::clamp(config_.threshold, 0, 256);
+    }
+
+    if (!label(image, roi, dark)) return DetectionStatus::too_many_components;
+
+    bool overflow = false;
+    for (int i = 0; i < n_components_; ++i) {
+      const Component& c = components_[static_cast<std::size_t>(i)];
+      if (c.parent != i) continue;
+      Blob<S> blob;
+      if (!describe(c, roi, blob)) continue;
+      if (static_cast<int>(blobs_.size()) == max_blobs_) {
+        overflow = true;
+        break;
+      }
+      refine(image, dark, blob);
+      blobs_.push_back(blob);
+    }
+    if (overflow) return DetectionStatus::too_many_blobs;
+    return blobs_.empty() ? DetectionStatus::no_blob : DetectionStatus::ok;
+  }
+
+ private:
+  struct Run {
+    int x0, x1, component;  // [x0, x1)
+  };
+  struct Component {
+    int parent;
+    std::int64_t area, sx, sy, sxx, sxy, syy;
+    int x0, y0, x1, y1;  // inclusive box
+  };
+
+  bool is_foreground(std::uint8_t v, bool dark) const { return dark ? int(v) < threshold_ : int(v) > threshold_; }
+
+  int find(int i) {
+    while (components_[static_cast<std::size_t>(i)].parent != i) {
+      Component& c = components_[static_cast<std::size_t>(i)];
+      c.parent = components_[static_cast<std::size_t>(c.parent)].parent;  // path halving
+      i = c.parent;
+    }
+    return i;
+  }
+
+  void merge(int into, int from) {
+    Component& a = components_[static_cast<std::size_t>(into)];
+    Component& b = components_[static_cast<std::size_t>(from)];
+    a.area += b.area, a.sx += b.sx, a.sy += b.sy, a.sxx += b.sxx, a.sxy += b.sxy, a.syy += b.syy;
+    a.x0 = std::min(a.x0, b.x0), a.y0 = std::min(a.y0, b.y0), a.x1 = std::max(a.x1, b.x1), a.y1 = std::max(a.y1, b.y1);
+    b.parent = into;
+  }
+
+  /// One pass over the region: runs, union-find, integer moments.
+  bool label(const GrayImageView& image, const Rect& roi, bool dark) {
+    n_components_ = 0;
+    Run* prev = runs_a_.data();
+    Run* cur = runs_b_.data();
+    int n_prev = 0;
+    for (int y = roi.y; y < roi.bottom(); ++y) {
+      const std::uint8_t* row = image.row(y);
+      int n_cur = 0, p = 0;
+      int x = roi.x;
+      const int end = roi.right();
+      while (x < end) {
+        while (x < end && !is_foreground(row[x], dark)) ++x;
+        if (x == end) break;
+        const int a = x;
+        while (x < end && is_foreground(row[x], dark)) ++x;
+        const int b = x;  // run [a, b)
+        int label = -1;
+        while (p < n_prev && prev[p].x1 < a) ++p;
+        for (int j = p; j < n_prev && prev[j].x0 <= b; ++j) {
+          const int r = find(prev[j].component);
+          if (label < 0) label = r;
+          else if (r != label) {
+            if (r < label) {
+              merge(r, label);
+              label = r;
+            } else {
+              merge(label, r);
+            }
+          }
+        }
+        if (label < 0) {
+          if (n_components_ == static_cast<int>(components_.size())) return false;
+          label = n_components_++;
+          components_[static_cast<std::size_t>(label)] = Component{label, 0, 0, 0, 0, 0, 0, a, y, b - 1, y};
+        }
+        Component& c = components_[static_cast<std::size_t>(label)];
+        const std::int64_t n = b - a, s1 = (std::int64_t(a) + b - 1) * n / 2;
+        // Σx² over [a, b) = S2(b − 1) − S2(a − 1), S2(m) = m(m + 1)(2m + 1)/6.
+        const auto s2 = [](std::int64_t m) { return m * (m + 1) * (2 * m + 1) / 6; };
+        c.area += n, c.sx += s1, c.sy += n * y, c.sxx += s2(b - 1) - s2(a - 1), c.sxy += s1 * y,
+            c.syy += n * std::int64_t(y) * y;
+        c.x0 = std::min(c.x0, a), c.x1 = std::max(c.x1, b - 1), c.y1 = y;
+        cur[n_cur++] = Run{a, b, label};
+      }
+      std::swap(prev, cur);
+      n_prev = n_cur;
+    }
+    return true;
+  }
+
+  /// Moments, shape and filters of a component; false when it is rejected.
+  bool describe(const Component& c, const Rect& roi, Blob<S>& blob) const {
+    if (c.area < config_.min_area || c.area > config_.max_area) return false;
+    if (c.x0 <= roi.x || c.y0 <= roi.y || c.x1 >= roi.right() - 1 || c.y1 >= roi.bottom() - 1) return false;
+    const double A = double(c.area), mx = double(c.sx) / A, my = double(c.sy) / A;
+    // Central moments of unit squares: the discrete ones plus each square's own 1/12.
+    const double m20 = double(c.sxx) / A - mx * mx + 1.0 / 12, m02 = double(c.syy) / A - my * my + 1.0 / 12;
+    const double m11 = double(c.sxy) / A - mx * my;
+    const double half_tr = 0.5 * (m20 + m02), disc = std::sqrt(std::max(0.0, 0.25 * (m20 - m02) * (m20 - m02) + m11 * m11));
+    const double l1 = half_tr + disc, l2 = std::max(1e-12, half_tr - disc);
+    const double a = 2 * std::sqrt(l1), b = 2 * std::sqrt(l2);  // a filled ellipse has μ20/A = a²/4
+    const double ellipse_area = M_PI * a * b;
+    const double fit = std::min(A, ellipse_area) / std::max(A, ellipse_area);
+    if (a / b > config_.max_aspect || fit < config_.min_ellipse_fit) return false;
+    blob.area = int(c.area);
+    blob.box = Rect{c.x0, c.y0, c.x1 - c.x0 + 1, c.y1 - c.y0 + 1};
+    blob.binary_centre = Vec2<S>(S(mx), S(my));
+    blob.centre = blob.binary_centre;
+    blob.mu20 = S(m20), blob.mu11 = S(m11), blob.mu02 = S(m02);
+    blob.semi_major = S(a), blob.semi_minor = S(b);
+    blob.ellipse_fit = S(fit);
+    return true;
+  }
+
+  /// The gray-weighted sub-pixel centre (see the header comment). Coordinates relative to the
+  /// grown box keep float sums exact enough.
+  void refine(const GrayImageView& image, bool dark, Blob<S>& blob) const {
+    const Rect g = Rect{blob.box.x - config_.refine_margin, blob.box.y - config_.refine_margin,
+                        blob.box.width + 2 * config_.refine_margin, blob.box.height + 2 * config_.refine_margin}
+                       .clipped_to(image.bounds());
+    const int ox = g.x, oy = g.y;
+    // Background plane I ≈ a + b·x + c·y fitted to the ring (least squares, 3×3 normal equations).
+    S n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, si = 0, sxi = 0, syi = 0;
+    for (int y = g.y; y < g.bottom(); ++y) {
+      const std::uint8_t* row = image.row(y);
+      const bool edge_row = y == g.y || y == g.bottom() - 1;
+      for (int x = g.x; x < g.right(); x += (edge_row || x == g.right() - 1) ? 1 : std::max(1, g.width - 1)) {
+        const S X = S(x - ox), Y = S(y - oy), I = S(row[x]);
+        n += 1, sx += X, sy += Y, sxx += X * X, sxy += X * Y, syy += Y * Y, si += I, sxi += X * I, syi += Y * I;
+      }
+    }
+    Mat3<S> M;
+    M << n, sx, sy, sx, sxx, sxy, sy, sxy, syy;
+    const Vec3<S> rhs(si, sxi, syi);
+    Vec3<S> plane(si / n, S(0), S(0));
+    const S det = M.determinant();
+    if (std::abs(det) > S(1e-6) * n * n * n) plane = M.inverse() * rhs;
+    const auto background = [&](int x, int y) { return plane(0) + plane(1) * S(x - ox) + plane(2) * S(y - oy); };
+    const S sign = dark ? S(-1) : S(1);
+    S res = 0;  // the ring's noise: RMS residual to the plane
+    for (int y = g.y; y < g.bottom(); ++y) {
+      const std::uint8_t* row = image.row(y);
+      const bool edge_row = y == g.y || y == g.bottom() - 1;
+      for (int x = g.x; x < g.right(); x += (edge_row || x == g.right() - 1) ? 1 : std::max(1, g.width - 1)) {
+        const S r = S(row[x]) - background(x, y);
+        res += r * r;
+      }
+    }
+    const S sigma = std::sqrt(res / n);
+
+    // Dot level: mean of interior pixels (foreground with 4 foreground neighbours), else the extreme.
+    S interior_sum = 0, interior_n = 0, extreme = 0;
+    for (int y = blob.box.y; y < blob.box.bottom(); ++y)
+      for (int x = blob.box.x; x < blob.box.right(); ++x) {
+        const std::uint8_t v = image.at(x, y);
+        if (!is_foreground(v, dark)) continue;
+        const S d = sign * (S(v) - background(x, y));
+        extreme = std::max(extreme, d);
+        if (is_foreground(image.at(x - 1, y), dark) && is_foreground(image.at(x + 1, y), dark) &&
+            is_foreground(image.at(x, y - 1), dark) && is_foreground(image.at(x, y + 1), dark)) {
+          interior_sum += d;
+          interior_n += 1;
+        }
+      }
+    const S C = interior_n > 0 ? interior_sum / interior_n : extreme;
+    blob.contrast = C;
+    if (!(C > S(0))) return;  // keep the binary centre
+    const S delta = std::min(S(config_.noise_dead_zone) * sigma, S(0.25) * C);
+    const S scale = S(1) / (C - S(2) * delta);
+    S sw = 0, swx = 0, swy = 0;
+    for (int y = g.y; y < g.bottom(); ++y) {
+      const std::uint8_t* row = image.row(y);
+      for (int x = g.x; x < g.right(); ++x) {
+        const S w = std::clamp((sign * (S(row[x]) - background(x, y)) - delta) * scale, S(0), S(1));
+        sw += w, swx += w * S(x - ox), swy += w * S(y - oy);
+      }
+    }
+    if (sw > S(0)) blob.centre = Vec2<S>(S(ox) + swx / sw, S(oy) + swy / sw);
+  }
+
+  DetectorConfig config_;
+  int max_width_;
+  int max_blobs_ = 64;
+  int threshold_ = 128;
+  int n_components_ = 0;
+  Histogram histogram_{};
+  std::vector<Run> runs_a_, runs_b_;
+  std::vector<Component> components_;
+  std::vector<Blob<S>> blobs_;
+};
+
+using BlobDetectorf = BlobDetector<float>;
+using BlobDetectord = BlobDetector<double>;
+using Blobf = Blob<float>;
+using Blobd = Blob<double>;
+
+}  // namespace ibvs::vision

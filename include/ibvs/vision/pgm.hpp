@@ -1,0 +1,109 @@
+// Reading and writing 8-bit PGM frames (Netpbm P5 binary and P2 ASCII, maxval ≤ 255), for tests
+// and the debugging tools. Not for the control path: it does I/O and allocates.
+#pragma once
+
+#include <cctype>
+#include <cstdint>
+#include <fstream>
+#include <istream>
+#include <ostream>
+#include <string>
+
+#include "ibvs/vision/gray_image.hpp"
+
+namespace ibvs::vision {
+
+enum class PgmStatus : std::uint8_t {
+  ok,
+  cannot_open,       ///< the file could not be opened
+  not_pgm,           ///< no P5/P2 magic number
+  bad_header,        ///< width, height or maxval missing, non-positive or too large
+  unsupported_depth, ///< maxval > 255 (16-bit PGM)
+  truncated,         ///< fewer pixels than the header announces
+  write_failed,
+};
+
+constexpr const char* to_string(PgmStatus s) {
+  switch (s) {
+    case PgmStatus::ok: return "ok";
+    case PgmStatus::cannot_open: return "cannot_open";
+    case PgmStatus::not_pgm: return "not_pgm";
+    case PgmStatus::bad_header: return "bad_header";
+    case PgmStatus::unsupported_depth: return "unsupported_depth";
+    case PgmStatus::truncated: return "truncated";
+    case PgmStatus::write_failed: return "write_failed";
+  }
+  return "unknown";
+}
+
+namespace detail {
+/// Skips white space and '#' comments, then reads a non-negative decimal integer (-1 on failure).
+inline long read_pgm_number(std::istream& in) {
+  int c = in.peek();
+  while (c != EOF) {
+    if (c == '#') {
+      while (c != EOF && c != '\n') c = in.get();
+    } else if (std::isspace(c)) {
+      in.get();
+    } else {
+      break;
+    }
+    c = in.peek();
+  }
+  long value = 0;
+  int digits = 0;
+  while ((c = in.peek()) != EOF && std::isdigit(c)) {
+    value = value * 10 + (in.get() - '0');
+    if (value > 1000000) return -1;
+    ++digits;
+  }
+  return digits > 0 ? value : -1;
+}
+}  // namespace detail
+
+/// Reads a P5 or P2 image; a maxval below 255 is rescaled to 0-255.
+inline PgmStatus read_pgm(std::istream& in, GrayImage& image) {
+  char magic[2] = {0, 0};
+  if (!in.read(magic, 2) || magic[0] != 'P' || (magic[1] != '5' && magic[1] != '2')) return PgmStatus::not_pgm;
+  const long w = detail::read_pgm_number(in), h = detail::read_pgm_number(in), maxval = detail::read_pgm_number(in);
+  if (w <= 0 || h <= 0 || maxval <= 0 || w > 65535 || h > 65535) return PgmStatus::bad_header;
+  if (maxval > 255) return PgmStatus::unsupported_depth;
+  image.resize(static_cast<int>(w), static_cast<int>(h));
+  if (magic[1] == '5') {
+    in.get();  // the single white-space character after maxval
+    in.read(reinterpret_cast<char*>(image.data()), w * h);
+    if (in.gcount() != w * h) return PgmStatus::truncated;
+  } else {
+    for (long i = 0; i < w * h; ++i) {
+      const long v = detail::read_pgm_number(in);
+      if (v < 0) return PgmStatus::truncated;
+      image.data()[i] = static_cast<std::uint8_t>(v > maxval ? maxval : v);
+    }
+  }
+  if (maxval != 255)
+    for (long i = 0; i < w * h; ++i) image.data()[i] = static_cast<std::uint8_t>((image.data()[i] * 255 + maxval / 2) / maxval);
+  return PgmStatus::ok;
+}
+
+inline PgmStatus read_pgm(const std::string& path, GrayImage& image) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return PgmStatus::cannot_open;
+  return read_pgm(in, image);
+}
+
+/// Writes a binary P5 image, row by row (the view's stride may exceed its width).
+inline PgmStatus write_pgm(std::ostream& out, const GrayImageView& image) {
+  if (!image.valid()) return PgmStatus::bad_header;
+  out << "P5\n" << image.width() << ' ' << image.height() << "\n255\n";
+  for (int y = 0; y < image.height(); ++y)
+    out.write(reinterpret_cast<const char*>(image.row(y)), image.width());
+  return out ? PgmStatus::ok : PgmStatus::write_failed;
+}
+
+inline PgmStatus write_pgm(const std::string& path, const GrayImageView& image) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) return PgmStatus::cannot_open;
+  return write_pgm(out, image);
+}
+
+}  // namespace ibvs::vision
