@@ -28,3 +28,9 @@ if(_ibvs_visp_libraries)
   target_compile_definitions(ibvs_vision_accuracy PRIVATE IBVS_HAVE_VISP)
   target_link_libraries(ibvs_vision_accuracy PRIVATE ibvs_visp_dot2)
 endif()
+
+add_executable(ibvs_detect_dots detect_dots.cpp)
+target_link_libraries(ibvs_detect_dots PRIVATE ibvs::ibvs ibvs_warnings)
+
+add_executable(ibvs_render_target render_target.cpp)
+target_link_libraries(ibvs_render_target PRIVATE ibvs::ibvs ibvs_warnings)

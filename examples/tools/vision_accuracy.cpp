@@ -8,7 +8,10 @@
 #include <random>
 #include <string>
 
+#include <chrono>
+
 #include <ibvs/vision/blob_detector.hpp>
+#include <ibvs/vision/dot_tracker.hpp>
 
 #include "dot_scene.hpp"
 
@@ -27,7 +30,8 @@ struct Rms {
 
 void usage() {
   std::puts(
-      "usage: ibvs_vision_accuracy [--trials N] [--tilt DEG] [--seed S] [--blur SIGMA]\n"
+      "usage: ibvs_vision_accuracy [--trials N] [--tilt DEG] [--seed S] [--blur SIGMA] [--timing]\n"
+      "--timing: time full-frame detection and tracking steps on a 640x480 four-dot frame instead.\n"
       "Renders N random frames per (radius, noise) with the dot renderer (anti-aliased,\n"
       "random contrast 80-200, random sub-pixel position, tilt uniform in [0, DEG]) and prints\n"
       "the RMS error [pixel] of the detector's centre against the true image centroid"
@@ -35,6 +39,46 @@ void usage() {
       ",\nand of ViSP's vpDot2 on the same frames"
 #endif
       ".");
+}
+
+/// Wall-clock time of full-frame detection (Otsu, local) and of a tracking step on a 640×480
+/// frame of the four-dot target: numbers for this machine only.
+int timing() {
+  using clock = std::chrono::steady_clock;
+  const double h = 0.15, X = 2.0, Zc = 0.3;
+  const ibvs::sim::Disc<double> discs[4] = {
+      {{X, h, Zc + h}, 0.025}, {{X, -h, Zc + h}, 0.025}, {{X, -h, Zc - h}, 0.025}, {{X, h, Zc - h}, 0.025}};
+  Eigen::Matrix3d R;
+  R << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  ibvs::sim::DotRenderOptions<double> o;
+  o.noise_sigma = 2;
+  ibvs::sim::DotRenderer<double> renderer(o, 3);
+  ibvs::vision::GrayImage img(640, 480);
+  ibvs::sim::DotTruth<double> truth[4];
+  renderer.render(img.mutable_view(), {600, 600, 319.5, 239.5}, {R, Eigen::Vector3d(1.0, 0.02, 0.3)},
+                  Eigen::Vector3d::UnitX(), discs, truth);
+  const int reps = 300;
+  for (ibvs::vision::ThresholdMode mode : {ibvs::vision::ThresholdMode::otsu, ibvs::vision::ThresholdMode::local}) {
+    ibvs::vision::DetectorConfig c;
+    c.threshold_mode = mode;
+    ibvs::vision::BlobDetector<float> det(c, 640, 8192, 64, 480);
+    const auto t0 = clock::now();
+    std::size_t n = 0;
+    for (int k = 0; k < reps; ++k) det.detect(img.view()), n += det.blobs().size();
+    const double ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count() / reps;
+    std::printf("full-frame detection (%s, float): %.3f ms/frame, %zu blobs\n",
+                mode == ibvs::vision::ThresholdMode::otsu ? "otsu" : "local", ms, n / reps);
+  }
+  ibvs::vision::DotTracker<float, 4> tracker({}, 640, 480);
+  std::array<ibvs::Vec2<float>, 4> desired{};
+  for (int i = 0; i < 4; ++i) desired[std::size_t(i)] = truth[i].projected_centre.cast<float>();
+  if (tracker.initialise(img.view(), desired) != ibvs::vision::InitStatus::ok) return 1;
+  const auto t0 = clock::now();
+  int ok = 0;
+  for (int k = 0; k < reps; ++k) ok += tracker.track(img.view()) == ibvs::vision::TrackingStatus::all_tracked;
+  const double ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count() / reps;
+  std::printf("tracking step (4 dots, float): %.3f ms/frame, %d/%d frames all tracked\n", ms, ok, reps);
+  return 0;
 }
 
 }  // namespace
@@ -54,6 +98,8 @@ int main(int argc, char** argv) {
       tilt = std::atof(argv[++i]);
     } else if (a == "--seed" && i + 1 < argc) {
       seed = unsigned(std::atoi(argv[++i]));
+    } else if (a == "--timing") {
+      return timing();
     } else if (a == "--blur" && i + 1 < argc) {
       blur = std::atof(argv[++i]);
     } else {

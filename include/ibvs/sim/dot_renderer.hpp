@@ -58,7 +58,7 @@ template <class S> struct CameraPose {
 template <class S> struct DotRenderOptions {
   S background = S(200);        ///< gray level of the target plane and beyond it
   S dot = S(40);                ///< gray level of the discs
-  int supersampling = 4;        ///< n: n×n rays per pixel (1-16)
+  int supersampling = 8;        ///< n: n×n rays per pixel (1-16); 4 leaves ~0.015 px of centroid error
   S gradient_u = S(0);          ///< illumination gain change per pixel along u (0.001 = 0.1 %/px)
   S gradient_v = S(0);          ///< ... along v; the gain is 1 at the image centre
   S blur_sigma = S(0);          ///< Gaussian blur σ [pixel], 0 for none

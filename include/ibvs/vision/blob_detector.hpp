@@ -40,6 +40,7 @@ enum class Polarity : std::uint8_t {
 enum class ThresholdMode : std::uint8_t {
   fixed,  ///< DetectorConfig::threshold
   otsu,   ///< Otsu's threshold of the searched region
+  local,  ///< per tile, relative to the tile's background: survives illumination gradients
 };
 
 struct DetectorConfig {
@@ -51,6 +52,8 @@ struct DetectorConfig {
   int max_area = 40000;
   double max_aspect = 4.0;     ///< semi-major / semi-minor of the moments' ellipse
   double min_ellipse_fit = 0.8;  ///< area / area of the moments' ellipse (or its inverse), 1 for an ellipse
+  int tile_shift = 5;          ///< local mode: tiles of 2^tile_shift pixels (32)
+  double local_contrast = 0.3;  ///< local mode: a dot differs from its tile's background by this fraction
   int refine_margin = 2;       ///< [pixel] box growth for the sub-pixel centre (more for blurred images)
   double noise_dead_zone = 2.0;  ///< k of δ = k·σ
 };
@@ -73,6 +76,7 @@ enum class DetectionStatus : std::uint8_t {
   invalid_image,        ///< null data, non-positive size or stride < width
   empty_region,         ///< the region does not overlap the image
   region_too_wide,      ///< wider than the detector was built for
+  region_too_tall,      ///< local mode: taller than the detector was built for
   uniform_region,       ///< Otsu found no two classes (an all-black or all-white region)
   too_many_components,  ///< more components than the table holds (a textured or noisy scene)
   too_many_blobs,       ///< more blobs than the output holds: the first ones are kept
@@ -85,6 +89,7 @@ constexpr const char* to_string(DetectionStatus s) {
     case DetectionStatus::invalid_image: return "invalid_image";
     case DetectionStatus::empty_region: return "empty_region";
     case DetectionStatus::region_too_wide: return "region_too_wide";
+    case DetectionStatus::region_too_tall: return "region_too_tall";
     case DetectionStatus::uniform_region: return "uniform_region";
     case DetectionStatus::too_many_components: return "too_many_components";
     case DetectionStatus::too_many_blobs: return "too_many_blobs";
@@ -96,9 +101,14 @@ constexpr const char* to_string(DetectionStatus s) {
 /// allocates nothing, throws nothing and prints nothing.
 template <class S> class BlobDetector {
  public:
+  /// max_height only bounds the local mode's tile grid.
   explicit BlobDetector(const DetectorConfig& config = {}, int max_width = 1920, int max_components = 8192,
-                        int max_blobs = 64)
-      : config_(config), max_width_(std::max(1, max_width)) {
+                        int max_blobs = 64, int max_height = 1088)
+      : config_(config), max_width_(std::max(1, max_width)), max_height_(std::max(1, max_height)) {
+    config_.tile_shift = std::clamp(config_.tile_shift, 2, 8);
+    tiles_.resize(static_cast<std::size_t>((max_width_ >> config_.tile_shift) + 2) *
+                  static_cast<std::size_t>((max_height_ >> config_.tile_shift) + 2));
+    tile_scratch_.resize(tiles_.size());
     runs_a_.resize(static_cast<std::size_t>(max_width_ / 2 + 1));
     runs_b_.resize(runs_a_.size());
     components_.resize(static_cast<std::size_t>(std::max(1, max_components)));
@@ -112,7 +122,7 @@ template <class S> class BlobDetector {
 
   /// The blobs of the last detect(), in the order their first row was met.
   std::span<const Blob<S>> blobs() const { return {blobs_.data(), blobs_.size()}; }
-  /// The threshold of the last detect() (for a dark polarity, foreground is < this).
+  /// The threshold of the last detect() (for a dark polarity, foreground is < this); -1 in local mode.
   int threshold() const { return threshold_; }
 
   DetectionStatus detect(const GrayImageView& image) { return detect(image, image.bounds()); }
@@ -133,9 +143,17 @@ template <class S> class BlobDetector {
       if (split.threshold < 0 || split.light_mean - split.dark_mean < double(config_.min_contrast))
         return DetectionStatus::uniform_region;
       threshold_ = dark ? split.threshold + 1 : split.threshold;
+    } else if (config_.threshold_mode == ThresholdMode::local) {
+      config_.tile_shift = std::clamp(config_.tile_shift, 2, 8);
+      const int T = 1 << config_.tile_shift;
+      const std::size_t need = static_cast<std::size_t>((roi.width + T - 1) / T) * static_cast<std::size_t>((roi.height + T - 1) / T);
+      if (roi.height > max_height_ || need > tiles_.size()) return DetectionStatus::region_too_tall;
+      local_thresholds(image, roi, dark);
+      threshold_ = -1;
     } else {
       threshold_ = std::clamp(config_.threshold, 0, 256);
     }
+    local_ = config_.threshold_mode == ThresholdMode::local;
 
     if (!label(image, roi, dark)) return DetectionStatus::too_many_components;
 
@@ -166,7 +184,52 @@ template <class S> class BlobDetector {
     int x0, y0, x1, y1;  // inclusive box
   };
 
-  bool is_foreground(std::uint8_t v, bool dark) const { return dark ? int(v) < threshold_ : int(v) > threshold_; }
+  /// The threshold that applies at (x, y).
+  int threshold_at(int x, int y) const {
+    if (!local_) return threshold_;
+    const int tx = std::clamp((x - tile_x0_) >> config_.tile_shift, 0, tile_nx_ - 1);
+    const int ty = std::clamp((y - tile_y0_) >> config_.tile_shift, 0, tile_ny_ - 1);
+    return tiles_[static_cast<std::size_t>(ty * tile_nx_ + tx)];
+  }
+  bool is_foreground(std::uint8_t v, int t, bool dark) const { return dark ? int(v) < t : int(v) > t; }
+  bool is_foreground(std::uint8_t v, int x, int y, bool dark) const { return is_foreground(v, threshold_at(x, y), dark); }
+
+  /// Local mode: per tile the background level (the mean of the pixels on the background's side
+  /// of the tile mean), spread to the 3×3 neighbouring tiles (so a tile inside a large dot
+  /// borrows its neighbours' background), then threshold = background ∓ max(min_contrast,
+  /// local_contrast × headroom). Two reads of the region and a pass over the tiles.
+  void local_thresholds(const GrayImageView& image, const Rect& roi, bool dark) {
+    const int sh = config_.tile_shift, T = 1 << sh;
+    tile_x0_ = roi.x, tile_y0_ = roi.y;
+    tile_nx_ = (roi.width + T - 1) >> sh, tile_ny_ = (roi.height + T - 1) >> sh;
+    for (int ty = 0; ty < tile_ny_; ++ty)
+      for (int tx = 0; tx < tile_nx_; ++tx) {
+        const Rect t = Rect{roi.x + (tx << sh), roi.y + (ty << sh), T, T}.clipped_to(roi);
+        std::int64_t sum = 0;
+        for (int y = t.y; y < t.bottom(); ++y)
+          for (int x = t.x; x < t.right(); ++x) sum += image.row(y)[x];
+        const int n = t.width * t.height, mean = int(sum / n);
+        std::int64_t side = 0, count = 0;
+        for (int y = t.y; y < t.bottom(); ++y)
+          for (int x = t.x; x < t.right(); ++x) {
+            const int v = image.row(y)[x];
+            if (dark ? v >= mean : v <= mean) side += v, ++count;
+          }
+        tile_scratch_[static_cast<std::size_t>(ty * tile_nx_ + tx)] = count ? int(side / count) : mean;
+      }
+    for (int ty = 0; ty < tile_ny_; ++ty)
+      for (int tx = 0; tx < tile_nx_; ++tx) {
+        int bg = dark ? 0 : 255;
+        for (int j = std::max(0, ty - 1); j <= std::min(tile_ny_ - 1, ty + 1); ++j)
+          for (int i = std::max(0, tx - 1); i <= std::min(tile_nx_ - 1, tx + 1); ++i) {
+            const int v = tile_scratch_[static_cast<std::size_t>(j * tile_nx_ + i)];
+            bg = dark ? std::max(bg, v) : std::min(bg, v);
+          }
+        const int headroom = dark ? bg : 255 - bg;
+        const int step = std::max(config_.min_contrast, int(config_.local_contrast * headroom));
+        tiles_[static_cast<std::size_t>(ty * tile_nx_ + tx)] = dark ? bg - step : bg + step;
+      }
+  }
 
   int find(int i) {
     while (components_[static_cast<std::size_t>(i)].parent != i) {
@@ -196,11 +259,12 @@ template <class S> class BlobDetector {
       int n_cur = 0, p = 0;
       int x = roi.x;
       const int end = roi.right();
+      const auto fg = [&](int at) { return is_foreground(row[at], local_ ? threshold_at(at, y) : threshold_, dark); };
       while (x < end) {
-        while (x < end && !is_foreground(row[x], dark)) ++x;
+        while (x < end && !fg(x)) ++x;
         if (x == end) break;
         const int a = x;
-        while (x < end && is_foreground(row[x], dark)) ++x;
+        while (x < end && fg(x)) ++x;
         const int b = x;  // run [a, b)
         int label = -1;
         while (p < n_prev && prev[p].x1 < a) ++p;
@@ -283,8 +347,15 @@ template <class S> class BlobDetector {
     Vec3<S> plane(si / n, S(0), S(0));
     const S det = M.determinant();
     if (std::abs(det) > S(1e-6) * n * n * n) plane = M.inverse() * rhs;
-    const auto background = [&](int x, int y) { return plane(0) + plane(1) * S(x - ox) + plane(2) * S(y - oy); };
     const S sign = dark ? S(-1) : S(1);
+    const auto background = [&](int x, int y) { return plane(0) + plane(1) * S(x - ox) + plane(2) * S(y - oy); };
+    // Illumination multiplies both levels, so the dot's contrast at a pixel scales like the
+    // background there: contrasts are brought to the level of the box centre.
+    const S centre_level = std::max(S(1), background(ox + g.width / 2, oy + g.height / 2));
+    const auto contrast = [&](std::uint8_t v, int x, int y) {
+      const S b = std::max(S(1), background(x, y));
+      return sign * (S(v) - b) * (centre_level / b);
+    };
     S res = 0;  // the ring's noise: RMS residual to the plane
     for (int y = g.y; y < g.bottom(); ++y) {
       const std::uint8_t* row = image.row(y);
@@ -301,11 +372,11 @@ template <class S> class BlobDetector {
     for (int y = blob.box.y; y < blob.box.bottom(); ++y)
       for (int x = blob.box.x; x < blob.box.right(); ++x) {
         const std::uint8_t v = image.at(x, y);
-        if (!is_foreground(v, dark)) continue;
-        const S d = sign * (S(v) - background(x, y));
+        if (!is_foreground(v, x, y, dark)) continue;
+        const S d = contrast(v, x, y);
         extreme = std::max(extreme, d);
-        if (is_foreground(image.at(x - 1, y), dark) && is_foreground(image.at(x + 1, y), dark) &&
-            is_foreground(image.at(x, y - 1), dark) && is_foreground(image.at(x, y + 1), dark)) {
+        if (is_foreground(image.at(x - 1, y), x - 1, y, dark) && is_foreground(image.at(x + 1, y), x + 1, y, dark) &&
+            is_foreground(image.at(x, y - 1), x, y - 1, dark) && is_foreground(image.at(x, y + 1), x, y + 1, dark)) {
           interior_sum += d;
           interior_n += 1;
         }
@@ -319,7 +390,7 @@ template <class S> class BlobDetector {
     for (int y = g.y; y < g.bottom(); ++y) {
       const std::uint8_t* row = image.row(y);
       for (int x = g.x; x < g.right(); ++x) {
-        const S w = std::clamp((sign * (S(row[x]) - background(x, y)) - delta) * scale, S(0), S(1));
+        const S w = std::clamp((contrast(row[x], x, y) - delta) * scale, S(0), S(1));
         sw += w, swx += w * S(x - ox), swy += w * S(y - oy);
       }
     }
@@ -328,7 +399,11 @@ template <class S> class BlobDetector {
 
   DetectorConfig config_;
   int max_width_;
+  int max_height_;
   int max_blobs_ = 64;
+  bool local_ = false;
+  int tile_x0_ = 0, tile_y0_ = 0, tile_nx_ = 1, tile_ny_ = 1;
+  std::vector<int> tiles_, tile_scratch_;
   int threshold_ = 128;
   int n_components_ = 0;
   Histogram histogram_{};

@@ -1,0 +1,368 @@
+// Tracking N dots from frame to frame with identities kept: each dot is searched in a window
+// around its prediction (last position plus last displacement), the window grown on a miss; the
+// tracked set is checked for consistency (each dot against the similarity its companions
+// predict), and a lost dot is searched again where the others say it should be, or, when at most
+// one dot is left, by a full-frame detection matched to the last complete configuration. A lost
+// dot is reported lost, never replaced by a blob that does not fit. Nothing is allocated after
+// construction.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+
+#include "ibvs/camera.hpp"
+#include "ibvs/types.hpp"
+#include "ibvs/vision/blob_detector.hpp"
+#include "ibvs/vision/dot_ordering.hpp"
+#include "ibvs/vision/gray_image.hpp"
+
+namespace ibvs::vision {
+
+enum class DotStatus : std::uint8_t { tracked, lost };
+
+enum class TrackingStatus : std::uint8_t {
+  all_tracked,      ///< every dot found in this frame
+  some_lost,        ///< at least one dot found and at least one lost: the features are incomplete
+  all_lost,
+  not_initialised,  ///< initialise() has not succeeded yet
+  invalid_image,    ///< null data, non-positive size or stride < width
+  frame_too_wide,   ///< wider (or, for full-frame detection, taller) than the tracker was built for
+};
+
+enum class InitStatus : std::uint8_t {
+  ok,
+  invalid_image,
+  frame_too_wide,
+  too_few_dots,         ///< fewer blobs than dots
+  too_many_candidates,  ///< more blobs than TrackerConfig::max_candidates
+  no_consistent_set,    ///< no N blobs look like the desired configuration
+};
+
+constexpr const char* to_string(TrackingStatus s) {
+  switch (s) {
+    case TrackingStatus::all_tracked: return "all_tracked";
+    case TrackingStatus::some_lost: return "some_lost";
+    case TrackingStatus::all_lost: return "all_lost";
+    case TrackingStatus::not_initialised: return "not_initialised";
+    case TrackingStatus::invalid_image: return "invalid_image";
+    case TrackingStatus::frame_too_wide: return "frame_too_wide";
+  }
+  return "unknown";
+}
+
+constexpr const char* to_string(InitStatus s) {
+  switch (s) {
+    case InitStatus::ok: return "ok";
+    case InitStatus::invalid_image: return "invalid_image";
+    case InitStatus::frame_too_wide: return "frame_too_wide";
+    case InitStatus::too_few_dots: return "too_few_dots";
+    case InitStatus::too_many_candidates: return "too_many_candidates";
+    case InitStatus::no_consistent_set: return "no_consistent_set";
+  }
+  return "unknown";
+}
+
+template <class S> struct TrackerConfig {
+  DetectorConfig detector{};
+  int min_half_window = 8;          ///< [pixel] smallest half-size of a search window
+  S window_factor = S(3);           ///< half window = factor·semi-major + |displacement| + 2
+  int growths = 2;                  ///< times a window is doubled after a miss, in the same frame
+  S max_area_ratio = S(2.5);        ///< a blob whose area differs more from the dot's is not it
+  S gate_factor = S(1.5);           ///< accept within factor·semi-major + |displacement|/2 + 2 px of the prediction
+  S shape_tolerance = S(0.15);      ///< a dot off its companions' prediction by more than this × scale is dropped
+  S redetect_gate = S(0.2);         ///< a lost dot is taken back within this × scale of its prediction
+  S init_tolerance = S(0.35);       ///< initialisation: similarity residual / scale allowed with extra blobs
+  int max_candidates = 12;          ///< full-frame detections considered for initialisation
+  /// Thresholding of full-frame detections (initialisation, re-detection of a lost set): local
+  /// tiles survive an illumination gradient across the frame; windows use detector.threshold_mode.
+  ThresholdMode full_frame_threshold = ThresholdMode::local;
+};
+
+template <class S> struct TrackedDot {
+  Vec2<S> centre = Vec2<S>::Zero();        ///< last measured centre [pixel]
+  Vec2<S> displacement = Vec2<S>::Zero();  ///< centre change over the last frame [pixel/frame]
+  int area = 0;
+  S semi_major = S(0);
+  DotStatus status = DotStatus::lost;
+  int lost_frames = 0;  ///< consecutive frames without a measurement
+};
+
+template <class S, int N> class DotTracker {
+  static constexpr std::size_t M = static_cast<std::size_t>(N);
+  static constexpr int kMaxCandidates = 16;
+
+ public:
+  explicit DotTracker(const TrackerConfig<S>& config = {}, int max_width = 1920, int max_height = 1088)
+      : config_(config), detector_(config.detector, max_width, 8192, kMaxCandidates, max_height) {
+    config_.max_candidates = std::clamp(config_.max_candidates, N, kMaxCandidates);
+  }
+
+  const TrackerConfig<S>& config() const { return config_; }
+  const std::array<TrackedDot<S>, M>& dots() const { return dots_; }
+  const TrackedDot<S>& dot(int i) const { return dots_[std::size_t(i)]; }
+  bool initialised() const { return initialised_; }
+  TrackingStatus status() const { return status_; }
+
+  /// The centres as s = (u_1, v_1, ..., u_N, v_N) [pixel]; lost dots keep their last centre.
+  Features<S, N> pixels() const {
+    Features<S, N> s;
+    for (std::size_t i = 0; i < M; ++i) s.template segment<2>(2 * Eigen::Index(i)) = dots_[i].centre;
+    return s;
+  }
+
+  /// Finds the N dots in a full frame and orders them like `desired` (pixel positions of the
+  /// desired features): by angle about the centroid, smallest rotation (order_by_angle). With more
+  /// blobs than dots, the N that best fit a similarity of the desired configuration are taken.
+  InitStatus initialise(const GrayImageView& image, const std::array<Vec2<S>, M>& desired) {
+    initialised_ = false;
+    status_ = TrackingStatus::not_initialised;
+    if (!image.valid()) return InitStatus::invalid_image;
+    if (image.width() > detector_.max_width()) return InitStatus::frame_too_wide;
+    const DetectionStatus ds = detect_full_frame(image);
+    if (ds == DetectionStatus::region_too_tall) return InitStatus::frame_too_wide;
+    if (ds == DetectionStatus::too_many_blobs) return InitStatus::too_many_candidates;
+    const int n = int(detector_.blobs().size());
+    if (n < N) return InitStatus::too_few_dots;
+    if (n > config_.max_candidates) return InitStatus::too_many_candidates;
+    std::array<int, M> chosen{};
+    S residual = S(0);
+    if (!best_subset(desired, chosen, residual)) return InitStatus::no_consistent_set;
+    if (n > N && residual > config_.init_tolerance) return InitStatus::no_consistent_set;
+    for (std::size_t i = 0; i < M; ++i) take(i, detector_.blobs()[std::size_t(chosen[i])]);
+    for (std::size_t i = 0; i < M; ++i) reference_[i] = dots_[i].centre;
+    initialised_ = true;
+    status_ = TrackingStatus::all_tracked;
+    return InitStatus::ok;
+  }
+
+  /// Starts from known centres (e.g. clicked by a user); their blobs are measured on the next frame.
+  void initialise_at(const std::array<Vec2<S>, M>& centres, S semi_major = S(6)) {
+    for (std::size_t i = 0; i < M; ++i) {
+      dots_[i] = TrackedDot<S>{};
+      dots_[i].centre = centres[i];
+      dots_[i].semi_major = semi_major;
+      dots_[i].area = 0;  // unknown: no area gate on the first frame
+      dots_[i].status = DotStatus::tracked;
+      reference_[i] = centres[i];
+    }
+    initialised_ = true;
+    status_ = TrackingStatus::all_tracked;
+  }
+
+  /// One frame. Allocates nothing, throws nothing.
+  TrackingStatus track(const GrayImageView& image) {
+    if (!initialised_) return status_ = TrackingStatus::not_initialised;
+    if (!image.valid()) return status_ = TrackingStatus::invalid_image;
+    if (image.width() > detector_.max_width()) return status_ = TrackingStatus::frame_too_wide;
+
+    std::array<Vec2<S>, M> previous{};
+    std::array<bool, M> was_tracked{}, found{};
+    for (std::size_t i = 0; i < M; ++i) {
+      previous[i] = dots_[i].centre;
+      was_tracked[i] = dots_[i].status == DotStatus::tracked;
+      found[i] = false;
+    }
+
+    // 1. Windowed search around each tracked dot's prediction.
+    for (std::size_t i = 0; i < M; ++i) {
+      if (!was_tracked[i]) continue;
+      const TrackedDot<S>& d = dots_[i];
+      const Vec2<S> predicted = d.centre + d.displacement;
+      const S motion = d.displacement.norm();
+      const S gate = config_.gate_factor * d.semi_major + S(0.5) * motion + S(2);
+      S half = std::max(S(config_.min_half_window), config_.window_factor * d.semi_major + motion + S(2));
+      for (int attempt = 0; attempt <= config_.growths && !found[i]; ++attempt, half *= S(2)) {
+        const Blob<S>* blob = search(image, predicted, half, gate, d.area, S(1), found);
+        if (blob) {
+          take(i, *blob);
+          found[i] = true;
+        }
+      }
+    }
+
+    // 2. Consistency: with three or more found, drop the worst dot while it is off the similarity
+    //    of its companions from the previous frame.
+    while (count(found) >= 3) {
+      std::size_t worst = M;
+      S worst_error = S(0), scale = S(0);
+      for (std::size_t j = 0; j < M; ++j) {
+        if (!found[j]) continue;
+        std::array<bool, M> others = found;
+        others[j] = false;
+        const Similarity<S> sim = fit_similarity(previous, current(), others);
+        if (!sim.valid) continue;
+        const S e = (sim.apply(previous[j]) - dots_[j].centre).norm();
+        if (e > worst_error) worst_error = e, worst = j, scale = sim.scale;
+      }
+      if (worst == M || worst_error <= config_.shape_tolerance * std::max(scale, S(1))) break;
+      found[worst] = false;
+      dots_[worst].centre = previous[worst];
+    }
+
+    // 3. Lost dots: where the found ones say they are, or a full-frame search.
+    if (count(found) >= 2) {
+      const Similarity<S> sim = fit_similarity(reference_, current(), found);
+      for (std::size_t i = 0; i < M && sim.valid; ++i) {
+        if (found[i]) continue;
+        const Vec2<S> predicted = sim.apply(reference_[i]);
+        const S size = dots_[i].semi_major * std::abs(sim.a);
+        if (predicted.x() < -size || predicted.y() < -size || predicted.x() > S(image.width()) + size ||
+            predicted.y() > S(image.height()) + size)
+          continue;  // out of the image: stays lost
+        const S gate = config_.redetect_gate * sim.scale + S(1);
+        const S half = std::max(S(config_.min_half_window), config_.window_factor * size + gate + S(2));
+        const Blob<S>* blob = search(image, predicted, half, gate, dots_[i].area, std::norm(sim.a), found);
+        if (blob) {
+          take(i, *blob);
+          found[i] = true;
+        }
+      }
+    } else {
+      redetect_all(image, found);
+    }
+
+    for (std::size_t i = 0; i < M; ++i) {
+      TrackedDot<S>& d = dots_[i];
+      if (found[i]) {
+        d.displacement = was_tracked[i] ? Vec2<S>(d.centre - previous[i]) : Vec2<S>(Vec2<S>::Zero());
+        d.status = DotStatus::tracked;
+        d.lost_frames = 0;
+      } else {
+        d.centre = previous[i];
+        d.displacement.setZero();
+        d.status = DotStatus::lost;
+        ++d.lost_frames;
+      }
+    }
+    const int n = count(found);
+    if (n == N) {
+      for (std::size_t i = 0; i < M; ++i) reference_[i] = dots_[i].centre;
+      return status_ = TrackingStatus::all_tracked;
+    }
+    return status_ = n == 0 ? TrackingStatus::all_lost : TrackingStatus::some_lost;
+  }
+
+ private:
+  static int count(const std::array<bool, M>& f) {
+    int n = 0;
+    for (bool b : f) n += b ? 1 : 0;
+    return n;
+  }
+
+  std::array<Vec2<S>, M> current() const {
+    std::array<Vec2<S>, M> c{};
+    for (std::size_t i = 0; i < M; ++i) c[i] = dots_[i].centre;
+    return c;
+  }
+
+  void take(std::size_t i, const Blob<S>& b) {
+    dots_[i].centre = b.centre;
+    dots_[i].area = b.area;
+    dots_[i].semi_major = b.semi_major;
+  }
+
+  /// The blob nearest `predicted` inside a square window, within `gate`, of a plausible area
+  /// (area_scale: expected area change), and not the blob of an already found dot.
+  const Blob<S>* search(const GrayImageView& image, const Vec2<S>& predicted, S half, S gate, int area, S area_scale,
+                        const std::array<bool, M>& found) {
+    if (!predicted.allFinite()) return nullptr;
+    const int h = int(std::ceil(std::min(half, S(4 * std::max(image.width(), image.height())))));
+    const Rect window{int(std::floor(predicted.x())) - h, int(std::floor(predicted.y())) - h, 2 * h + 2, 2 * h + 2};
+    const DetectionStatus ds = detector_.detect(image, window);
+    if (ds != DetectionStatus::ok && ds != DetectionStatus::too_many_blobs) return nullptr;
+    const Blob<S>* best = nullptr;
+    S best_distance = gate;
+    for (const Blob<S>& b : detector_.blobs()) {
+      if (area > 0) {
+        const S expected = S(area) * area_scale;
+        const S ratio = S(b.area) / expected;
+        if (ratio > config_.max_area_ratio || ratio < S(1) / config_.max_area_ratio) continue;
+      }
+      bool claimed = false;
+      for (std::size_t j = 0; j < M; ++j)
+        if (found[j] && (dots_[j].centre - b.centre).norm() < S(1)) claimed = true;
+      if (claimed) continue;
+      const S dist = (b.centre - predicted).norm();
+      if (dist <= best_distance) best_distance = dist, best = &b;
+    }
+    return best;
+  }
+
+  /// The subset of the detector's blobs, in desired order, that best fits a similarity of `model`
+  /// (residual relative to the scale). The detector's blobs stay valid until its next detect().
+  bool best_subset(const std::array<Vec2<S>, M>& model, std::array<int, M>& chosen, S& residual) {
+    const int n = std::min(int(detector_.blobs().size()), config_.max_candidates);
+    bool any = false;
+    residual = S(1e30);
+    for (std::uint32_t mask = 0; mask < (1u << n); ++mask) {
+      if (std::popcount(mask) != N) continue;
+      std::array<int, M> idx{};
+      std::array<Vec2<S>, M> pts{};
+      std::size_t k = 0;
+      for (int b = 0; b < n; ++b)
+        if (mask & (1u << b)) {
+          idx[k] = b;
+          pts[k] = detector_.blobs()[std::size_t(b)].centre;
+          ++k;
+        }
+      const std::array<int, M> order = order_by_angle<S, M>(pts, model);
+      std::array<Vec2<S>, M> ordered{};
+      for (std::size_t j = 0; j < M; ++j) ordered[j] = pts[std::size_t(order[j])];
+      std::array<bool, M> all{};
+      all.fill(true);
+      const Similarity<S> sim = fit_similarity(model, ordered, all);
+      if (!sim.valid || !(sim.scale > S(0))) continue;
+      const S r = sim.rms_residual / sim.scale;
+      if (r < residual) {
+        residual = r;
+        for (std::size_t j = 0; j < M; ++j) chosen[j] = idx[std::size_t(order[j])];
+        any = true;
+      }
+    }
+    return any;
+  }
+
+  /// At most one dot left: detect in the whole frame and match the last complete configuration.
+  void redetect_all(const GrayImageView& image, std::array<bool, M>& found) {
+    const DetectionStatus ds = detect_full_frame(image);
+    if (ds != DetectionStatus::ok) return;
+    const int n = int(detector_.blobs().size());
+    if (n < N || n > config_.max_candidates) return;
+    std::array<int, M> chosen{};
+    S residual = S(0);
+    if (!best_subset(reference_, chosen, residual)) return;
+    if (residual > config_.shape_tolerance) return;
+    // The one dot still found must agree with the set, or the set is not the target.
+    for (std::size_t i = 0; i < M; ++i)
+      if (found[i] && (detector_.blobs()[std::size_t(chosen[i])].centre - dots_[i].centre).norm() > S(2)) return;
+    for (std::size_t i = 0; i < M; ++i) {
+      take(i, detector_.blobs()[std::size_t(chosen[i])]);
+      found[i] = true;
+    }
+  }
+
+  DetectionStatus detect_full_frame(const GrayImageView& image) {
+    const ThresholdMode window_mode = detector_.config().threshold_mode;
+    detector_.config().threshold_mode = config_.full_frame_threshold;
+    const DetectionStatus ds = detector_.detect(image);
+    detector_.config().threshold_mode = window_mode;
+    return ds;
+  }
+
+  TrackerConfig<S> config_;
+  BlobDetector<S> detector_;
+  std::array<TrackedDot<S>, M> dots_{};
+  std::array<Vec2<S>, M> reference_{};  ///< the last configuration where every dot was found
+  bool initialised_ = false;
+  TrackingStatus status_ = TrackingStatus::not_initialised;
+};
+
+template <int N> using DotTrackerf = DotTracker<float, N>;
+template <int N> using DotTrackerd = DotTracker<double, N>;
+using FourDotTrackerf = DotTracker<float, 4>;
+using FourDotTrackerd = DotTracker<double, 4>;
+
+}  // namespace ibvs::vision

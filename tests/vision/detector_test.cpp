@@ -1,0 +1,282 @@
+// Gray images, PGM, Otsu, blob detection: exact moments on hand-drawn blobs, sub-pixel accuracy
+// against the renderer's truth over random poses, sizes, contrasts and positions, degenerate frames.
+#include <cmath>
+#include <sstream>
+#include <vector>
+
+#include <ibvs/vision/blob_detector.hpp>
+#include <ibvs/vision/pgm.hpp>
+
+#include "allocation_counter.hpp"
+#include "vision_test_support.hpp"
+
+namespace ibvs::test {
+namespace {
+
+using namespace ibvs::vision;
+
+TEST(GrayImage, ViewHonoursStrideAndRectClips) {
+  std::vector<std::uint8_t> buffer(5 * 3, 0);
+  for (int y = 0; y < 3; ++y)
+    for (int x = 0; x < 5; ++x) buffer[std::size_t(y * 5 + x)] = std::uint8_t(10 * y + x);
+  const GrayImageView v(buffer.data(), 3, 3, 5);
+  EXPECT_TRUE(v.valid());
+  EXPECT_EQ(v.at(2, 1), 12);
+  EXPECT_EQ(v.at(0, 2), 20);
+  EXPECT_FALSE(GrayImageView(buffer.data(), 6, 2, 5).valid());  // stride < width
+  EXPECT_FALSE(GrayImageView(nullptr, 3, 3, 3).valid());
+  const Rect r = Rect{-2, 1, 4, 10}.clipped_to(v.bounds());
+  EXPECT_EQ(r.x, 0);
+  EXPECT_EQ(r.y, 1);
+  EXPECT_EQ(r.width, 2);
+  EXPECT_EQ(r.height, 2);
+  EXPECT_TRUE((Rect{10, 10, 3, 3}.clipped_to(v.bounds()).empty()));
+}
+
+TEST(Pgm, BinaryRoundTripOfAStridedView) {
+  GrayImage padded(7, 4);
+  for (int y = 0; y < 4; ++y)
+    for (int x = 0; x < 7; ++x) padded.at(x, y) = std::uint8_t(x < 5 ? 30 * y + x : 255);
+  const GrayImageView view(padded.data(), 5, 4, 7);
+  std::stringstream io;
+  ASSERT_EQ(write_pgm(io, view), PgmStatus::ok);
+  GrayImage back;
+  ASSERT_EQ(read_pgm(io, back), PgmStatus::ok);
+  ASSERT_EQ(back.width(), 5);
+  ASSERT_EQ(back.height(), 4);
+  for (int y = 0; y < 4; ++y)
+    for (int x = 0; x < 5; ++x) EXPECT_EQ(back.at(x, y), view.at(x, y));
+}
+
+TEST(Pgm, AsciiWithCommentsAndMaxvalRescaling) {
+  std::stringstream io("P2\n# a comment\n3 1\n# another\n15\n0 15 5\n");
+  GrayImage img;
+  ASSERT_EQ(read_pgm(io, img), PgmStatus::ok);
+  EXPECT_EQ(img.at(0, 0), 0);
+  EXPECT_EQ(img.at(1, 0), 255);
+  EXPECT_EQ(img.at(2, 0), 85);
+}
+
+TEST(Pgm, BadFilesGiveNamedStatuses) {
+  GrayImage img;
+  std::stringstream a("P6\n1 1\n255\nabc");
+  EXPECT_EQ(read_pgm(a, img), PgmStatus::not_pgm);
+  std::stringstream b("P5\n4 4\n255\nab");
+  EXPECT_EQ(read_pgm(b, img), PgmStatus::truncated);
+  std::stringstream c("P5\n4 4\n65535\n");
+  EXPECT_EQ(read_pgm(c, img), PgmStatus::unsupported_depth);
+  std::stringstream d("P5\n0 4\n255\n");
+  EXPECT_EQ(read_pgm(d, img), PgmStatus::bad_header);
+  EXPECT_EQ(read_pgm("/nonexistent/frame.pgm", img), PgmStatus::cannot_open);
+}
+
+TEST(Otsu, SplitsTwoModesAndRefusesOne) {
+  Histogram h{};
+  h[40] = 300, h[45] = 100, h[200] = 500, h[210] = 50;
+  const OtsuSplit s = otsu(h);
+  EXPECT_GE(s.threshold, 45);
+  EXPECT_LT(s.threshold, 200);
+  EXPECT_NEAR(s.dark_mean, (40.0 * 300 + 45.0 * 100) / 400, 1e-9);
+  Histogram one{};
+  one[77] = 1000;
+  EXPECT_EQ(otsu(one).threshold, -1);
+}
+
+template <class S> class Detector : public ::testing::Test {};
+TYPED_TEST_SUITE(Detector, Scalars);
+
+GrayImage filled(int w, int h, std::uint8_t v) { return GrayImage(w, h, v); }
+
+TYPED_TEST(Detector, ExactMomentsOfARectangleAndOfAnLShape) {
+  using S = TypeParam;
+  GrayImage img = filled(40, 30, 220);
+  for (int y = 5; y < 12; ++y)
+    for (int x = 8; x < 19; ++x) img.at(x, y) = 20;  // 11 × 7 rectangle
+  BlobDetector<S> det({.threshold_mode = ThresholdMode::fixed, .threshold = 128, .min_ellipse_fit = 0.5}, 64);
+  ASSERT_EQ(det.detect(img.view()), DetectionStatus::ok);
+  ASSERT_EQ(det.blobs().size(), 1u);
+  const Blob<S>& b = det.blobs()[0];
+  EXPECT_EQ(b.area, 77);
+  EXPECT_EQ(b.box.x, 8);
+  EXPECT_EQ(b.box.y, 5);
+  EXPECT_EQ(b.box.width, 11);
+  EXPECT_EQ(b.box.height, 7);
+  EXPECT_NEAR(b.binary_centre.x(), 13.0, 1e-5);
+  EXPECT_NEAR(b.binary_centre.y(), 8.0, 1e-5);
+  EXPECT_NEAR(b.mu20, 121.0 / 12, 1e-4);  // a w×h rectangle: μ20/A = w²/12
+  EXPECT_NEAR(b.mu02, 49.0 / 12, 1e-4);
+  EXPECT_NEAR(b.mu11, 0.0, 1e-4);
+  EXPECT_NEAR(b.centre.x(), 13.0, 1e-4);  // two-level image: the weighted centre is exact too
+  EXPECT_NEAR(b.centre.y(), 8.0, 1e-4);
+  EXPECT_NEAR(b.contrast, 200.0, 1e-3);
+}
+
+TYPED_TEST(Detector, RunsThatMeetLowerDownAreOneComponent) {
+  using S = TypeParam;
+  // A U: two columns joined by a bottom bar, and a separate diagonal pair (8-connected).
+  GrayImage img = filled(30, 20, 255);
+  for (int y = 3; y < 12; ++y) img.at(4, y) = img.at(5, y) = img.at(12, y) = img.at(13, y) = 0;
+  for (int x = 4; x < 14; ++x) img.at(x, 12) = img.at(x, 13) = 0;
+  for (int k = 0; k < 4; ++k) img.at(20 + k, 4 + k) = img.at(21 + k, 4 + k) = 0;
+  BlobDetector<S> det({.threshold_mode = ThresholdMode::fixed, .min_area = 1, .max_aspect = 100,
+                       .min_ellipse_fit = 0.0},
+                      64);
+  ASSERT_EQ(det.detect(img.view()), DetectionStatus::ok);
+  ASSERT_EQ(det.blobs().size(), 2u);
+  int areas[2] = {det.blobs()[0].area, det.blobs()[1].area};
+  std::sort(areas, areas + 2);
+  EXPECT_EQ(areas[0], 8);
+  EXPECT_EQ(areas[1], 9 * 4 + 20);
+}
+
+TYPED_TEST(Detector, LightOnDarkAndShapeFilters) {
+  using S = TypeParam;
+  GrayImage img = filled(60, 40, 10);
+  for (int y = 10; y < 20; ++y)
+    for (int x = 5; x < 15; ++x)
+      if ((x - 9.5) * (x - 9.5) + (y - 14.5) * (y - 14.5) <= 20) img.at(x, y) = 240;  // a disc
+  for (int x = 25; x < 55; ++x) img.at(x, 30) = img.at(x, 31) = 240;  // a long bar
+  BlobDetector<S> det({.polarity = Polarity::light_on_dark}, 64);
+  ASSERT_EQ(det.detect(img.view()), DetectionStatus::ok);
+  ASSERT_EQ(det.blobs().size(), 1u);  // the bar fails the aspect filter
+  EXPECT_NEAR(det.blobs()[0].centre.x(), 9.5, 1e-3);
+  EXPECT_NEAR(det.blobs()[0].centre.y(), 14.5, 1e-3);
+  EXPECT_GT(det.blobs()[0].ellipse_fit, S(0.9));
+}
+
+// The accuracy targets of issue 4, over random tilts up to 45°, radii, contrasts 80-140 gray
+// levels and sub-pixel positions. Each property is an RMS over a batch of 12 frames.
+template <class S> double batch_rms(const std::vector<DotSceneParams>& batch, double noise, double blur = 0,
+                                    double gradient = 0) {
+  DetectorConfig config;
+  config.refine_margin = 2 + int(std::ceil(2 * blur));
+  BlobDetector<S> det(config, 128);
+  double sum = 0;
+  for (const DotSceneParams& p : batch) {
+    const DotScene scene = render_dot_scene(p, noise, blur, gradient);
+    const DetectionStatus st = det.detect(scene.image.view());
+    RC_ASSERT(st == DetectionStatus::ok);
+    RC_ASSERT(det.blobs().size() == 1u);
+    sum += (det.blobs()[0].centre.template cast<double>() - scene.truth.image_centroid).squaredNorm();
+  }
+  return std::sqrt(sum / double(batch.size()));
+}
+
+TYPED_TEST(Detector, NoiseFreeDotsOfRadius4To16AreWithin005PixelRms) {
+  EXPECT_TRUE(rc::check([] {
+    const auto batch = *rc::gen::container<std::vector<DotSceneParams>>(12, dot_scene_params(4, 16, 45));
+    const double rms = batch_rms<TypeParam>(batch, 0.0);
+    RC_ASSERT(rms <= 0.05);
+  }));
+}
+
+TYPED_TEST(Detector, DotsOfRadius4WithNoiseSigma5AreWithin008PixelRms) {
+  EXPECT_TRUE(rc::check([] {
+    const auto batch = *rc::gen::container<std::vector<DotSceneParams>>(12, dot_scene_params(4, 4, 45));
+    const double rms = batch_rms<TypeParam>(batch, 5.0);
+    RC_ASSERT(rms <= 0.08);
+  }));
+}
+
+TYPED_TEST(Detector, BlurAndIlluminationGradientKeepTheCentreWithin01PixelRms) {
+  EXPECT_TRUE(rc::check([] {
+    const auto batch = *rc::gen::container<std::vector<DotSceneParams>>(12, dot_scene_params(4, 12, 45));
+    const double blur = *test::real(0.3, 1.0);
+    // 0.4 %/px: ±7 % over the frame, ±3 % over the dot's box (a whole-frame gradient of 30 % over
+    // 640 px is 0.05 %/px); much more and Otsu over the whole frame splits the background.
+    const double rms = batch_rms<TypeParam>(batch, 2.0, blur, 0.004);
+    RC_ASSERT(rms <= 0.1);
+  }));
+}
+
+TYPED_TEST(Detector, DegenerateFramesGiveAClearStatus) {
+  using S = TypeParam;
+  BlobDetector<S> det({}, 64, 16);
+  const GrayImage black = filled(32, 24, 0), white = filled(32, 24, 255);
+  EXPECT_EQ(det.detect(black.view()), DetectionStatus::uniform_region);
+  EXPECT_EQ(det.detect(white.view()), DetectionStatus::uniform_region);
+  EXPECT_TRUE(det.blobs().empty());
+  BlobDetector<S> fixed({.threshold_mode = ThresholdMode::fixed}, 64, 16);
+  EXPECT_EQ(fixed.detect(black.view()), DetectionStatus::no_blob);  // one component touching the border
+  EXPECT_EQ(fixed.detect(white.view()), DetectionStatus::no_blob);
+  GrayImage single = filled(32, 24, 255);
+  single.at(10, 10) = 0;
+  EXPECT_EQ(det.detect(single.view()), DetectionStatus::no_blob);  // area 1 < min_area
+  EXPECT_EQ(det.detect(GrayImageView(nullptr, 32, 24, 32)), DetectionStatus::invalid_image);
+  EXPECT_EQ(det.detect(GrayImageView(white.data(), 32, 24, 16)), DetectionStatus::invalid_image);
+  EXPECT_EQ(det.detect(white.view(), Rect{100, 100, 10, 10}), DetectionStatus::empty_region);
+  EXPECT_EQ(BlobDetector<S>({}, 16).detect(white.view()), DetectionStatus::region_too_wide);
+  GrayImage checker = filled(32, 24, 255);
+  for (int y = 0; y < 24; y += 2)
+    for (int x = 0; x < 32; x += 2) checker.at(x, y) = 0;
+  EXPECT_EQ(det.detect(checker.view()), DetectionStatus::too_many_components);  // 16-entry table
+  GrayImage tiny = filled(1, 1, 0);
+  EXPECT_EQ(det.detect(tiny.view()), DetectionStatus::uniform_region);
+}
+
+TYPED_TEST(Detector, StrideLargerThanWidthIgnoresThePadding) {
+  using S = TypeParam;
+  // A 40×30 frame in rows of 64 bytes; the padding holds dark "dots" that must not be seen.
+  std::vector<std::uint8_t> buffer(64 * 30, 0);
+  for (int y = 0; y < 30; ++y)
+    for (int x = 0; x < 40; ++x) buffer[std::size_t(y * 64 + x)] = 230;
+  for (int y = 12; y < 18; ++y)
+    for (int x = 20; x < 26; ++x) buffer[std::size_t(y * 64 + x)] = 30;
+  BlobDetector<S> det({.min_ellipse_fit = 0.5}, 64);
+  const GrayImageView view(buffer.data(), 40, 30, 64);
+  ASSERT_EQ(det.detect(view), DetectionStatus::ok);
+  ASSERT_EQ(det.blobs().size(), 1u);
+  EXPECT_NEAR(det.blobs()[0].centre.x(), 22.5, 1e-4);
+  EXPECT_NEAR(det.blobs()[0].centre.y(), 14.5, 1e-4);
+}
+
+TYPED_TEST(Detector, ABlobCutByTheRegionEdgeIsRejected) {
+  using S = TypeParam;
+  GrayImage img = filled(40, 40, 230);
+  for (int y = 15; y < 22; ++y)
+    for (int x = 15; x < 22; ++x) img.at(x, y) = 20;
+  BlobDetector<S> det({.min_ellipse_fit = 0.5}, 64);
+  EXPECT_EQ(det.detect(img.view(), Rect{18, 0, 22, 40}), DetectionStatus::no_blob);
+  EXPECT_EQ(det.detect(img.view(), Rect{10, 10, 20, 20}), DetectionStatus::ok);
+}
+
+TYPED_TEST(Detector, LocalThresholdSurvivesAnIlluminationGradientThatDefeatsOtsu) {
+  using S = TypeParam;
+  // The wall target from 1.5 m with the gain going from 0.74 at the left edge to 1.26 at the right.
+  sim::DotRenderOptions<double> o;
+  o.background = 205, o.dot = 35, o.noise_sigma = 2, o.gradient_u = 0.0008;
+  const auto target = wall_target();
+  std::array<sim::DotTruth<double>, 4> truth{};
+  vision::GrayImage img(640, 480);
+  sim::DotRenderer<double>(o).render(img.mutable_view(), vga_intrinsics(), robot_camera(0.5, 0.05, 0),
+                                     Eigen::Vector3d::UnitX(), target, truth);
+  BlobDetector<S> otsu_detector({}, 640);
+  otsu_detector.detect(img.view());
+  EXPECT_LT(otsu_detector.blobs().size(), 4u);  // Otsu splits the shaded background instead
+  BlobDetector<S> local({.threshold_mode = ThresholdMode::local}, 640, 8192, 64, 480);
+  ASSERT_EQ(local.detect(img.view()), DetectionStatus::ok);
+  ASSERT_EQ(local.blobs().size(), 4u);
+  for (const auto& t : truth) {
+    double best = 1e9;
+    for (const Blob<S>& b : local.blobs())
+      best = std::min(best, (b.centre.template cast<double>() - t.image_centroid).norm());
+    EXPECT_LT(best, 0.1);
+  }
+  EXPECT_EQ((BlobDetector<S>({.threshold_mode = ThresholdMode::local}, 640, 8192, 64, 200).detect(img.view())),
+            DetectionStatus::region_too_tall);
+}
+
+TYPED_TEST(Detector, DetectionAllocatesNothing) {
+  using S = TypeParam;
+  const DotScene scene = render_dot_scene({8, 0.3, 1, 2, 0.1, -0.2, 200, 120, 3}, 3.0);
+  BlobDetector<S> det({}, 128);
+  ASSERT_EQ(det.detect(scene.image.view()), DetectionStatus::ok);
+  BlobDetector<S> local({.threshold_mode = ThresholdMode::local}, 128);
+  AllocationCounter counter;
+  for (int k = 0; k < 10; ++k) det.detect(scene.image.view()), local.detect(scene.image.view());
+  EXPECT_EQ(counter.count(), 0u);
+  EXPECT_EQ(local.blobs().size(), 1u);
+}
+
+}  // namespace
+}  // namespace ibvs::test

@@ -1,0 +1,288 @@
+// Four-dot ordering and tracking on rendered sequences of a robot approaching the wall target:
+// identity through the approach and fast rotation, a hidden dot lost then recovered, a distractor
+// never taken for a dot, a dot leaving the image lost, degenerate frames, no allocation per step.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numeric>
+#include <vector>
+
+#include <ibvs/vision/dot_ordering.hpp>
+#include <ibvs/vision/dot_tracker.hpp>
+
+#include "allocation_counter.hpp"
+#include "vision_test_support.hpp"
+
+namespace ibvs::test {
+namespace {
+
+using namespace ibvs::vision;
+
+template <class S> class Ordering : public ::testing::Test {};
+TYPED_TEST_SUITE(Ordering, Scalars);
+
+TYPED_TEST(Ordering, RecoversTheDesiredOrderOfARotatedScaledShuffledSet) {
+  using S = TypeParam;
+  EXPECT_TRUE(rc::check([] {
+    const std::array<Vec2<S>, 4> desired{Vec2<S>(S(200), S(140)), Vec2<S>(S(420), S(150)), Vec2<S>(S(410), S(330)),
+                                         Vec2<S>(S(220), S(340))};
+    const double angle = *test::real(-0.6, 0.6);  // < 45°: the ordering's assumption for a square
+    const double scale = *test::real(0.3, 3.0);
+    const Eigen::Vector2d shift = *vector_in<2>(-200, 200);
+    const auto noise = *rc::gen::container<std::vector<double>>(8, test::real(-3, 3));
+    std::array<int, 4> perm{0, 1, 2, 3};
+    const int shuffles = *rc::gen::inRange(0, 24);
+    for (int k = 0; k < shuffles; ++k) std::next_permutation(perm.begin(), perm.end());
+    std::array<Vec2<S>, 4> seen{};
+    const Eigen::Rotation2D<double> rot(angle);
+    for (std::size_t j = 0; j < 4; ++j) {
+      const Eigen::Vector2d p = scale * (rot * (desired[j].template cast<double>() - Eigen::Vector2d(310, 240))) +
+                                Eigen::Vector2d(310, 240) + shift +
+                                Eigen::Vector2d(noise[2 * j], noise[2 * j + 1]);
+      seen[std::size_t(perm[j])] = p.cast<S>();
+    }
+    const std::array<int, 4> order = order_by_angle<S, 4>(seen, desired);
+    for (std::size_t j = 0; j < 4; ++j) RC_ASSERT(order[j] == perm[j]);
+  }));
+}
+
+TYPED_TEST(Ordering, SimilarityFitIsExactOnASimilarity) {
+  using S = TypeParam;
+  const std::array<Vec2<S>, 4> ref{Vec2<S>(S(0), S(0)), Vec2<S>(S(10), S(0)), Vec2<S>(S(10), S(10)), Vec2<S>(S(0), S(10))};
+  std::array<Vec2<S>, 4> cur{};
+  const std::complex<S> a = std::polar(S(1.7), S(0.4)), b(S(5), S(-3));
+  for (std::size_t i = 0; i < 4; ++i) {
+    const std::complex<S> z = a * std::complex<S>(ref[i].x(), ref[i].y()) + b;
+    cur[i] = Vec2<S>(z.real(), z.imag());
+  }
+  const std::array<bool, 4> use{true, true, false, true};
+  const Similarity<S> sim = fit_similarity(ref, cur, use);
+  ASSERT_TRUE(sim.valid);
+  EXPECT_NEAR(std::abs(sim.a - a), 0, 1e-4);
+  EXPECT_NEAR(std::abs(sim.b - b), 0, 1e-3);
+  EXPECT_NEAR(sim.rms_residual, 0, 1e-3);
+  EXPECT_TRUE(near(sim.apply(ref[2]), cur[2], 1e-4));
+  EXPECT_FALSE((fit_similarity(ref, cur, std::array<bool, 4>{true, false, false, false}).valid));
+}
+
+/// A rendered 640×480 sequence of the wall target, with its truth.
+struct Sequence {
+  std::vector<vision::GrayImage> frames;
+  std::vector<std::array<sim::DotTruth<double>, 4>> truth;
+};
+
+struct Shot {
+  double x, y, theta, roll = 0;
+  std::array<bool, 4> hidden{};
+  bool distractor_near_dot1 = false;
+};
+
+Sequence render(const std::vector<Shot>& shots, double noise = 2.0) {
+  sim::DotRenderOptions<double> o;
+  o.background = 210, o.dot = 40, o.noise_sigma = noise;
+  sim::DotRenderer<double> renderer(o, 11);
+  const auto target = wall_target();
+  Sequence seq;
+  for (const Shot& s : shots) {
+    std::array<sim::Disc<double>, 4> discs = target;
+    std::array<sim::DotTruth<double>, 4> truth{};
+    const sim::CameraPose<double> pose = robot_camera(s.x, s.y, s.theta, s.roll);
+    // Truth first, of every disc; then the frame without the hidden ones.
+    vision::GrayImage img(640, 480);
+    renderer.render(img.mutable_view(), vga_intrinsics(), pose, Eigen::Vector3d::UnitX(), discs, truth);
+    for (std::size_t i = 0; i < 4; ++i)
+      if (s.hidden[i]) discs[i].radius = 0;
+    std::vector<sim::ImageBlob<double>> distractors;
+    if (s.distractor_near_dot1) {
+      const double r = truth[1].semi_major;
+      distractors.push_back({truth[1].image_centroid + Eigen::Vector2d(0, 3.2 * r), 0.8 * r, 40});
+    }
+    std::array<sim::DotTruth<double>, 4> unused{};
+    renderer.render(img.mutable_view(), vga_intrinsics(), pose, Eigen::Vector3d::UnitX(), discs, unused, distractors);
+    seq.frames.push_back(std::move(img));
+    seq.truth.push_back(truth);
+  }
+  return seq;
+}
+
+/// The image of the target from the desired pose (0.5 m in front of the wall, centred).
+template <class S> std::array<Vec2<S>, 4> desired_pixels() {
+  const auto target = wall_target();
+  std::array<sim::DotTruth<double>, 4> truth{};
+  vision::GrayImage img(640, 480);
+  sim::DotRenderer<double>().render(img.mutable_view(), vga_intrinsics(), robot_camera(1.5, 0, 0),
+                                    Eigen::Vector3d::UnitX(), target, truth);
+  std::array<Vec2<S>, 4> d{};
+  for (std::size_t i = 0; i < 4; ++i) d[i] = truth[i].projected_centre.cast<S>();
+  return d;
+}
+
+/// Runs the tracker on the sequence and checks each frame: a tracked dot is its own dot (within
+/// `tol` of its truth), a hidden or cut dot is lost. Returns the statuses per frame.
+template <class S>
+std::vector<std::array<DotStatus, 4>> run(DotTracker<S, 4>& tracker, const Sequence& seq, const std::vector<Shot>& shots,
+                                          double tol = 0.3) {
+  std::vector<std::array<DotStatus, 4>> statuses;
+  EXPECT_EQ(tracker.initialise(seq.frames[0].view(), desired_pixels<S>()), InitStatus::ok);
+  for (std::size_t f = 0; f < seq.frames.size(); ++f) {
+    tracker.track(seq.frames[f].view());
+    std::array<DotStatus, 4> st{};
+    for (std::size_t i = 0; i < 4; ++i) {
+      st[i] = tracker.dot(int(i)).status;
+      if (st[i] == DotStatus::tracked) {
+        EXPECT_FALSE(shots[f].hidden[i]) << "frame " << f << " dot " << i << " is hidden but reported tracked";
+        EXPECT_TRUE(seq.truth[f][i].inside_image) << "frame " << f << " dot " << i;
+        const double e = (tracker.dot(int(i)).centre.template cast<double>() - seq.truth[f][i].image_centroid).norm();
+        EXPECT_LT(e, tol) << "frame " << f << " dot " << i;
+      }
+    }
+    statuses.push_back(st);
+  }
+  return statuses;
+}
+
+std::vector<Shot> approach(int frames) {
+  std::vector<Shot> shots;
+  for (int k = 0; k < frames; ++k) {
+    const double s = double(k) / (frames - 1);
+    shots.push_back({1.3 * s, 0.25 * (1 - s), -0.12 * (1 - s)});
+  }
+  return shots;
+}
+
+template <class S> class Tracking : public ::testing::Test {};
+TYPED_TEST_SUITE(Tracking, Scalars);
+
+TYPED_TEST(Tracking, IdentityKeptThroughTheWholeApproach) {
+  using S = TypeParam;
+  const std::vector<Shot> shots = approach(40);
+  const Sequence seq = render(shots);
+  DotTracker<S, 4> tracker({}, 640);
+  const auto statuses = run(tracker, seq, shots);
+  for (const auto& st : statuses)
+    for (DotStatus d : st) EXPECT_EQ(d, DotStatus::tracked);
+  EXPECT_EQ(tracker.status(), TrackingStatus::all_tracked);
+  // Dots grow from radius ~8 px to ~21 px over the approach: sizes really changed.
+  EXPECT_GT(seq.truth.back()[0].semi_major, 2.5 * seq.truth.front()[0].semi_major);
+}
+
+TYPED_TEST(Tracking, IdentityKeptThroughFastRotation) {
+  using S = TypeParam;
+  // Yaw swinging ±0.25 rad (up to 27 px/frame of image motion) while the camera rolls by up to
+  // 6°/frame: each dot's neighbour is > 80 px away, identity must still hold.
+  std::vector<Shot> shots;
+  for (int k = 0; k < 60; ++k)
+    shots.push_back({0.6, 0.05, 0.25 * std::sin(k * 0.18), 0.9 * std::sin(k * 0.12)});
+  const Sequence seq = render(shots);
+  DotTracker<S, 4> tracker({}, 640);
+  const auto statuses = run(tracker, seq, shots);
+  int tracked = 0;
+  for (const auto& st : statuses)
+    for (DotStatus d : st) tracked += d == DotStatus::tracked;
+  EXPECT_EQ(tracked, 60 * 4);
+}
+
+TYPED_TEST(Tracking, AHiddenDotIsLostThenRecovered) {
+  using S = TypeParam;
+  std::vector<Shot> shots = approach(40);
+  for (int k = 12; k < 22; ++k) shots[std::size_t(k)].hidden[2] = true;
+  const Sequence seq = render(shots);
+  DotTracker<S, 4> tracker({}, 640);
+  const auto statuses = run(tracker, seq, shots);
+  for (int k = 12; k < 22; ++k) EXPECT_EQ(statuses[std::size_t(k)][2], DotStatus::lost) << k;
+  for (int k = 22; k < 40; ++k)
+    for (DotStatus d : statuses[std::size_t(k)]) EXPECT_EQ(d, DotStatus::tracked) << k;
+}
+
+TYPED_TEST(Tracking, ADistractorNearADotIsNotTakenForIt) {
+  using S = TypeParam;
+  std::vector<Shot> shots = approach(40);
+  for (Shot& s : shots) s.distractor_near_dot1 = true;
+  for (int k = 15; k < 25; ++k) shots[std::size_t(k)].hidden[1] = true;  // the dot goes, its neighbour stays
+  const Sequence seq = render(shots);
+  DotTracker<S, 4> tracker({}, 640);
+  const auto statuses = run(tracker, seq, shots);
+  for (int k = 0; k < 15; ++k) EXPECT_EQ(statuses[std::size_t(k)][1], DotStatus::tracked) << k;
+  for (int k = 15; k < 25; ++k) EXPECT_EQ(statuses[std::size_t(k)][1], DotStatus::lost) << k;
+  for (int k = 25; k < 40; ++k) EXPECT_EQ(statuses[std::size_t(k)][1], DotStatus::tracked) << k;
+}
+
+TYPED_TEST(Tracking, ADotLeavingTheImageIsLost) {
+  using S = TypeParam;
+  // Turning left at 1 m from the wall: the right-hand dots (1, 2) slide out of the right edge.
+  std::vector<Shot> shots;
+  for (int k = 0; k < 40; ++k) shots.push_back({1.0, 0.0, 0.012 * k});
+  const Sequence seq = render(shots);
+  DotTracker<S, 4> tracker({}, 640);
+  const auto statuses = run(tracker, seq, shots);
+  ASSERT_FALSE(seq.truth.back()[1].inside_image);
+  EXPECT_EQ(statuses.back()[1], DotStatus::lost);
+  EXPECT_EQ(statuses.back()[2], DotStatus::lost);
+  EXPECT_EQ(statuses.back()[0], DotStatus::tracked);
+  EXPECT_EQ(statuses.back()[3], DotStatus::tracked);
+  EXPECT_EQ(tracker.status(), TrackingStatus::some_lost);
+}
+
+TYPED_TEST(Tracking, DegenerateFramesGiveAClearStatus) {
+  using S = TypeParam;
+  const std::vector<Shot> shots = approach(3);
+  const Sequence seq = render(shots);
+  DotTracker<S, 4> tracker({}, 640);
+  EXPECT_EQ(tracker.track(seq.frames[0].view()), TrackingStatus::not_initialised);
+  const vision::GrayImage black(640, 480, 0), white(640, 480, 255), tiny(6, 5, 128);
+  EXPECT_EQ(tracker.initialise(black.view(), desired_pixels<S>()), InitStatus::too_few_dots);
+  ASSERT_EQ(tracker.initialise(seq.frames[0].view(), desired_pixels<S>()), InitStatus::ok);
+  EXPECT_EQ(tracker.track(black.view()), TrackingStatus::all_lost);
+  EXPECT_EQ(tracker.track(white.view()), TrackingStatus::all_lost);
+  EXPECT_EQ(tracker.track(tiny.view()), TrackingStatus::all_lost);  // smaller than any window
+  EXPECT_EQ(tracker.track(GrayImageView(nullptr, 640, 480, 640)), TrackingStatus::invalid_image);
+  EXPECT_EQ(tracker.track(GrayImageView(white.data(), 640, 480, 320)), TrackingStatus::invalid_image);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(tracker.dot(i).status, DotStatus::lost);
+  // Everything lost: the next good frame is re-detected in full and matched to the last set.
+  EXPECT_EQ(tracker.track(seq.frames[1].view()), TrackingStatus::all_tracked);
+  for (std::size_t i = 0; i < 4; ++i)
+    EXPECT_LT((tracker.dot(int(i)).centre.template cast<double>() - seq.truth[1][i].image_centroid).norm(), 0.3);
+  DotTracker<S, 4> narrow({}, 320);
+  EXPECT_EQ(narrow.initialise(seq.frames[0].view(), desired_pixels<S>()), InitStatus::frame_too_wide);
+  // A frame with three dots cannot start the tracker.
+  std::vector<Shot> three = approach(1);
+  three[0].hidden[3] = true;
+  EXPECT_EQ(tracker.initialise(render(three).frames[0].view(), desired_pixels<S>()), InitStatus::too_few_dots);
+}
+
+TYPED_TEST(Tracking, StrideLargerThanWidthTracksTheSame) {
+  using S = TypeParam;
+  const std::vector<Shot> shots = approach(5);
+  const Sequence seq = render(shots);
+  DotTracker<S, 4> a({}, 640), b({}, 640);
+  ASSERT_EQ(a.initialise(seq.frames[0].view(), desired_pixels<S>()), InitStatus::ok);
+  std::vector<std::uint8_t> padded(700 * 480, 0);  // dark padding: it would be a blob if read
+  for (const vision::GrayImage& f : seq.frames) {
+    for (int y = 0; y < 480; ++y) std::copy(f.data() + y * 640, f.data() + (y + 1) * 640, padded.data() + y * 700);
+    const GrayImageView v(padded.data(), 640, 480, 700);
+    if (!b.initialised()) {
+      ASSERT_EQ(b.initialise(v, desired_pixels<S>()), InitStatus::ok);
+    }
+    a.track(f.view());
+    b.track(v);
+    for (int i = 0; i < 4; ++i) EXPECT_EQ(a.dot(i).centre, b.dot(i).centre);
+  }
+}
+
+TYPED_TEST(Tracking, ATrackingStepAllocatesNothing) {
+  using S = TypeParam;
+  std::vector<Shot> shots = approach(30);
+  for (int k = 10; k < 15; ++k) shots[std::size_t(k)].hidden[0] = true;  // the re-detection path too
+  shots[20].hidden = {true, true, true, false};                          // and the full-frame one
+  const Sequence seq = render(shots);
+  DotTracker<S, 4> tracker({}, 640);
+  ASSERT_EQ(tracker.initialise(seq.frames[0].view(), desired_pixels<S>()), InitStatus::ok);
+  AllocationCounter counter;
+  int all = 0;
+  for (const vision::GrayImage& f : seq.frames) all += tracker.track(f.view()) == TrackingStatus::all_tracked;
+  EXPECT_EQ(counter.count(), 0u);
+  EXPECT_EQ(all, 30 - 5 - 1);
+}
+
+}  // namespace
+}  // namespace ibvs::test

@@ -1,0 +1,93 @@
+// Rendered scenes for the vision tests: one disc seen from a random pose, and a four-dot target
+// on a wall seen by a camera that moves along a path.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+
+#include <Eigen/Geometry>
+
+#include <ibvs/sim/dot_renderer.hpp>
+#include <ibvs/vision/gray_image.hpp>
+
+#include "test_support.hpp"
+
+namespace ibvs::test {
+
+/// What a random single-dot scene is made of; drawn by rapidcheck.
+struct DotSceneParams {
+  double radius_px;   ///< image radius for a fronto-parallel view
+  double tilt;        ///< [rad] optical axis to plane normal
+  double azimuth, roll;
+  double du, dv;      ///< sub-pixel principal point offset [pixel]
+  double background;  ///< gray level
+  double contrast;    ///< dot darker than the background by this
+  std::uint32_t seed;
+};
+
+inline rc::Gen<DotSceneParams> dot_scene_params(double rmin, double rmax, double max_tilt_deg) {
+  return rc::gen::apply(
+      [](double r, double tilt, double az, double roll, double du, double dv, double bg, double c, std::uint32_t seed) {
+        return DotSceneParams{r, tilt, az, roll, du, dv, bg, c, seed};
+      },
+      real(rmin, rmax), real(0, max_tilt_deg * M_PI / 180), real(0, 2 * M_PI), real(0, 2 * M_PI), real(-0.5, 0.5),
+      real(-0.5, 0.5), real(150, 230), real(80, 140), rc::gen::arbitrary<std::uint32_t>());
+}
+
+struct DotScene {
+  vision::GrayImage image;
+  sim::DotTruth<double> truth;
+};
+
+/// A disc of 2 cm on the plane z = 0, camera at the depth giving radius_px with f = 600 px.
+inline DotScene render_dot_scene(const DotSceneParams& p, double noise_sigma, double blur_sigma = 0,
+                                 double gradient = 0) {
+  const double f = 600, R = 0.02, Z = f * R / p.radius_px;
+  const int size = int(2 * std::ceil(p.radius_px * 1.6)) + 24;
+  const Intrinsics<double> K{f, f, size / 2.0 + p.du, size / 2.0 + p.dv};
+  const Eigen::Vector3d P = Z * Eigen::Vector3d(std::sin(p.tilt) * std::cos(p.azimuth),
+                                                std::sin(p.tilt) * std::sin(p.azimuth), std::cos(p.tilt));
+  const Eigen::Vector3d z = (-P).normalized();
+  const Eigen::Vector3d helper = std::abs(z.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d x = Eigen::AngleAxisd(p.roll, z) * z.cross(helper).normalized();
+  Eigen::Matrix3d Rm;
+  Rm << x, z.cross(x), z;
+  sim::DotRenderOptions<double> o;
+  o.background = p.background;
+  o.dot = p.background - p.contrast;
+  o.noise_sigma = noise_sigma;
+  o.blur_sigma = blur_sigma;
+  o.gradient_u = gradient;
+  o.gradient_v = -0.5 * gradient;
+  sim::DotRenderer<double> renderer(o, p.seed);
+  DotScene scene;
+  scene.image.resize(size, size);
+  const sim::Disc<double> disc{Eigen::Vector3d::Zero(), R};
+  renderer.render(scene.image.mutable_view(), K, {Rm, P}, Eigen::Vector3d::UnitZ(), {&disc, 1}, {&scene.truth, 1});
+  return scene;
+}
+
+/// Four discs (radius 2.5 cm) at the corners of a 0.3 m square on the wall x = 2 m of a world
+/// frame (x forward, y left, z up), centred at height 0.3 m.
+inline std::array<sim::Disc<double>, 4> wall_target() {
+  const double h = 0.15, X = 2.0, Zc = 0.3, r = 0.025;
+  return {{{{X, h, Zc + h}, r}, {{X, -h, Zc + h}, r}, {{X, -h, Zc - h}, r}, {{X, h, Zc - h}, r}}};
+}
+
+/// The camera on a robot at (x, y, θ) looking forward at height 0.3 m, rolled by `roll` about
+/// its optical axis: rotation columns are the camera's x right, y down, z forward in the world.
+inline sim::CameraPose<double> robot_camera(double x, double y, double theta, double roll = 0) {
+  const Eigen::Vector3d forward(std::cos(theta), std::sin(theta), 0), left(-std::sin(theta), std::cos(theta), 0);
+  Eigen::Matrix3d R;
+  R << -left, -Eigen::Vector3d::UnitZ(), forward;
+  R = R * Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return {R, Eigen::Vector3d(x, y, 0.3)};
+}
+
+inline const Intrinsics<double>& vga_intrinsics() {
+  static const Intrinsics<double> K{600, 600, 319.5, 239.5};
+  return K;
+}
+
+}  // namespace ibvs::test
