@@ -38,7 +38,8 @@ sim::CameraPose<double> camera_in_world(const Scenario& sc, const Pose2<double>&
 
 struct LoopResult {
   Pose2<double> final_pose;
-  double final_error = NAN;  ///< ‖s − s*‖ in normalized coordinates, from the measured features
+  double first_error = NAN;  ///< ‖s − s*‖ in normalized coordinates, from the measured features
+  double final_error = NAN;
   int frames_incomplete = 0;
   int steps = 0;
 };
@@ -107,6 +108,7 @@ template <class S> LoopResult run_loop(const Scenario& sc, bool from_frames) {
     const Vec2<double> u = sc.robot.unicycle_from_wheels(cmd.wheels.template cast<double>());
     pose = odometry_step(pose, u(0), u(1), dt);
     r.final_error = double((s - s_star).norm());
+    if (r.steps == 0) r.first_error = r.final_error;
     ++r.steps;
   }
   r.final_pose = pose;
@@ -122,16 +124,20 @@ TYPED_TEST(ClosedLoop, RenderedFramesThroughTheTrackerConvergeLikeIdealProjectio
   const LoopResult ideal = run_loop<S>(sc, false);
   const LoopResult seen = run_loop<S>(sc, true);
   EXPECT_EQ(seen.frames_incomplete, 0);
-  // The joint law converges from this start (design.md): the error vanishes to the pixel noise...
-  EXPECT_LT(ideal.final_error, 2e-3);
-  EXPECT_LT(seen.final_error, 2e-3);  // 1 pixel = 1/600 ≈ 1.7e-3 in normalized units
+  // The joint law brings the error down by more than 30× in 20 s from this start with ideal
+  // features (it is still creeping on the lateral offset, Brockett's limit, design.md) ...
+  EXPECT_LT(ideal.final_error, ideal.first_error / 30);
+  // ... and with the features measured in rendered frames it does the same, to within a
+  // twentieth of a pixel (1 pixel = 1/600 ≈ 1.7e-3 in normalized units) ...
+  EXPECT_LT(seen.final_error, seen.first_error / 30);
+  EXPECT_NEAR(seen.final_error, ideal.final_error, 1e-4);
   // ... and the robot ends where the ideal loop puts it.
   EXPECT_NEAR(seen.final_pose.x, ideal.final_pose.x, 0.01);
   EXPECT_NEAR(seen.final_pose.y, ideal.final_pose.y, 0.01);
   EXPECT_NEAR(seen.final_pose.theta, ideal.final_pose.theta, 0.01);
-  std::printf("ideal: pose (%.4f, %.4f, %.4f) |e| %.2e; rendered: pose (%.4f, %.4f, %.4f) |e| %.2e\n",
-              ideal.final_pose.x, ideal.final_pose.y, ideal.final_pose.theta, ideal.final_error, seen.final_pose.x,
-              seen.final_pose.y, seen.final_pose.theta, seen.final_error);
+  std::printf("ideal: pose (%.4f, %.4f, %.4f) |e| %.2e -> %.2e; rendered: pose (%.4f, %.4f, %.4f) |e| %.2e -> %.2e\n",
+              ideal.final_pose.x, ideal.final_pose.y, ideal.final_pose.theta, ideal.first_error, ideal.final_error,
+              seen.final_pose.x, seen.final_pose.y, seen.final_pose.theta, seen.first_error, seen.final_error);
 }
 
 }  // namespace

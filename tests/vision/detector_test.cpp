@@ -250,18 +250,23 @@ TYPED_TEST(Detector, LocalThresholdSurvivesAnIlluminationGradientThatDefeatsOtsu
   vision::GrayImage img(640, 480);
   sim::DotRenderer<double>(o).render(img.mutable_view(), vga_intrinsics(), robot_camera(0.5, 0.05, 0),
                                      Eigen::Vector3d::UnitX(), target, truth);
+  const auto dots_found = [&](const BlobDetector<S>& det) {
+    int n = 0;
+    for (const auto& t : truth) {
+      double best = 1e9;
+      for (const Blob<S>& b : det.blobs()) best = std::min(best, (b.centre.template cast<double>() - t.image_centroid).norm());
+      n += best < 0.1;
+    }
+    return n;
+  };
   BlobDetector<S> otsu_detector({}, 640);
   otsu_detector.detect(img.view());
-  EXPECT_LT(otsu_detector.blobs().size(), 4u);  // Otsu splits the shaded background instead
+  // Otsu splits the shaded background instead: not exactly the four dots.
+  EXPECT_TRUE(otsu_detector.blobs().size() != 4u || dots_found(otsu_detector) < 4);
   BlobDetector<S> local({.threshold_mode = ThresholdMode::local}, 640, 8192, 64, 480);
   ASSERT_EQ(local.detect(img.view()), DetectionStatus::ok);
-  ASSERT_EQ(local.blobs().size(), 4u);
-  for (const auto& t : truth) {
-    double best = 1e9;
-    for (const Blob<S>& b : local.blobs())
-      best = std::min(best, (b.centre.template cast<double>() - t.image_centroid).norm());
-    EXPECT_LT(best, 0.1);
-  }
+  EXPECT_EQ(local.blobs().size(), 4u);
+  EXPECT_EQ(dots_found(local), 4);
   EXPECT_EQ((BlobDetector<S>({.threshold_mode = ThresholdMode::local}, 640, 8192, 64, 200).detect(img.view())),
             DetectionStatus::region_too_tall);
 }

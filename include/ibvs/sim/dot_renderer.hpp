@@ -208,22 +208,54 @@ template <class S> class DotRenderer {
     const Eigen::Vector3d du = R.col(0) / px, dv = R.col(1) / py;
     const Eigen::Vector3d d0 = R.col(2) - u0 * du - v0 * dv;
     const double nu = n.dot(du), nv = n.dot(dv), n0 = n.dot(d0);
+    // The ray through image point (u, v) meets the plane at tc + λ·d, relative to the disc centre.
+    const double T[3] = {tc.x(), tc.y(), tc.z()}, D0[3] = {d0.x(), d0.y(), d0.z()};
+    const double DU[3] = {du.x(), du.y(), du.z()}, DV[3] = {dv.x(), dv.y(), dv.z()};
+    const auto hit = [&](double u, double v, double& qx, double& qy, double& qz) {
+      const double nd = n0 + nu * u + nv * v;
+      if (nd == 0.0) return false;
+      const double lambda = num / nd;
+      if (!(lambda > 0)) return false;
+      qx = T[0] + lambda * (D0[0] + u * DU[0] + v * DV[0]);
+      qy = T[1] + lambda * (D0[1] + u * DU[1] + v * DV[1]);
+      qz = T[2] + lambda * (D0[2] + u * DU[2] + v * DV[2]);
+      return true;
+    };
+    const double r_disc = std::sqrt(r2);
     for (int y = box.y; y < box.bottom(); ++y) {
       double* row = buffer_.data() + static_cast<std::size_t>(y) * stride_of_buffer_;
       for (int x = box.x; x < box.right(); ++x) {
+        // The pixel's footprint on the plane is the convex image of a square, inside the circle
+        // through its farthest corner: when that circle is wholly inside or outside the disc the
+        // coverage is 1 or 0 without sampling.
+        double cx, cy, cz;
+        bool decided = false;
+        if (hit(x, y, cx, cy, cz)) {
+          double reach = 0;
+          bool all = true;
+          for (int k = 0; k < 4 && all; ++k) {
+            double px_, py_, pz_;
+            all = hit(x + ((k & 1) ? 0.5 : -0.5), y + ((k & 2) ? 0.5 : -0.5), px_, py_, pz_);
+            if (all) reach = std::max(reach, std::sqrt((px_ - cx) * (px_ - cx) + (py_ - cy) * (py_ - cy) + (pz_ - cz) * (pz_ - cz)));
+          }
+          if (all) {
+            const double dist = std::sqrt(cx * cx + cy * cy + cz * cz);
+            if (dist + reach < r_disc) {
+              row[x] = level;
+              decided = true;
+            } else if (dist - reach > r_disc) {
+              decided = true;
+            }
+          }
+        }
+        if (decided) continue;
         int inside = 0;
         for (int sy = 0; sy < ss; ++sy) {
           const double v = y - 0.5 + (sy + 0.5) / ss;
           for (int sx = 0; sx < ss; ++sx) {
             const double u = x - 0.5 + (sx + 0.5) / ss;
-            const double nd = n0 + nu * u + nv * v;
-            if (nd == 0.0) continue;
-            const double lambda = num / nd;
-            if (!(lambda > 0)) continue;
-            const double qx = tc.x() + lambda * (d0.x() + u * du.x() + v * dv.x());
-            const double qy = tc.y() + lambda * (d0.y() + u * du.y() + v * dv.y());
-            const double qz = tc.z() + lambda * (d0.z() + u * du.z() + v * dv.z());
-            if (qx * qx + qy * qy + qz * qz <= r2) ++inside;
+            double qx, qy, qz;
+            if (hit(u, v, qx, qy, qz) && qx * qx + qy * qy + qz * qz <= r2) ++inside;
           }
         }
         if (inside) {

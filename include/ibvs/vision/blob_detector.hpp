@@ -259,7 +259,14 @@ template <class S> class BlobDetector {
       int n_cur = 0, p = 0;
       int x = roi.x;
       const int end = roi.right();
-      const auto fg = [&](int at) { return is_foreground(row[at], local_ ? threshold_at(at, y) : threshold_, dark); };
+      // Local mode: this row's tile thresholds, the region's origin being the grid's.
+      const int* tile_row =
+          local_ ? &tiles_[static_cast<std::size_t>(std::min((y - tile_y0_) >> config_.tile_shift, tile_ny_ - 1) * tile_nx_)]
+                 : nullptr;
+      const int shift = config_.tile_shift, x_origin = tile_x0_;
+      const auto fg = [&](int at) {
+        return is_foreground(row[at], tile_row ? tile_row[(at - x_origin) >> shift] : threshold_, dark);
+      };
       while (x < end) {
         while (x < end && !fg(x)) ++x;
         if (x == end) break;
