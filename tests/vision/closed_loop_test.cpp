@@ -90,8 +90,10 @@ template <class S> LoopResult run_loop(const Scenario& sc, bool from_frames) {
   LoopResult r;
   Pose2<double> pose = sc.start;
   const double dt = 1.0 / sc.rate;
+  vision::GrayImage tiny(1, 1);  // the ideal loop needs the truth only, not the pixels
   for (int k = 0; k < int(20 * sc.rate); ++k) {
-    renderer.render(frame.mutable_view(), K, camera_in_world(sc, pose), Eigen::Vector3d::UnitX(), sc.discs, truth);
+    renderer.render(from_frames ? frame.mutable_view() : tiny.mutable_view(), K, camera_in_world(sc, pose),
+                    Eigen::Vector3d::UnitX(), sc.discs, truth);
     Features<S, 4> pixels;
     if (from_frames) {
       if (tracker.track(frame.view()) != vision::TrackingStatus::all_tracked) {
