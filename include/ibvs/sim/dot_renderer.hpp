@@ -268,7 +268,7 @@ template <class S> class DotRenderer {
 
   void draw_image_blob(const ImageBlob<S>& b, int W, int H, int ss) {
     const double cu = double(b.centre.x()), cv = double(b.centre.y()), r = double(b.radius), level = double(b.level);
-    if (!(r > 0) || !std::isfinite(cu) || !std::isfinite(cv)) return;
+    if (!(r > 0) || !(r < 1e6) || !(std::abs(cu) < 1e6) || !(std::abs(cv) < 1e6)) return;  // also keeps int casts defined
     const vision::Rect box = vision::Rect{int(std::floor(cu - r - 1)), int(std::floor(cv - r - 1)), int(2 * r + 4),
                                           int(2 * r + 4)}.clipped_to({0, 0, W, H});
     const double inv = 1.0 / (ss * ss);

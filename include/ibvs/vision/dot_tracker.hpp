@@ -268,7 +268,8 @@ template <class S, int N> class DotTracker {
   /// (area_scale: expected area change), and not the blob of an already found dot.
   const Blob<S>* search(const GrayImageView& image, const Vec2<S>& predicted, S half, S gate, int area, S area_scale,
                         const std::array<bool, M>& found) {
-    if (!predicted.allFinite()) return nullptr;
+    // Far outside any frame (or not finite): nothing to search, and the int casts stay defined.
+    if (!(std::abs(predicted.x()) < S(1e6)) || !(std::abs(predicted.y()) < S(1e6))) return nullptr;
     const int h = int(std::ceil(std::min(half, S(4 * std::max(image.width(), image.height())))));
     const Rect window{int(std::floor(predicted.x())) - h, int(std::floor(predicted.y())) - h, 2 * h + 2, 2 * h + 2};
     const DetectionStatus ds = detector_.detect(image, window);
