@@ -33,7 +33,10 @@ option(IBVS_STATIC_PROGRAMS "Link the example programs statically, to run on any
 if(PROJECT_IS_TOP_LEVEL)
   # Warnings for this project's own programs; the library itself imposes none on its users.
   add_library(ibvs_warnings INTERFACE)
-  target_compile_options(ibvs_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
+  target_compile_options(ibvs_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
+    # GCC 12 at -O3 warns falsely inside libstdc++'s std::string (GCC bug 105329), seen in the
+    # armhf Release build.
+    $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 endif()
 
 if(IBVS_INSTALL)

@@ -11,11 +11,13 @@ target_include_directories(ibvs_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/
 target_compile_options(ibvs_test_support PUBLIC -include ${CMAKE_CURRENT_SOURCE_DIR}/support/eigen_checked.hpp)
 target_link_libraries(ibvs_test_support PUBLIC ibvs::ibvs ibvs_warnings GTest::gtest GTest::gtest_main rapidcheck)
 
-# ibvs_add_test_binary(name sources...): a GoogleTest binary whose tests ctest lists one by one.
+# ibvs_add_test_binary(name sources...): a GoogleTest binary whose tests ctest lists one by one,
+# labelled with its area (the folder's name: core, sim, vision, hal) so that `ctest -L core` works.
 function(ibvs_add_test_binary name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE ibvs_test_support)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  get_filename_component(area ${CMAKE_CURRENT_SOURCE_DIR} NAME)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS ${area})
 endfunction()
 
 foreach(area core sim vision hal)

@@ -22,8 +22,9 @@ namespace detail {
 /// The two-column case (the joint task L·V·J and the robot Jacobian J are 2N×2 and 6×2) without
 /// an SVD: A = QR by Gram-Schmidt with one reorthogonalization, which keeps Q orthogonal to
 /// working precision ("twice is enough"), the singular values of the 2×2 triangular R in closed
-/// form, and A⁺ = R⁻¹Qᵀ. False when A is not of full column rank under the threshold; the caller
-/// then takes the SVD path, so the rank-deficient result is exactly the SVD's.
+/// form, and A⁺ = R⁻¹Qᵀ. False when A is not clearly of full column rank (under the threshold, or
+/// too close to it to tell in this precision); the caller then takes the SVD path, so a
+/// rank-deficient result is exactly the SVD's.
 template <class S, int Rows>
 bool pseudo_inverse_two_columns(const Eigen::Matrix<S, Rows, 2>& a, S relative_threshold,
                                 PseudoInverse<S, Rows, 2>& out) {
@@ -43,7 +44,10 @@ bool pseudo_inverse_two_columns(const Eigen::Matrix<S, Rows, 2>& a, S relative_t
   const S ra = r00 / scale, rb = r01 / scale, rd = r11 / scale;
   const S largest = (std::sqrt((ra + rd) * (ra + rd) + rb * rb) + std::sqrt((ra - rd) * (ra - rd) + rb * rb)) / S(2);
   const S conditioning = ra * rd / largest / largest;
-  if (!(conditioning > relative_threshold)) return false;
+  // The rounding error of r11 is a few Rows·ε of the columns' size: below that margin the rank
+  // decision is left to the SVD, which resolves small singular values better.
+  const S margin = S(16 * Rows) * Eigen::NumTraits<S>::epsilon();
+  if (!(conditioning > std::max(relative_threshold, margin))) return false;
   const Column q1 = rest / r11;
   out.matrix.row(1) = q1.transpose() / r11;  // R⁻¹ = [1/r00, −r01/(r00·r11); 0, 1/r11]
   out.matrix.row(0) = q0.transpose() / r00 - (r01 / r00) * out.matrix.row(1);

@@ -269,13 +269,18 @@ TYPED_TEST(IbvsLawTest, StepsAllocateNothing) {
 }
 
 TEST(AllocationCounterSelfTest, SeesOperatorNewAndEigenHeap) {
-  AllocationCounter counter;
-  auto* p = new int(3);
-  delete p;
-  EXPECT_EQ(counter.count(), 1u);
-  Eigen::MatrixXd dynamic(20, 20);  // Eigen's heap, not operator new
-  dynamic.setZero();
-  EXPECT_EQ(counter.count(), 2u);
+  std::size_t after_new = 0, after_eigen = 0;
+  {
+    AllocationCounter counter;
+    void* p = ::operator new(16);  // a call, not a new-expression: never elided by the optimizer
+    ::operator delete(p);
+    after_new = counter.count();
+    Eigen::MatrixXd dynamic(20, 20);  // Eigen's heap, not operator new
+    dynamic.setZero();
+    after_eigen = counter.count();
+  }  // read before asserting: a failing EXPECT allocates its message
+  EXPECT_EQ(after_new, 1u);
+  EXPECT_EQ(after_eigen, 2u);
 }
 
 }  // namespace
