@@ -19,12 +19,19 @@ template <class S, int Rows, int Cols> struct PseudoInverse {
 
 namespace detail {
 
+/// The relative size under which a singular value counts as zero: the caller's threshold, but
+/// never below what the precision resolves (16·max(rows, cols)·ε, about 7.6e-6 for a float 8×2
+/// matrix: float SVDs measured on ARM return σ_min/σ_max ≈ 1.1e-6 for an exactly rank-1 one).
+template <class S, int Rows, int Cols> S rank_cutoff(S relative_threshold) {
+  constexpr int larger = Rows > Cols ? Rows : Cols;
+  return std::max(relative_threshold, S(16 * larger) * Eigen::NumTraits<S>::epsilon());
+}
+
 /// The two-column case (the joint task L·V·J and the robot Jacobian J are 2N×2 and 6×2) without
 /// an SVD: A = QR by Gram-Schmidt with one reorthogonalization, which keeps Q orthogonal to
 /// working precision ("twice is enough"), the singular values of the 2×2 triangular R in closed
-/// form, and A⁺ = R⁻¹Qᵀ. False when A is not clearly of full column rank (under the threshold, or
-/// too close to it to tell in this precision); the caller then takes the SVD path, so a
-/// rank-deficient result is exactly the SVD's.
+/// form, and A⁺ = R⁻¹Qᵀ. False when A is not of full column rank under rank_cutoff(); the caller
+/// then takes the SVD path, so a rank-deficient result is exactly the SVD's.
 template <class S, int Rows>
 bool pseudo_inverse_two_columns(const Eigen::Matrix<S, Rows, 2>& a, S relative_threshold,
                                 PseudoInverse<S, Rows, 2>& out) {
@@ -44,10 +51,7 @@ bool pseudo_inverse_two_columns(const Eigen::Matrix<S, Rows, 2>& a, S relative_t
   const S ra = r00 / scale, rb = r01 / scale, rd = r11 / scale;
   const S largest = (std::sqrt((ra + rd) * (ra + rd) + rb * rb) + std::sqrt((ra - rd) * (ra - rd) + rb * rb)) / S(2);
   const S conditioning = ra * rd / largest / largest;
-  // The rounding error of r11 is a few Rows·ε of the columns' size: below that margin the rank
-  // decision is left to the SVD, which resolves small singular values better.
-  const S margin = S(16 * Rows) * Eigen::NumTraits<S>::epsilon();
-  if (!(conditioning > std::max(relative_threshold, margin))) return false;
+  if (!(conditioning > rank_cutoff<S, Rows, 2>(relative_threshold))) return false;
   const Column q1 = rest / r11;
   out.matrix.row(1) = q1.transpose() / r11;  // R⁻¹ = [1/r00, −r01/(r00·r11); 0, 1/r11]
   out.matrix.row(0) = q0.transpose() / r00 - (r01 / r00) * out.matrix.row(1);
@@ -59,7 +63,8 @@ bool pseudo_inverse_two_columns(const Eigen::Matrix<S, Rows, 2>& a, S relative_t
 }  // namespace detail
 
 /// A⁺ = V Σ⁺ Uᵀ, where singular values below `relative_threshold`·σ_max count as zero (ViSP's
-/// vpMatrix::pseudoInverse uses 1e-6 the same way). Fixed-size: no heap allocation. Matrices of
+/// vpMatrix::pseudoInverse uses 1e-6 the same way; in float the floor of detail::rank_cutoff
+/// applies). Fixed-size: no heap allocation. Matrices of
 /// two full-rank columns take a QR shortcut with the same result and none of the SVD's cost.
 template <class S, int Rows, int Cols>
 PseudoInverse<S, Rows, Cols> pseudo_inverse(const Eigen::Matrix<S, Rows, Cols>& a,
@@ -77,7 +82,7 @@ PseudoInverse<S, Rows, Cols> pseudo_inverse(const Eigen::Matrix<S, Rows, Cols>& 
   out.matrix.setZero();
   const S largest = sigma(0);
   if (!(largest > S(0))) return out;
-  const S cutoff = relative_threshold * largest;
+  const S cutoff = detail::rank_cutoff<S, Rows, Cols>(relative_threshold) * largest;
   for (int i = 0; i < K; ++i) {
     if (!(sigma(i) > cutoff)) break;  // singular values are sorted, largest first
     out.matrix.noalias() += (svd.matrixV().col(i) / sigma(i)) * svd.matrixU().col(i).transpose();

@@ -46,7 +46,8 @@ TYPED_TEST(Law, PseudoInverseDropsSingularValuesUnderTheThreshold) {
   a.col(1) = S(3) * a.col(0);  // rank 1
   const auto p = pseudo_inverse<S, 8, 2>(a);
   EXPECT_EQ(p.rank, 1);
-  EXPECT_LT(p.conditioning, S(1e-6));
+  // σ_min/σ_max of a rank-1 matrix is rounding noise: ~1e-7 in float on x86, 1.1e-6 on ARM.
+  EXPECT_LT(p.conditioning, std::max(S(1e-6), S(16 * 8) * Eigen::NumTraits<S>::epsilon()));
   EXPECT_TRUE(p.matrix.allFinite());
   expect_penrose<S, 8, 2>(a, p.matrix, sizeof(S) == 4 ? 1e-4 : 1e-11);
   const auto zero = pseudo_inverse<S, 8, 2>(Eigen::Matrix<S, 8, 2>::Zero());
