@@ -2,6 +2,7 @@
 // with the truth (what the world is) kept apart from the model (what the law is told).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -169,10 +170,12 @@ template <class S, int N> class Simulation {
     }
     r.monitor = monitor_.status();
 
-    // One command in, the command of delay_frames ago out.
+    // One command in, the command of delay_frames ago out. The delay is clamped for indexing: an
+    // out-of-range delay makes the configuration invalid, and its steps still must not index out.
+    const int delay = std::clamp(config_.delay_frames, 0, max_delay);
     delay_line_[static_cast<std::size_t>(k_ % (max_delay + 1))] = r.command;
-    r.applied = delay_line_[static_cast<std::size_t>((k_ - config_.delay_frames + (max_delay + 1)) % (max_delay + 1))];
-    if (k_ < config_.delay_frames) r.applied.setZero();
+    r.applied = delay_line_[static_cast<std::size_t>((k_ - delay + (max_delay + 1)) % (max_delay + 1))];
+    if (k_ < delay) r.applied.setZero();
 
     const S h = dt / S(config_.substeps);
     for (int i = 0; i < config_.substeps; ++i) {
