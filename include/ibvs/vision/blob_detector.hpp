@@ -4,12 +4,14 @@
 //
 // Labelling is run-based: each row is cut into runs of foreground pixels, a run joins the
 // components of the runs it touches in the row above (8-connectivity, union-find), and the
-// integer moments (area, Σx, Σy, Σx², Σxy, Σy²) are summed per run in closed form. Only two rows
+// integer moments (area, Σx, Σy, Σx², Σxy, Σy²) are summed per run in closed form; background is
+// skipped 32 pixels at a time (one vectorized min or max). Only two rows
 // of runs and a fixed table of components are kept: no label image, memory fixed at construction.
 //
 // The sub-pixel centre of an accepted blob comes from a second, local look at the pixels of its
 // box grown by `refine_margin`: the background is a plane fitted to the box's outer ring (which
-// absorbs an illumination gradient), the dot level the mean of the blob's interior pixels, and
+// absorbs an illumination gradient), the dot level the mean of the blob's interior pixels (its
+// contrast taken to the plane at their mean position), and
 // each pixel's weight its estimated coverage w = (d − δ)/(C − 2δ) clamped to [0, 1], where d is
 // its contrast to the background, C the dot's contrast, δ = k·σ a dead zone of k times the
 // ring's noise. Without noise w is the anti-aliased coverage itself, so the weighted centroid is
@@ -19,6 +21,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <span>
@@ -112,6 +115,7 @@ template <class S> class BlobDetector {
     runs_a_.resize(static_cast<std::size_t>(max_width_ / 2 + 1));
     runs_b_.resize(runs_a_.size());
     components_.resize(static_cast<std::size_t>(std::max(1, max_components)));
+    mask_.resize(3 * mask_stride());
     blobs_.reserve(static_cast<std::size_t>(std::max(1, max_blobs)));
     max_blobs_ = std::max(1, max_blobs);
   }
@@ -194,6 +198,22 @@ template <class S> class BlobDetector {
   bool is_foreground(std::uint8_t v, int t, bool dark) const { return dark ? int(v) < t : int(v) > t; }
   bool is_foreground(std::uint8_t v, int x, int y, bool dark) const { return is_foreground(v, threshold_at(x, y), dark); }
 
+  std::size_t mask_stride() const { return static_cast<std::size_t>(max_width_) + 2; }
+
+  /// out[i] = 1 where pixel (x0 + i, y) is foreground, for i in [0, width).
+  void foreground_mask(const GrayImageView& image, int y, int x0, int width, bool dark, std::uint8_t* out) const {
+    const std::uint8_t* row = image.row(y) + x0;
+    if (local_) {
+      for (int i = 0; i < width; ++i) out[i] = is_foreground(row[i], x0 + i, y, dark);
+    } else if (dark) {
+      const int t = threshold_;
+      for (int i = 0; i < width; ++i) out[i] = int(row[i]) < t;
+    } else {
+      const int t = threshold_;
+      for (int i = 0; i < width; ++i) out[i] = int(row[i]) > t;
+    }
+  }
+
   /// Local mode: per tile the background level (the mean of the pixels on the background's side
   /// of the tile mean), spread to the 3×3 neighbouring tiles (so a tile inside a large dot
   /// borrows its neighbours' background), then threshold = background ∓ max(min_contrast,
@@ -248,12 +268,26 @@ template <class S> class BlobDetector {
     b.parent = into;
   }
 
-  /// One pass over the region: runs, union-find, integer moments.
+  /// Pixels tested at once when skipping background: the tiles of the local mode are at least
+  /// this wide (tile_shift ≥ 5), so a block spans at most two of them.
+  static constexpr int kBlock = 32;
+
+  /// True when no pixel of p[0, kBlock) is foreground for threshold t. A fixed-length min (max)
+  /// reduction: the compiler turns it into a few vector instructions (SSE2, NEON).
+  static bool block_is_background(const std::uint8_t* p, int t, bool dark) {
+    std::uint8_t lo = 255, hi = 0;
+    for (int k = 0; k < kBlock; ++k) lo = std::min(lo, p[k]), hi = std::max(hi, p[k]);
+    return dark ? int(lo) >= t : int(hi) <= t;
+  }
+
+  /// One pass over the region: runs, union-find, integer moments. Background is skipped a block
+  /// at a time; only blocks holding a foreground pixel are scanned pixel by pixel.
   bool label(const GrayImageView& image, const Rect& roi, bool dark) {
     n_components_ = 0;
     Run* prev = runs_a_.data();
     Run* cur = runs_b_.data();
     int n_prev = 0;
+    const bool blocks = !local_ || config_.tile_shift >= 5;
     for (int y = roi.y; y < roi.bottom(); ++y) {
       const std::uint8_t* row = image.row(y);
       int n_cur = 0, p = 0;
@@ -264,12 +298,22 @@ template <class S> class BlobDetector {
           local_ ? &tiles_[static_cast<std::size_t>(std::min((y - tile_y0_) >> config_.tile_shift, tile_ny_ - 1) * tile_nx_)]
                  : nullptr;
       const int shift = config_.tile_shift, x_origin = tile_x0_;
-      const auto fg = [&](int at) {
-        return is_foreground(row[at], tile_row ? tile_row[(at - x_origin) >> shift] : threshold_, dark);
+      const auto threshold_of = [&](int at) { return tile_row ? tile_row[(at - x_origin) >> shift] : threshold_; };
+      const auto fg = [&](int at) { return is_foreground(row[at], threshold_of(at), dark); };
+      // The threshold under which a whole block [at, at + kBlock) is background (its two tiles').
+      const auto block_threshold = [&](int at) {
+        if (!tile_row) return threshold_;
+        const int t0 = threshold_of(at), t1 = threshold_of(at + kBlock - 1);
+        return dark ? std::max(t0, t1) : std::min(t0, t1);
       };
       while (x < end) {
-        while (x < end && !fg(x)) ++x;
-        if (x == end) break;
+        if (blocks && x + kBlock <= end && block_is_background(row + x, block_threshold(x), dark)) {
+          x += kBlock;
+          continue;
+        }
+        const int stop = std::min(end, x + kBlock);
+        while (x < stop && !fg(x)) ++x;
+        if (x == stop) continue;
         const int a = x;
         while (x < end && fg(x)) ++x;
         const int b = x;  // run [a, b)
@@ -333,7 +377,7 @@ template <class S> class BlobDetector {
 
   /// The gray-weighted sub-pixel centre (see the header comment). Coordinates relative to the
   /// grown box keep float sums exact enough.
-  void refine(const GrayImageView& image, bool dark, Blob<S>& blob) const {
+  void refine(const GrayImageView& image, bool dark, Blob<S>& blob) {
     const Rect g = Rect{blob.box.x - config_.refine_margin, blob.box.y - config_.refine_margin,
                         blob.box.width + 2 * config_.refine_margin, blob.box.height + 2 * config_.refine_margin}
                        .clipped_to(image.bounds());
@@ -374,34 +418,82 @@ template <class S> class BlobDetector {
     }
     const S sigma = std::sqrt(res / n);
 
-    // Dot level: mean of interior pixels (foreground with 4 foreground neighbours), else the extreme.
-    S interior_sum = 0, interior_n = 0, extreme = 0;
-    for (int y = blob.box.y; y < blob.box.bottom(); ++y)
-      for (int x = blob.box.x; x < blob.box.right(); ++x) {
-        const std::uint8_t v = image.at(x, y);
-        if (!is_foreground(v, x, y, dark)) continue;
-        const S d = contrast(v, x, y);
-        extreme = std::max(extreme, d);
-        if (is_foreground(image.at(x - 1, y), x - 1, y, dark) && is_foreground(image.at(x + 1, y), x + 1, y, dark) &&
-            is_foreground(image.at(x, y - 1), x, y - 1, dark) && is_foreground(image.at(x, y + 1), x, y + 1, dark)) {
-          interior_sum += d;
-          interior_n += 1;
-        }
+    // Dot level C: the contrast of the mean interior pixel (foreground, and so are its 4
+    // neighbours) at the interior's mean position: integer sums, no division per pixel. The
+    // foreground masks of three rows roll over the box's columns widened by one.
+    const int mask_x0 = blob.box.x - 1, mask_width = blob.box.width + 2;  // in the image: blobs do not touch the region's edge
+    std::uint8_t* above = mask_.data();
+    std::uint8_t* here = above + mask_stride();
+    std::uint8_t* below = here + mask_stride();
+    foreground_mask(image, blob.box.y - 1, mask_x0, mask_width, dark, above);
+    foreground_mask(image, blob.box.y, mask_x0, mask_width, dark, here);
+    std::int64_t interior_n = 0, interior_v = 0, interior_x = 0, interior_y = 0;
+    for (int y = blob.box.y; y < blob.box.bottom(); ++y) {
+      foreground_mask(image, y + 1, mask_x0, mask_width, dark, below);
+      const std::uint8_t* row = image.row(y) + mask_x0;
+      std::int32_t row_n = 0, row_v = 0, row_x = 0;
+      for (int i = 1; i < mask_width - 1; ++i) {
+        const std::int32_t in = here[i] & here[i - 1] & here[i + 1] & above[i] & below[i];
+        row_n += in, row_v += in * row[i], row_x += in * i;
       }
-    const S C = interior_n > 0 ? interior_sum / interior_n : extreme;
+      interior_n += row_n, interior_v += row_v, interior_x += row_x, interior_y += std::int64_t(row_n) * (y - oy);
+      std::uint8_t* t = above;
+      above = here, here = below, below = t;
+    }
+    S C = 0;
+    if (interior_n > 0) {
+      const S n_in = S(interior_n);
+      const S mean_x = S(mask_x0 - ox) + S(interior_x) / n_in, mean_y = S(interior_y) / n_in;
+      const S b = std::max(S(1), plane(0) + plane(1) * mean_x + plane(2) * mean_y);
+      C = sign * (S(interior_v) / n_in - b) * (centre_level / b);
+    } else {  // too small for an interior: the most contrasted foreground pixel
+      for (int y = blob.box.y; y < blob.box.bottom(); ++y)
+        for (int x = blob.box.x; x < blob.box.right(); ++x)
+          if (is_foreground(image.at(x, y), x, y, dark)) C = std::max(C, contrast(image.at(x, y), x, y));
+    }
     blob.contrast = C;
     if (!(C > S(0))) return;  // keep the binary centre
     const S delta = std::min(S(config_.noise_dead_zone) * sigma, S(0.25) * C);
     const S scale = S(1) / (C - S(2) * delta);
     S sw = 0, swx = 0, swy = 0;
     for (int y = g.y; y < g.bottom(); ++y) {
-      const std::uint8_t* row = image.row(y);
-      for (int x = g.x; x < g.right(); ++x) {
-        const S w = std::clamp((contrast(row[x], x, y) - delta) * scale, S(0), S(1));
-        sw += w, swx += w * S(x - ox), swy += w * S(y - oy);
-      }
+      const S Y = S(y - oy);
+      const S row_w = weights_along_row(image.row(y) + g.x, g.width, S(g.x - ox), plane(0) + plane(2) * Y, plane(1),
+                                        sign * centre_level, delta, scale, swx);
+      sw += row_w, swy += row_w * Y;
     }
     if (sw > S(0)) blob.centre = Vec2<S>(S(ox) + swx / sw, S(oy) + swy / sw);
+  }
+
+  /// Σw over the n pixels p[0, n) of a row, and Σw·X added to sum_wx, where X = X0 + i, the
+  /// background is b = max(1, level + slope·X) and w = clamp((signed_level·(v − b)/b − δ)·scale,
+  /// 0, 1) (the coverage of refine()). The weights of a chunk are computed first, element-wise
+  /// and without branches (max(1, b) = (1 + b + |b − 1|)/2, clamp(t, 0, 1) = (|t| − |t − 1| + 1)/2,
+  /// exact up to rounding), so the compiler vectorizes that loop; then summed in four
+  /// independent lanes, so no add waits for the one before.
+  static S weights_along_row(const std::uint8_t* p, int n, S X0, S level, S slope, S signed_level, S delta, S scale,
+                             S& sum_wx) {
+    constexpr int kChunk = 64, kLanes = 4;
+    S w[kChunk];
+    S lane_w[kLanes] = {}, lane_wx[kLanes] = {};
+    for (int i0 = 0; i0 < n; i0 += kChunk) {
+      const int m = std::min(kChunk, n - i0);
+      const std::uint8_t* v = p + i0;
+      const S Xc = X0 + S(i0);
+      for (int i = 0; i < m; ++i) {
+        const S b_raw = level + slope * (Xc + S(i));
+        const S b = S(0.5) * (S(1) + b_raw + std::abs(b_raw - S(1)));
+        const S t = ((S(v[i]) - b) * (signed_level / b) - delta) * scale;
+        w[i] = S(0.5) * (std::abs(t) - std::abs(t - S(1)) + S(1));
+      }
+      int i = 0;
+      for (; i + kLanes <= m; i += kLanes)
+        for (int k = 0; k < kLanes; ++k) lane_w[k] += w[i + k], lane_wx[k] += w[i + k] * (Xc + S(i + k));
+      for (; i < m; ++i) lane_w[0] += w[i], lane_wx[0] += w[i] * (Xc + S(i));
+    }
+    S sw = 0;
+    for (int k = 0; k < kLanes; ++k) sw += lane_w[k], sum_wx += lane_wx[k];
+    return sw;
   }
 
   DetectorConfig config_;
@@ -415,6 +507,7 @@ template <class S> class BlobDetector {
   int n_components_ = 0;
   Histogram histogram_{};
   std::vector<Run> runs_a_, runs_b_;
+  std::vector<std::uint8_t> mask_;  ///< refine(): foreground masks of three rows
   std::vector<Component> components_;
   std::vector<Blob<S>> blobs_;
 };
