@@ -71,6 +71,7 @@ template <class S> struct Blob {
   S semi_major = S(0), semi_minor = S(0);   ///< of the ellipse with those moments [pixel]
   S ellipse_fit = S(0);                     ///< in (0, 1], 1 for a filled ellipse
   S contrast = S(0);                        ///< |dot level − background| [gray level]
+  S background = S(0);                      ///< the background plane at the box centre [gray level]
 };
 
 enum class DetectionStatus : std::uint8_t {
@@ -452,6 +453,7 @@ template <class S> class BlobDetector {
           if (is_foreground(image.at(x, y), x, y, dark)) C = std::max(C, contrast(image.at(x, y), x, y));
     }
     blob.contrast = C;
+    blob.background = centre_level;
     if (!(C > S(0))) return;  // keep the binary centre
     const S delta = std::min(S(config_.noise_dead_zone) * sigma, S(0.25) * C);
     const S scale = S(1) / (C - S(2) * delta);

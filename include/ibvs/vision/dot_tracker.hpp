@@ -1,5 +1,7 @@
 // Tracking N dots from frame to frame with identities kept: each dot is searched in a window
-// around its prediction (last position plus last displacement), the window grown on a miss; the
+// around its prediction (last position plus last displacement), thresholded halfway between the
+// levels of the dot and of its background in the last frame (in the detector's threshold mode,
+// Otsu by default, when that finds nothing), the window grown on a miss; the
 // tracked set is checked for consistency (each dot against the similarity its companions
 // predict), and a lost dot is searched again where the others say it should be, or, when at most
 // one dot is left, by a full-frame detection matched to the last complete configuration. A lost
@@ -68,7 +70,7 @@ constexpr const char* to_string(InitStatus s) {
 template <class S> struct TrackerConfig {
   DetectorConfig detector{};
   int min_half_window = 8;          ///< [pixel] smallest half-size of a search window
-  S window_factor = S(3);           ///< half window = factor·semi-major + |displacement| + 2
+  S window_factor = S(1.5);         ///< half window = factor·semi-major + |displacement| + 2
   int growths = 2;                  ///< times a window is doubled after a miss, in the same frame
   S max_area_ratio = S(2.5);        ///< a blob whose area differs more from the dot's is not it
   S gate_factor = S(1.5);           ///< accept within factor·semi-major + |displacement|/2 + 2 px of the prediction
@@ -88,6 +90,10 @@ template <class S> struct TrackedDot {
   S semi_major = S(0);
   DotStatus status = DotStatus::lost;
   int lost_frames = 0;  ///< consecutive frames without a measurement
+  /// Halfway between the dot's level and its background when it was last measured: the fixed
+  /// threshold its next window is searched with (the window's own threshold mode when that
+  /// finds nothing); -1 when unknown.
+  int threshold = -1;
 };
 
 template <class S, int N> class DotTracker {
@@ -175,7 +181,8 @@ template <class S, int N> class DotTracker {
       const S gate = config_.gate_factor * d.semi_major + S(0.5) * motion + S(2);
       S half = std::max(S(config_.min_half_window), config_.window_factor * d.semi_major + motion + S(2));
       for (int attempt = 0; attempt <= config_.growths && !found[i]; ++attempt, half *= S(2)) {
-        const Blob<S>* blob = search(image, predicted, half, gate, d.area, S(1), found);
+        const Blob<S>* blob = search(image, predicted, half, gate, d.area, S(1), found, d.threshold);
+        if (!blob && d.threshold >= 0) blob = search(image, predicted, half, gate, d.area, S(1), found);
         if (blob) {
           take(i, *blob);
           found[i] = true;
@@ -262,17 +269,31 @@ template <class S, int N> class DotTracker {
     dots_[i].centre = b.centre;
     dots_[i].area = b.area;
     dots_[i].semi_major = b.semi_major;
+    const bool dark = detector_.config().polarity == Polarity::dark_on_light;
+    const S level = b.background + (dark ? S(-0.5) : S(0.5)) * b.contrast;
+    dots_[i].threshold = b.contrast > S(0) && std::isfinite(level) ? std::clamp(int(std::lround(level)), 0, 255) : -1;
   }
 
   /// The blob nearest `predicted` inside a square window, within `gate`, of a plausible area
-  /// (area_scale: expected area change), and not the blob of an already found dot.
+  /// (area_scale: expected area change), and not the blob of an already found dot. The window
+  /// is thresholded at `threshold` when it is ≥ 0, else in the detector's threshold mode.
   const Blob<S>* search(const GrayImageView& image, const Vec2<S>& predicted, S half, S gate, int area, S area_scale,
-                        const std::array<bool, M>& found) {
+                        const std::array<bool, M>& found, int threshold = -1) {
     // Far outside any frame (or not finite): nothing to search, and the int casts stay defined.
     if (!(std::abs(predicted.x()) < S(1e6)) || !(std::abs(predicted.y()) < S(1e6))) return nullptr;
     const int h = int(std::ceil(std::min(half, S(4 * std::max(image.width(), image.height())))));
     const Rect window{int(std::floor(predicted.x())) - h, int(std::floor(predicted.y())) - h, 2 * h + 2, 2 * h + 2};
-    const DetectionStatus ds = detector_.detect(image, window);
+    DetectionStatus ds;
+    if (threshold >= 0) {
+      DetectorConfig& c = detector_.config();
+      const ThresholdMode mode = c.threshold_mode;
+      const int fixed = c.threshold;
+      c.threshold_mode = ThresholdMode::fixed, c.threshold = threshold;
+      ds = detector_.detect(image, window);
+      c.threshold_mode = mode, c.threshold = fixed;
+    } else {
+      ds = detector_.detect(image, window);
+    }
     if (ds != DetectionStatus::ok && ds != DetectionStatus::too_many_blobs) return nullptr;
     const Blob<S>* best = nullptr;
     S best_distance = gate;
