@@ -113,6 +113,7 @@ template <class S> class BlobDetector {
     tiles_.resize(static_cast<std::size_t>((max_width_ >> config_.tile_shift) + 2) *
                   static_cast<std::size_t>((max_height_ >> config_.tile_shift) + 2));
     tile_scratch_.resize(tiles_.size());
+    strip_.resize(3 * static_cast<std::size_t>((max_width_ >> 2) + 2));
     runs_a_.resize(static_cast<std::size_t>(max_width_ / 2 + 1));
     runs_b_.resize(runs_a_.size());
     components_.resize(static_cast<std::size_t>(std::max(1, max_components)));
@@ -223,21 +224,51 @@ template <class S> class BlobDetector {
     const int sh = config_.tile_shift, T = 1 << sh;
     tile_x0_ = roi.x, tile_y0_ = roi.y;
     tile_nx_ = (roi.width + T - 1) >> sh, tile_ny_ = (roi.height + T - 1) >> sh;
-    for (int ty = 0; ty < tile_ny_; ++ty)
-      for (int tx = 0; tx < tile_nx_; ++tx) {
-        const Rect t = Rect{roi.x + (tx << sh), roi.y + (ty << sh), T, T}.clipped_to(roi);
-        std::int64_t sum = 0;
-        for (int y = t.y; y < t.bottom(); ++y)
-          for (int x = t.x; x < t.right(); ++x) sum += image.row(y)[x];
-        const int n = t.width * t.height, mean = int(sum / n);
-        std::int64_t side = 0, count = 0;
-        for (int y = t.y; y < t.bottom(); ++y)
-          for (int x = t.x; x < t.right(); ++x) {
-            const int v = image.row(y)[x];
-            if (dark ? v >= mean : v <= mean) side += v, ++count;
-          }
-        tile_scratch_[static_cast<std::size_t>(ty * tile_nx_ + tx)] = count ? int(side / count) : mean;
+    // A strip of tiles at a time, row by row (the strip stays in cache for the second read);
+    // per tile and row the sums run over at most 2^8 pixels in 32-bit integers: the compiler
+    // vectorizes them. A tile's sums stay below 2^16 · 255.
+    std::uint32_t* sum = strip_.data();
+    std::uint32_t* side = sum + tile_nx_;
+    std::uint32_t* count = side + tile_nx_;
+    for (int ty = 0; ty < tile_ny_; ++ty) {
+      const int y0 = roi.y + (ty << sh), y1 = std::min(y0 + T, roi.bottom());
+      std::fill(sum, sum + 3 * tile_nx_, 0u);
+      for (int y = y0; y < y1; ++y) {
+        const std::uint8_t* row = image.row(y) + roi.x;
+        for (int tx = 0; tx < tile_nx_; ++tx) {
+          const int x0 = tx << sh, x1 = std::min(x0 + T, roi.width);
+          std::uint32_t s = 0;
+          for (int x = x0; x < x1; ++x) s += row[x];
+          sum[tx] += s;
+        }
       }
+      for (int tx = 0; tx < tile_nx_; ++tx) {
+        const int n = (std::min((tx + 1) << sh, roi.width) - (tx << sh)) * (y1 - y0);
+        sum[tx] /= std::uint32_t(n);  // now the tile's mean
+      }
+      for (int y = y0; y < y1; ++y) {
+        const std::uint8_t* row = image.row(y) + roi.x;
+        for (int tx = 0; tx < tile_nx_; ++tx) {
+          const int x0 = tx << sh, x1 = std::min(x0 + T, roi.width);
+          const std::uint32_t mean = sum[tx];
+          std::uint32_t s = 0, c = 0;
+          if (dark) {
+            for (int x = x0; x < x1; ++x) {
+              const std::uint32_t v = row[x], keep = v >= mean;
+              s += keep * v, c += keep;
+            }
+          } else {
+            for (int x = x0; x < x1; ++x) {
+              const std::uint32_t v = row[x], keep = v <= mean;
+              s += keep * v, c += keep;
+            }
+          }
+          side[tx] += s, count[tx] += c;
+        }
+      }
+      for (int tx = 0; tx < tile_nx_; ++tx)
+        tile_scratch_[static_cast<std::size_t>(ty * tile_nx_ + tx)] = int(count[tx] ? side[tx] / count[tx] : sum[tx]);
+    }
     for (int ty = 0; ty < tile_ny_; ++ty)
       for (int tx = 0; tx < tile_nx_; ++tx) {
         int bg = dark ? 0 : 255;
@@ -505,6 +536,7 @@ template <class S> class BlobDetector {
   bool local_ = false;
   int tile_x0_ = 0, tile_y0_ = 0, tile_nx_ = 1, tile_ny_ = 1;
   std::vector<int> tiles_, tile_scratch_;
+  std::vector<std::uint32_t> strip_;  ///< local_thresholds(): per tile of a strip, Σv, then Σ and count of the background side
   int threshold_ = 128;
   int n_components_ = 0;
   Histogram histogram_{};

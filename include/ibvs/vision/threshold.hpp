@@ -12,12 +12,17 @@ namespace ibvs::vision {
 using Histogram = std::array<std::uint32_t, 256>;
 
 /// Histogram of the pixels of `region` (already clipped to the image). One pass, no allocation.
+/// Four partial histograms take consecutive pixels, so equal neighbours (a uniform background)
+/// do not wait on each other's increment; they are added at the end.
 inline void histogram(const GrayImageView& image, const Rect& region, Histogram& h) {
-  h.fill(0);
+  std::array<Histogram, 4> part{};
   for (int y = region.y; y < region.bottom(); ++y) {
     const std::uint8_t* row = image.row(y);
-    for (int x = region.x; x < region.right(); ++x) ++h[row[x]];
+    int x = region.x;
+    for (; x + 4 <= region.right(); x += 4) ++part[0][row[x]], ++part[1][row[x + 1]], ++part[2][row[x + 2]], ++part[3][row[x + 3]];
+    for (; x < region.right(); ++x) ++part[0][row[x]];
   }
+  for (int i = 0; i < 256; ++i) h[std::size_t(i)] = part[0][std::size_t(i)] + part[1][std::size_t(i)] + part[2][std::size_t(i)] + part[3][std::size_t(i)];
 }
 
 /// Otsu's split of a histogram: the dark class is [0, threshold], the light one (threshold, 255].
