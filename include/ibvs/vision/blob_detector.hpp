@@ -216,6 +216,29 @@ template <class S> class BlobDetector {
     }
   }
 
+  /// Σ p[0, n); with a compile-time Width, n = Width (a loop the compiler unrolls and vectorizes).
+  template <int Width = 0> static std::uint32_t row_sum(const std::uint8_t* p, int n = Width) {
+    if constexpr (Width > 0) n = Width;
+    std::uint32_t s = 0;
+    for (int x = 0; x < n; ++x) s += p[x];
+    return s;
+  }
+
+  struct BackgroundSide {
+    std::uint32_t sum, count;
+  };
+  /// Σ and count of the pixels of p[0, n) on the background side of `mean` (dark dots: ≥ mean).
+  template <int Width = 0>
+  static BackgroundSide background_side(const std::uint8_t* p, std::uint32_t mean, bool dark, int n = Width) {
+    if constexpr (Width > 0) n = Width;
+    std::uint32_t s = 0, c = 0;
+    for (int x = 0; x < n; ++x) {
+      const std::uint32_t v = p[x], keep = dark ? v >= mean : v <= mean;
+      s += keep * v, c += keep;
+    }
+    return {s, c};
+  }
+
   /// Local mode: per tile the background level (the mean of the pixels on the background's side
   /// of the tile mean), spread to the 3×3 neighbouring tiles (so a tile inside a large dot
   /// borrows its neighbours' background), then threshold = background ∓ max(min_contrast,
@@ -237,9 +260,7 @@ template <class S> class BlobDetector {
         const std::uint8_t* row = image.row(y) + roi.x;
         for (int tx = 0; tx < tile_nx_; ++tx) {
           const int x0 = tx << sh, x1 = std::min(x0 + T, roi.width);
-          std::uint32_t s = 0;
-          for (int x = x0; x < x1; ++x) s += row[x];
-          sum[tx] += s;
+          sum[tx] += x1 - x0 == kBlock ? row_sum<kBlock>(row + x0) : row_sum(row + x0, x1 - x0);
         }
       }
       for (int tx = 0; tx < tile_nx_; ++tx) {
@@ -250,20 +271,9 @@ template <class S> class BlobDetector {
         const std::uint8_t* row = image.row(y) + roi.x;
         for (int tx = 0; tx < tile_nx_; ++tx) {
           const int x0 = tx << sh, x1 = std::min(x0 + T, roi.width);
-          const std::uint32_t mean = sum[tx];
-          std::uint32_t s = 0, c = 0;
-          if (dark) {
-            for (int x = x0; x < x1; ++x) {
-              const std::uint32_t v = row[x], keep = v >= mean;
-              s += keep * v, c += keep;
-            }
-          } else {
-            for (int x = x0; x < x1; ++x) {
-              const std::uint32_t v = row[x], keep = v <= mean;
-              s += keep * v, c += keep;
-            }
-          }
-          side[tx] += s, count[tx] += c;
+          const BackgroundSide b = x1 - x0 == kBlock ? background_side<kBlock>(row + x0, sum[tx], dark)
+                                                     : background_side(row + x0, sum[tx], dark, x1 - x0);
+          side[tx] += b.sum, count[tx] += b.count;
         }
       }
       for (int tx = 0; tx < tile_nx_; ++tx)
