@@ -3,6 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+
+#include "ibvs/close_pair.hpp"
 
 #include "ibvs/status.hpp"
 #include "ibvs/types.hpp"
@@ -26,32 +29,55 @@ template <class S, int N> Status check_depths(const Depths<S, N>& Z) {
   return Status::ok;
 }
 
+/// Whether the points' scatter is (nearly) a line: sqrt(λ_min/λ_max) < tolerance, the
+/// eigenvalues m ± r of the symmetric 2×2 scatter [a b; b c] (m = (a+c)/2, r² = h² + b²,
+/// h = (a−c)/2). For tolerance t > 0 this is λ_min < t²·λ_max, i.e. m(1 − t²) < r(1 + t²), which
+/// is compared squared when its left side is ≥ 0 (r ≥ 0) so no square root is taken; scatters
+/// so large or small that the squares could overflow or underflow use the square roots.
+/// All points equal (λ_max = 0) or a NaN tolerance is collinear; t ≤ 0 never is otherwise.
+template <class S, int N>
+bool points_are_collinear(const PointCoordinates<S, N>& p, S tolerance) noexcept {
+  using Coordinates = Eigen::Array<S, N, 1>;
+  const Eigen::Map<const Coordinates> x(p.xs.data()), y(p.ys.data());
+  const Coordinates dx = x - x.mean();
+  const Coordinates dy = y - y.mean();
+  const S a = dx.square().sum();
+  const S b = (dx * dy).sum();
+  const S c = dy.square().sum();
+  const S m = (a + c) / S(2);
+  const S h = (a - c) / S(2);
+  // Squares of m, h, b (|h|, |b| ≤ m) times (1 + t²)² ≤ 4 stay normal and finite in this range.
+  const S smallest = std::sqrt(std::numeric_limits<S>::min()) * S(4);
+  const S largest = std::sqrt(std::numeric_limits<S>::max()) / S(4);
+  if (tolerance > S(0) && tolerance <= S(1) && m >= smallest && m <= largest) {
+    const S q = tolerance * tolerance;
+    const S left = m * (S(1) - q);
+    const S right = S(1) + q;
+    return !(left * left >= (h * h + b * b) * (right * right));  // left ≥ 0 as q ≤ 1
+  }
+  const S r = std::sqrt(h * h + b * b);
+  return !(std::sqrt(std::max(m - r, S(0)) / (m + r)) >= tolerance);
+}
+
 /// Finite, in range, pairwise distinct, and (for three points or more) not on one line. The line
-/// test compares the principal axes of the points' scatter: sqrt(λ_min/λ_max) of its 2×2 matrix.
+/// test compares the principal axes of the points' scatter: sqrt(λ_min/λ_max) of its 2×2 matrix
+/// against collinearity_tolerance, evaluated without a square root where that is exact enough
+/// (see points_are_collinear).
 template <class S, int N>
 Status check_features(const Features<S, N>& s, const FeatureCheckOptions<S>& options = {}) {
-  if (!s.allFinite()) return Status::non_finite_input;
+  // s − s is 0 for finite s and NaN for ±∞ or NaN: its sum is the finiteness test, vectorized
+  // (allFinite() is not).
+  if (!((s - s).sum() == S(0))) return Status::non_finite_input;
   if (!(s.cwiseAbs().maxCoeff() <= options.max_coordinate)) return Status::feature_out_of_range;
-  const S min_d2 = options.min_separation * options.min_separation;
-  for (int i = 0; i < N; ++i)
-    for (int j = i + 1; j < N; ++j)
-      if ((s.template segment<2>(2 * i) - s.template segment<2>(2 * j)).squaredNorm() < min_d2)
-        return Status::coincident_points;
+  PointCoordinates<S, N> p;
+  for (int i = 0; i < N; ++i) {
+    p.xs[i] = s[2 * i];
+    p.ys[i] = s[2 * i + 1];
+  }
+  if (any_pair_closer<S, N>(p, options.min_separation))
+    return Status::coincident_points;
   if constexpr (N >= 3) {
-    Vec2<S> mean = Vec2<S>::Zero();
-    for (int i = 0; i < N; ++i) mean += s.template segment<2>(2 * i);
-    mean /= S(N);
-    Mat2<S> scatter = Mat2<S>::Zero();
-    for (int i = 0; i < N; ++i) {
-      const Vec2<S> d = s.template segment<2>(2 * i) - mean;
-      scatter.noalias() += d * d.transpose();
-    }
-    // Eigenvalues of the symmetric 2×2 scatter [a b; b c]: m ± r.
-    const S m = (scatter(0, 0) + scatter(1, 1)) / S(2);
-    const S h = (scatter(0, 0) - scatter(1, 1)) / S(2);  // bounded by max_coordinate: no overflow
-    const S r = std::sqrt(h * h + scatter(0, 1) * scatter(0, 1));
-    if (!(std::sqrt(std::max(m - r, S(0)) / (m + r)) >= options.collinearity_tolerance))
-      return Status::collinear_points;
+    if (points_are_collinear<S, N>(p, options.collinearity_tolerance)) return Status::collinear_points;
   }
   return Status::ok;
 }

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "ibvs/camera.hpp"
+#include "ibvs/close_pair.hpp"
 #include "ibvs/feature_check.hpp"
 #include "ibvs/gain.hpp"
 #include "ibvs/ibvs_law.hpp"

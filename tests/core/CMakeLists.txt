@@ -8,4 +8,5 @@ ibvs_add_test_binary(ibvs_core_tests
   instantiation.cpp
   target_test.cpp
   stacked_interaction_test.cpp
+  feature_check_test.cpp
 )

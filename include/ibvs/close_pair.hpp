@@ -1,0 +1,149 @@
+// Whether two of N image points are closer than a distance: the coincident-point test of
+// check_features (feature_check.hpp). All pairs for few points, a spatial hash (O(N) expected)
+// for many; both give the same answer for every input, the all-pairs loop's.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <type_traits>
+
+#include <Eigen/Core>
+
+namespace ibvs {
+
+/// N points as two coordinate arrays, x_i = xs[i], y_i = ys[i].
+template <class S, int N> struct PointCoordinates {
+  std::array<S, N> xs;
+  std::array<S, N> ys;
+};
+
+/// Any i < j with (x_i − x_j)² + (y_i − y_j)² < min_separation², testing all N(N−1)/2 pairs
+/// (no early exit: a branch-free loop that the compiler unrolls for small N).
+template <class S, int N>
+bool any_pair_closer_by_all_pairs(const PointCoordinates<S, N>& p, S min_separation) noexcept {
+  const S min_d2 = min_separation * min_separation;
+  bool closer = false;
+  for (int i = 0; i < N; ++i)
+    for (int j = i + 1; j < N; ++j) {
+      const S dx = p.xs[i] - p.xs[j];
+      const S dy = p.ys[i] - p.ys[j];
+      closer |= dx * dx + dy * dy < min_d2;
+    }
+  return closer;
+}
+
+namespace detail {
+
+/// The smallest power of two ≥ v and its reciprocal, both exact, for a normal v whose power of
+/// two has a normal reciprocal (the grid's v is within [2^−63, 2^111] for float, [2^−511, 2^995]
+/// for double).
+template <class S> std::array<S, 2> power_of_two_at_least(S v) noexcept {
+  using Bits = std::conditional_t<sizeof(S) == 4, std::uint32_t, std::uint64_t>;
+  constexpr int mantissa_bits = std::numeric_limits<S>::digits - 1;
+  constexpr Bits mantissa = (Bits(1) << mantissa_bits) - 1;
+  constexpr Bits twice_bias = Bits(2 * (std::numeric_limits<S>::max_exponent - 1)) << mantissa_bits;
+  const Bits up = (std::bit_cast<Bits>(v) + mantissa) & ~mantissa;  // a mantissa carries into the exponent
+  return {std::bit_cast<S>(up), std::bit_cast<S>(twice_bias - up)};   // 2^e and 2^−e
+}
+
+}  // namespace detail
+
+/// The same answer as any_pair_closer_by_all_pairs, in O(N) expected time: each point goes into
+/// a square cell of a grid, found by hashing the cell's integer coordinates into a table of
+/// 16·N heads (chains of the points in each bucket), and is compared only with the points in the
+/// 2×2 block of cells it can reach.
+///
+/// Why that block is enough: the cell side c is a power of two ≥ 2.5·|min_separation|, so two
+/// points closer than that differ by less than 0.4 cell in x and in y (under 0.45 with the
+/// rounding of the cell coordinate q = x/c + 2^17 + 1, exact but for that one addition; 2^29 for
+/// double); the other point's cell is then this point's own or the one next to it on the side of
+/// the half of the cell this point is in. Hash collisions only add pairs to compare, which are
+/// tested exactly as in the all-pairs loop. c ≥ extent/2^17 (2^29) too, so that q stays in
+/// [1, 2^18 + 1] (2^30 + 1), which a 32-bit integer holds.
+///
+/// Inputs for which the argument does not hold (a non-finite coordinate, min_separation² not a
+/// normal number) go to the all-pairs loop; min_separation² ≤ 0 or NaN is answered at once.
+template <class S, int N>
+bool any_pair_closer_by_grid(const PointCoordinates<S, N>& p, S min_separation) noexcept {
+  static_assert(std::is_floating_point_v<S> && std::numeric_limits<S>::is_iec559);
+  const S min_d2 = min_separation * min_separation;
+  if (!(min_d2 > S(0))) return false;  // d² < min_d2 never holds
+  if (!(min_d2 >= std::numeric_limits<S>::min() && min_d2 <= std::numeric_limits<S>::max()))
+    return any_pair_closer_by_all_pairs<S, N>(p, min_separation);
+
+  // Whether all coordinates are finite (x − x is NaN for ±∞ and NaN), and the largest.
+  using Coordinates = Eigen::Array<S, N, 1>;
+  const Eigen::Map<const Coordinates> x(p.xs.data()), y(p.ys.data());
+  if (!((x - x).sum() + (y - y).sum() == S(0))) return any_pair_closer_by_all_pairs<S, N>(p, min_separation);
+  const S extent = std::max(x.abs().maxCoeff(), y.abs().maxCoeff());
+
+  constexpr S half_range = sizeof(S) == sizeof(float) ? S(1 << 17) : S(1 << 29);
+  const auto [cell, per_cell] = detail::power_of_two_at_least<S>(
+      std::max(S(2.5) * std::abs(min_separation), extent * (S(1) / half_range)));
+  (void)cell;
+
+  // The hash of a cell: the top bits of a 16-bit sum of products of its coordinates' low 16
+  // bits (16-bit lanes multiply in one instruction on SSE2 and NEON).
+  constexpr unsigned buckets = std::bit_ceil(unsigned(16 * N));
+  static_assert(buckets <= 65536, "a 16-bit hash");
+  constexpr int shift = 16 - std::countr_zero(buckets);
+  constexpr std::uint16_t kx = 0x9E37u, ky = 0x85EBu;  // odd multipliers
+  std::array<std::uint16_t, N> own, right_or_left, up_or_down, diagonal;
+  for (int i = 0; i < N; ++i) {
+    const S qx = p.xs[i] * per_cell + (half_range + S(1));
+    const S qy = p.ys[i] * per_cell + (half_range + S(1));
+    const auto ix = static_cast<std::int32_t>(qx);
+    const auto iy = static_cast<std::int32_t>(qy);
+    const auto hx = static_cast<std::uint16_t>(static_cast<std::uint16_t>(ix) * kx);
+    const auto hy = static_cast<std::uint16_t>(static_cast<std::uint16_t>(iy) * ky);
+    // The neighbour on the side of the half of the cell the point is in.
+    const auto nx = static_cast<std::uint16_t>(qx - S(ix) >= S(0.5) ? hx + kx : hx - kx);
+    const auto ny = static_cast<std::uint16_t>(qy - S(iy) >= S(0.5) ? hy + ky : hy - ky);
+    own[i] = static_cast<std::uint16_t>(static_cast<std::uint16_t>(hx + hy) >> shift);
+    right_or_left[i] = static_cast<std::uint16_t>(static_cast<std::uint16_t>(nx + hy) >> shift);
+    up_or_down[i] = static_cast<std::uint16_t>(static_cast<std::uint16_t>(hx + ny) >> shift);
+    diagonal[i] = static_cast<std::uint16_t>(static_cast<std::uint16_t>(nx + ny) >> shift);
+  }
+
+  using Index = std::conditional_t<(N < 128), std::int8_t, std::int32_t>;
+  std::array<Index, buckets> head;
+  head.fill(Index(-1));
+  std::array<Index, N> next;
+  const auto closer_in = [&](unsigned bucket, int i) {
+    for (int j = head[bucket]; j >= 0; j = next[j]) {
+      const S dx = p.xs[j] - p.xs[i];
+      const S dy = p.ys[j] - p.ys[i];
+      if (dx * dx + dy * dy < min_d2) return true;
+    }
+    return false;
+  };
+  for (int i = 0; i < N; ++i) {
+    // Against the points before it only: each pair is met once, from its later point.
+    // Empty heads are −1 (all bits set): their AND is negative only when all four are empty.
+    const int any = head[own[i]] & head[right_or_left[i]] & head[up_or_down[i]] & head[diagonal[i]];
+    if (any >= 0 && (closer_in(own[i], i) || closer_in(right_or_left[i], i) ||
+                             closer_in(up_or_down[i], i) || closer_in(diagonal[i], i)))
+      return true;
+    next[i] = head[own[i]];
+    head[own[i]] = Index(i);
+  }
+  return false;
+}
+
+/// The N from which any_pair_closer uses the grid: below it all pairs are cheaper (measured in
+/// ibvs_bench_core, docs/performance.md).
+inline constexpr int kCloserPairGridFrom = 16;
+
+/// Any two of the points closer than min_separation (d² < min_separation²): all pairs below
+/// kCloserPairGridFrom points, the grid from there on. Same answer either way.
+template <class S, int N>
+bool any_pair_closer(const PointCoordinates<S, N>& p, S min_separation) noexcept {
+  if constexpr (N >= kCloserPairGridFrom) return any_pair_closer_by_grid<S, N>(p, min_separation);
+  else return any_pair_closer_by_all_pairs<S, N>(p, min_separation);
+}
+
+}  // namespace ibvs
