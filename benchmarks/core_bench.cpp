@@ -212,6 +212,29 @@ template <class S, int N> void check_features_bench(benchmark::State& state) {
   allocations.report();
 }
 
+/// The coincident-point test of check_features alone, by the grid or by all pairs, on the same
+/// views with the default separation: where one becomes cheaper than the other
+/// (kCloserPairGridFrom, close_pair.hpp).
+template <class S, int N> void close_pair_bench(benchmark::State& state, bool grid) {
+  const Scenario<S, N>& sc = scenario<S, N>();
+  std::array<PointCoordinates<S, N>, kViews> points;
+  for (int k = 0; k < kViews; ++k)
+    for (int i = 0; i < N; ++i) {
+      points[k].xs[i] = sc.views[k](2 * i);
+      points[k].ys[i] = sc.views[k](2 * i + 1);
+    }
+  const S separation = FeatureCheckOptions<S>{}.min_separation;
+  int k = 0;
+  AllocationsPerStep allocations(state);
+  for (auto _ : state) {
+    const bool closer = grid ? any_pair_closer_by_grid<S, N>(points[k], separation)
+                             : any_pair_closer_by_all_pairs<S, N>(points[k], separation);
+    benchmark::DoNotOptimize(closer);
+    k = (k + 1) % kViews;
+  }
+  allocations.report();
+}
+
 template <class S> void limits_bench(benchmark::State& state) {
   const WheelLimits<S> limits = bench_limits<S>();
   std::array<WheelSpeeds<S>, kViews> wanted;
@@ -278,6 +301,10 @@ template <class S, int N> void register_sized_pieces() {
   const std::string p = prefix("piece", scalar_name<S>());
   const std::string rows = std::to_string(2 * N);
   benchmark::RegisterBenchmark((p + "/check_features/N" + std::to_string(N)).c_str(), check_features_bench<S, N>);
+  benchmark::RegisterBenchmark((p + "/check_features/any_pair_closer/N" + std::to_string(N) + "/grid").c_str(),
+                               close_pair_bench<S, N>, true);
+  benchmark::RegisterBenchmark((p + "/check_features/any_pair_closer/N" + std::to_string(N) + "/all_pairs").c_str(),
+                               close_pair_bench<S, N>, false);
   benchmark::RegisterBenchmark((p + "/stacked_interaction/N" + std::to_string(N)).c_str(), stacked_interaction_bench<S, N>);
   benchmark::RegisterBenchmark((p + "/pseudo_inverse/" + rows + "x6").c_str(), pseudo_inverse_bench<S, N>, PinvOf::interaction);
   benchmark::RegisterBenchmark((p + "/pseudo_inverse/" + rows + "x2").c_str(), pseudo_inverse_bench<S, N>, PinvOf::task);
