@@ -283,17 +283,9 @@ template <class S, int N> class DotTracker {
     if (!(std::abs(predicted.x()) < S(1e6)) || !(std::abs(predicted.y()) < S(1e6))) return nullptr;
     const int h = int(std::ceil(std::min(half, S(4 * std::max(image.width(), image.height())))));
     const Rect window{int(std::floor(predicted.x())) - h, int(std::floor(predicted.y())) - h, 2 * h + 2, 2 * h + 2};
-    DetectionStatus ds;
-    if (threshold >= 0) {
-      DetectorConfig& c = detector_.config();
-      const ThresholdMode mode = c.threshold_mode;
-      const int fixed = c.threshold;
-      c.threshold_mode = ThresholdMode::fixed, c.threshold = threshold;
-      ds = detector_.detect(image, window);
-      c.threshold_mode = mode, c.threshold = fixed;
-    } else {
-      ds = detector_.detect(image, window);
-    }
+    const DetectorConfig& c = detector_.config();
+    const DetectionStatus ds = threshold >= 0 ? detect_with(image, window, ThresholdMode::fixed, threshold)
+                                              : detect_with(image, window, c.threshold_mode, c.threshold);
     if (ds != DetectionStatus::ok && ds != DetectionStatus::too_many_blobs) return nullptr;
     const Blob<S>* best = nullptr;
     S best_distance = gate;
@@ -367,10 +359,18 @@ template <class S, int N> class DotTracker {
   }
 
   DetectionStatus detect_full_frame(const GrayImageView& image) {
-    const ThresholdMode window_mode = detector_.config().threshold_mode;
-    detector_.config().threshold_mode = config_.full_frame_threshold;
-    const DetectionStatus ds = detector_.detect(image);
-    detector_.config().threshold_mode = window_mode;
+    return detect_with(image, image.bounds(), config_.full_frame_threshold, detector_.config().threshold);
+  }
+
+  /// One detection in `region` with the given threshold mode (and fixed threshold); the
+  /// detector's own configuration is restored afterwards.
+  DetectionStatus detect_with(const GrayImageView& image, const Rect& region, ThresholdMode mode, int threshold) {
+    DetectorConfig& c = detector_.config();
+    const ThresholdMode own_mode = c.threshold_mode;
+    const int own_threshold = c.threshold;
+    c.threshold_mode = mode, c.threshold = threshold;
+    const DetectionStatus ds = detector_.detect(image, region);
+    c.threshold_mode = own_mode, c.threshold = own_threshold;
     return ds;
   }
 
