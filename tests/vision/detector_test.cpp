@@ -164,7 +164,7 @@ template <class S> double batch_rms(const std::vector<DotSceneParams>& batch, do
 
 TYPED_TEST(Detector, NoiseFreeDotsOfRadius4To16AreWithin005PixelRms) {
   EXPECT_TRUE(rc::check([] {
-    const auto batch = *rc::gen::container<std::vector<DotSceneParams>>(12, dot_scene_params(4, 16, 45));
+    const auto batch = *dot_scene_batch(12, 4, 16, 45);
     const double rms = batch_rms<TypeParam>(batch, 0.0);
     RC_ASSERT(rms <= 0.05);
   }));
@@ -172,7 +172,7 @@ TYPED_TEST(Detector, NoiseFreeDotsOfRadius4To16AreWithin005PixelRms) {
 
 TYPED_TEST(Detector, DotsOfRadius4WithNoiseSigma5AreWithin008PixelRms) {
   EXPECT_TRUE(rc::check([] {
-    const auto batch = *rc::gen::container<std::vector<DotSceneParams>>(12, dot_scene_params(4, 4, 45));
+    const auto batch = *dot_scene_batch(12, 4, 4, 45);
     const double rms = batch_rms<TypeParam>(batch, 5.0);
     RC_ASSERT(rms <= 0.08);
   }));
@@ -180,13 +180,75 @@ TYPED_TEST(Detector, DotsOfRadius4WithNoiseSigma5AreWithin008PixelRms) {
 
 TYPED_TEST(Detector, BlurAndIlluminationGradientKeepTheCentreWithin01PixelRms) {
   EXPECT_TRUE(rc::check([] {
-    const auto batch = *rc::gen::container<std::vector<DotSceneParams>>(12, dot_scene_params(4, 12, 45));
+    const auto batch = *dot_scene_batch(12, 4, 12, 45);
     const double blur = *test::real(0.3, 1.0);
-    // 0.4 %/px: ±7 % over the frame, ±3 % over the dot's box (a whole-frame gradient of 30 % over
-    // 640 px is 0.05 %/px); much more and Otsu over the whole frame splits the background.
+    // 0.4 %/px along u and half that along v: the background spans up to ~60 % of the dot's
+    // contrast over a 38-64 px frame (a whole-frame gradient of 30 % over 640 px is 0.05 %/px).
+    // Otsu's first split then falls in the shaded background in ~0.15 % of frames (seeds
+    // 8299449205077330106, 12963674776229044294); the detector splits the foreground again.
     const double rms = batch_rms<TypeParam>(batch, 2.0, blur, 0.004);
     RC_ASSERT(rms <= 0.1);
   }));
+}
+
+// A 64×64 frame shaded from 160 to 250 along x, with a disc of radius 5 (contrast 80 to the
+// background under it) centred on a pixel centre; noise-free, no anti-aliasing.
+GrayImage shaded_frame_with_disc(double cx, double cy) {
+  GrayImage img(64, 64);
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) {
+      const double bg = 160 + 90.0 * x / 63, d2 = (x - cx) * (x - cx) + (y - cy) * (y - cy);
+      img.at(x, y) = std::uint8_t(std::lround(d2 <= 25 ? bg - 80 : bg));
+    }
+  return img;
+}
+
+TYPED_TEST(Detector, OtsuSplitsTheForegroundAgainWhenItsFirstSplitCutsAShadedBackground) {
+  using S = TypeParam;
+  const GrayImage img = shaded_frame_with_disc(15, 30);  // in the shaded half: 96-103
+  Histogram h;
+  histogram(img.view(), img.view().bounds(), h);
+  const OtsuSplit first = otsu(h);
+  ASSERT_GT(first.threshold, 160);  // Otsu alone splits the background: the disc joins its shaded half
+  BlobDetector<S> det({}, 64);
+  ASSERT_EQ(det.detect(img.view()), DetectionStatus::ok);
+  ASSERT_EQ(det.blobs().size(), 1u);
+  EXPECT_LT(det.threshold(), 160);  // the second split: under every background pixel
+  EXPECT_NEAR(double(det.blobs()[0].centre.x()), 15, 0.05);
+  EXPECT_NEAR(double(det.blobs()[0].centre.y()), 30, 0.05);
+  // The same frame in negative, a light dot: the light class is split again.
+  GrayImage negative = img;
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) negative.at(x, y) = std::uint8_t(255 - img.at(x, y));
+  BlobDetector<S> light({.polarity = Polarity::light_on_dark}, 64);
+  ASSERT_EQ(light.detect(negative.view()), DetectionStatus::ok);
+  ASSERT_EQ(light.blobs().size(), 1u);
+  EXPECT_GE(light.threshold(), 255 - 160);  // a light dot's pixels are > threshold
+  // Its background is dark and, relative to its level, steep (~2 %/px at the dot): 0.1 px.
+  EXPECT_NEAR(double(light.blobs()[0].centre.x()), 15, 0.1);
+  EXPECT_NEAR(double(light.blobs()[0].centre.y()), 30, 0.1);
+}
+
+TYPED_TEST(Detector, OtsuSplitsAgainNeitherADotCutByTheEdgeNorABareGradient) {
+  using S = TypeParam;
+  BlobDetector<S> det({}, 64);
+  // A disc of radius 5 (a core of radius 3 at 140 in a rim at 180) cut by the left edge of a
+  // 16×24 region: it spans 11 of 24 rows, not 3/4 of the region, so it is rejected; split again,
+  // its core would be found inside the region with a centre biased by the cut.
+  GrayImage cut = filled(40, 40, 220);
+  for (int y = 0; y < 40; ++y)
+    for (int x = 0; x < 40; ++x) {
+      const int d2 = (x - 14) * (x - 14) + (y - 20) * (y - 20);
+      if (d2 <= 25) cut.at(x, y) = d2 <= 9 ? 140 : 180;
+    }
+  EXPECT_EQ(det.detect(cut.view(), Rect{10, 8, 16, 24}), DetectionStatus::no_blob);
+  // A bare gradient: every split crosses the frame; none may invent a dot.
+  GrayImage ramp(64, 64);
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) ramp.at(x, y) = std::uint8_t(100 + 2 * x);
+  const DetectionStatus st = det.detect(ramp.view());
+  EXPECT_TRUE(st == DetectionStatus::no_blob || st == DetectionStatus::uniform_region) << to_string(st);
+  EXPECT_TRUE(det.blobs().empty());
 }
 
 TYPED_TEST(Detector, DegenerateFramesGiveAClearStatus) {

@@ -5,6 +5,8 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <ostream>
+#include <vector>
 
 #include <Eigen/Geometry>
 
@@ -33,6 +35,21 @@ inline rc::Gen<DotSceneParams> dot_scene_params(double rmin, double rmax, double
       },
       real(rmin, rmax), real(0, max_tilt_deg * M_PI / 180), real(0, 2 * M_PI), real(0, 2 * M_PI), real(-0.5, 0.5),
       real(-0.5, 0.5), real(150, 230), real(80, 140), rc::gen::arbitrary<std::uint32_t>());
+}
+
+/// How rapidcheck prints a failing case: the scene's parameters, with angles in degrees.
+inline void showValue(const DotSceneParams& p, std::ostream& os) {
+  os << "{radius " << p.radius_px << " px, tilt " << p.tilt * 180 / M_PI << "°, azimuth " << p.azimuth * 180 / M_PI
+     << "°, roll " << p.roll * 180 / M_PI << "°, offset (" << p.du << ", " << p.dv << ") px, background " << p.background
+     << ", contrast " << p.contrast << ", noise seed " << p.seed << "}";
+}
+
+/// `n` scenes for a batch property. Not shrunk: each step of shrinking renders and detects the
+/// whole batch again, which took longer than the test's timeout; a failing batch is printed as
+/// drawn, and its seed reproduces it.
+inline rc::Gen<std::vector<DotSceneParams>> dot_scene_batch(std::size_t n, double rmin, double rmax,
+                                                            double max_tilt_deg) {
+  return rc::gen::noShrink(rc::gen::container<std::vector<DotSceneParams>>(n, dot_scene_params(rmin, rmax, max_tilt_deg)));
 }
 
 struct DotScene {

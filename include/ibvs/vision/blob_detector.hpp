@@ -162,22 +162,23 @@ template <class S> class BlobDetector {
     local_ = config_.threshold_mode == ThresholdMode::local;
 
     if (!label(image, roi, dark)) return DetectionStatus::too_many_components;
-
-    bool overflow = false;
-    for (int i = 0; i < n_components_; ++i) {
-      const Component& c = components_[static_cast<std::size_t>(i)];
-      if (c.parent != i) continue;
-      Blob<S> blob;
-      if (!describe(c, roi, blob)) continue;
-      if (static_cast<int>(blobs_.size()) == max_blobs_) {
-        overflow = true;
-        break;
-      }
-      refine(image, dark, blob);
-      blobs_.push_back(blob);
+    DetectionStatus status = collect_blobs(image, roi, dark);
+    // Under an illumination gradient Otsu can split the shaded background from the lit one: the
+    // dots then lie inside a foreground component that crosses the region, and nothing is found.
+    // Split the foreground class again (Otsu on its part of the histogram), a bounded number of
+    // times. A dot cut by the region's edge does not cross it, so it stays rejected.
+    for (int again = 0; again < kMaxResplits && status == DetectionStatus::no_blob &&
+                        config_.threshold_mode == ThresholdMode::otsu && crosses_region(roi);
+         ++again) {
+      for (int v = 0; v < 256; ++v)
+        if (!is_foreground(std::uint8_t(v), threshold_, dark)) histogram_[std::size_t(v)] = 0;
+      const OtsuSplit split = otsu(histogram_);
+      if (split.threshold < 0 || split.light_mean - split.dark_mean < double(config_.min_contrast)) break;
+      threshold_ = dark ? split.threshold + 1 : split.threshold;
+      if (!label(image, roi, dark)) return DetectionStatus::too_many_components;
+      status = collect_blobs(image, roi, dark);
     }
-    if (overflow) return DetectionStatus::too_many_blobs;
-    return blobs_.empty() ? DetectionStatus::no_blob : DetectionStatus::ok;
+    return status;
   }
 
  private:
@@ -391,6 +392,36 @@ template <class S> class BlobDetector {
       n_prev = n_cur;
     }
     return true;
+  }
+
+  /// Otsu mode: how many times a foreground class that crosses the region is split again.
+  static constexpr int kMaxResplits = 2;
+
+  /// Describes, filters and refines the labelled components into blobs_.
+  DetectionStatus collect_blobs(const GrayImageView& image, const Rect& roi, bool dark) {
+    for (int i = 0; i < n_components_; ++i) {
+      const Component& c = components_[static_cast<std::size_t>(i)];
+      if (c.parent != i) continue;
+      Blob<S> blob;
+      if (!describe(c, roi, blob)) continue;
+      if (static_cast<int>(blobs_.size()) == max_blobs_) return DetectionStatus::too_many_blobs;
+      refine(image, dark, blob);
+      blobs_.push_back(blob);
+    }
+    return blobs_.empty() ? DetectionStatus::no_blob : DetectionStatus::ok;
+  }
+
+  /// True when a labelled component touches the region's edge and spans at least 3/4 of its
+  /// width or height (noise may cut a few pixels off a shaded background's corner). A dot cut by
+  /// the edge spans at most its diameter, and the tracker's windows are 1.5 diameters and more.
+  bool crosses_region(const Rect& roi) const {
+    for (int i = 0; i < n_components_; ++i) {
+      const Component& c = components_[static_cast<std::size_t>(i)];
+      if (c.parent != i) continue;
+      const bool touches = c.x0 <= roi.x || c.y0 <= roi.y || c.x1 >= roi.right() - 1 || c.y1 >= roi.bottom() - 1;
+      if (touches && (4 * (c.x1 - c.x0 + 1) >= 3 * roi.width || 4 * (c.y1 - c.y0 + 1) >= 3 * roi.height)) return true;
+    }
+    return false;
   }
 
   /// Moments, shape and filters of a component; false when it is rejected.
