@@ -145,10 +145,7 @@ template <class S> class BlobDetector {
     const bool dark = config_.polarity == Polarity::dark_on_light;
     if (config_.threshold_mode == ThresholdMode::otsu) {
       histogram(image, roi, histogram_);
-      const OtsuSplit split = otsu(histogram_);
-      if (split.threshold < 0 || split.light_mean - split.dark_mean < double(config_.min_contrast))
-        return DetectionStatus::uniform_region;
-      threshold_ = dark ? split.threshold + 1 : split.threshold;
+      if (!set_otsu_threshold(dark)) return DetectionStatus::uniform_region;
     } else if (config_.threshold_mode == ThresholdMode::local) {
       config_.tile_shift = std::clamp(config_.tile_shift, 2, 8);
       const int T = 1 << config_.tile_shift;
@@ -172,9 +169,7 @@ template <class S> class BlobDetector {
          ++again) {
       for (int v = 0; v < 256; ++v)
         if (!is_foreground(std::uint8_t(v), threshold_, dark)) histogram_[std::size_t(v)] = 0;
-      const OtsuSplit split = otsu(histogram_);
-      if (split.threshold < 0 || split.light_mean - split.dark_mean < double(config_.min_contrast)) break;
-      threshold_ = dark ? split.threshold + 1 : split.threshold;
+      if (!set_otsu_threshold(dark)) break;
       if (!label(image, roi, dark)) return DetectionStatus::too_many_components;
       status = collect_blobs(image, roi, dark);
     }
@@ -397,6 +392,20 @@ template <class S> class BlobDetector {
   /// Otsu mode: how many times a foreground class that crosses the region is split again.
   static constexpr int kMaxResplits = 2;
 
+  /// threshold_ from Otsu's split of histogram_; false when its two classes are not
+  /// min_contrast apart (a uniform region).
+  bool set_otsu_threshold(bool dark) {
+    const OtsuSplit split = otsu(histogram_);
+    if (split.threshold < 0 || split.light_mean - split.dark_mean < double(config_.min_contrast)) return false;
+    threshold_ = dark ? split.threshold + 1 : split.threshold;
+    return true;
+  }
+
+  /// A component touching the region's edge (its centre would be biased by the cut).
+  static bool touches_edge(const Component& c, const Rect& roi) {
+    return c.x0 <= roi.x || c.y0 <= roi.y || c.x1 >= roi.right() - 1 || c.y1 >= roi.bottom() - 1;
+  }
+
   /// Describes, filters and refines the labelled components into blobs_.
   DetectionStatus collect_blobs(const GrayImageView& image, const Rect& roi, bool dark) {
     for (int i = 0; i < n_components_; ++i) {
@@ -413,13 +422,13 @@ template <class S> class BlobDetector {
 
   /// True when a labelled component touches the region's edge and spans at least 3/4 of its
   /// width or height (noise may cut a few pixels off a shaded background's corner). A dot cut by
-  /// the edge spans at most its diameter, and the tracker's windows are 1.5 diameters and more.
+  /// the edge spans at most its diameter, and the tracker's windows (default window_factor) are
+  /// 1.5 diameters + 6 px and more.
   bool crosses_region(const Rect& roi) const {
     for (int i = 0; i < n_components_; ++i) {
       const Component& c = components_[static_cast<std::size_t>(i)];
       if (c.parent != i) continue;
-      const bool touches = c.x0 <= roi.x || c.y0 <= roi.y || c.x1 >= roi.right() - 1 || c.y1 >= roi.bottom() - 1;
-      if (touches && (4 * (c.x1 - c.x0 + 1) >= 3 * roi.width || 4 * (c.y1 - c.y0 + 1) >= 3 * roi.height)) return true;
+      if (touches_edge(c, roi) && (4 * (c.x1 - c.x0 + 1) >= 3 * roi.width || 4 * (c.y1 - c.y0 + 1) >= 3 * roi.height)) return true;
     }
     return false;
   }
@@ -427,7 +436,7 @@ template <class S> class BlobDetector {
   /// Moments, shape and filters of a component; false when it is rejected.
   bool describe(const Component& c, const Rect& roi, Blob<S>& blob) const {
     if (c.area < config_.min_area || c.area > config_.max_area) return false;
-    if (c.x0 <= roi.x || c.y0 <= roi.y || c.x1 >= roi.right() - 1 || c.y1 >= roi.bottom() - 1) return false;
+    if (touches_edge(c, roi)) return false;
     const double A = double(c.area), mx = double(c.sx) / A, my = double(c.sy) / A;
     // Central moments of unit squares: the discrete ones plus each square's own 1/12.
     const double m20 = double(c.sxx) / A - mx * mx + 1.0 / 12, m02 = double(c.syy) / A - my * my + 1.0 / 12;
