@@ -5,10 +5,13 @@ include(GoogleTest)
 
 # Shared helpers for every test binary: scalar lists, tolerances, random generators.
 # Every test TU force-includes eigen_checked.hpp, which makes Eigen's heap use countable by
-# AllocationCounter (allocation_counter.hpp).
-add_library(ibvs_test_support STATIC support/allocation_counter.cpp)
+# AllocationCounter (allocation_counter.hpp), then svd_instances.hpp, which keeps the law's SVDs
+# from being compiled again in every file that runs the law.
+add_library(ibvs_test_support STATIC support/allocation_counter.cpp support/svd_instances.cpp)
 target_include_directories(ibvs_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
-target_compile_options(ibvs_test_support PUBLIC -include ${CMAKE_CURRENT_SOURCE_DIR}/support/eigen_checked.hpp)
+target_compile_options(ibvs_test_support PUBLIC
+  "SHELL:-include ${CMAKE_CURRENT_SOURCE_DIR}/support/eigen_checked.hpp"
+  "SHELL:-include ${CMAKE_CURRENT_SOURCE_DIR}/support/svd_instances.hpp")
 target_link_libraries(ibvs_test_support PUBLIC ibvs::ibvs ibvs_warnings GTest::gtest GTest::gtest_main rapidcheck)
 
 # ibvs_add_test_binary(name sources...): a GoogleTest binary whose tests ctest lists one by one,

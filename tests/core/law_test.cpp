@@ -1,6 +1,6 @@
 // The pseudo-inverse and the free law: Penrose conditions, least-squares normal equations, the
 // factored form built step by step from independent references, and J⁺L⁺ ≠ (LJ)⁺.
-#include <Eigen/QR>
+#include <Eigen/LU>
 
 #include <ibvs/law.hpp>
 #include <ibvs/pseudo_inverse.hpp>
@@ -71,6 +71,13 @@ TEST(LawProperty, PenroseOverRandomMatrices) {
   }));
 }
 
+/// A⁺ = (AᵀA)⁻¹Aᵀ of a full-column-rank A, in double: a reference that shares no code with the
+/// SVD and the two-column QR of pseudo_inverse(), and is exact enough for these well-conditioned
+/// matrices.
+template <int R, int C> Eigen::Matrix<double, C, R> normal_equations_inverse(const Eigen::Matrix<double, R, C>& a) {
+  return (a.transpose() * a).inverse() * a.transpose();
+}
+
 /// A generic 4-dot task seen from a pose off the goal.
 template <class S> struct Task {
   WallScene<S> scene;
@@ -93,9 +100,10 @@ TYPED_TEST(Law, JointSolvesTheLeastSquaresNormalEquations) {
   const Eigen::Matrix<S, 8, 2> A = t.L * t.cVe * t.J;
   const Vec2<S> residual = A.transpose() * (A * w + lambda * t.e);
   EXPECT_LT(residual.norm(), (sizeof(S) == 4 ? 1e-4 : 1e-12) * (A.norm() * lambda * t.e.norm()));
-  // And equals Eigen's own complete orthogonal decomposition pseudo-inverse.
-  const Eigen::Matrix<S, 2, 8> reference = A.completeOrthogonalDecomposition().pseudoInverse();
-  EXPECT_TRUE(near(w, (-lambda * reference * t.e).eval(), sizeof(S) == 4 ? 1e-4 : 1e-11));
+  // And equals −λ(AᵀA)⁻¹Aᵀe, solved in double.
+  const Eigen::Matrix<double, 2, 8> reference = normal_equations_inverse<8, 2>(A.template cast<double>());
+  EXPECT_TRUE(near(w, (-double(lambda) * reference * t.e.template cast<double>()).eval(),
+                   sizeof(S) == 4 ? 1e-4 : 1e-11));
 }
 
 TYPED_TEST(Law, FactoredIsEquation37BuiltStepByStep) {
@@ -103,12 +111,13 @@ TYPED_TEST(Law, FactoredIsEquation37BuiltStepByStep) {
   const Task<S> t;
   const S lambda = S(0.7);
   const WheelSpeeds<S> w = wheel_speeds<S, 4>(t.L, t.cVe, t.J, t.e, lambda, Inversion::factored);
-  const Eigen::Matrix<S, 6, 8> L_pinv = t.L.completeOrthogonalDecomposition().pseudoInverse();
-  const Eigen::Matrix<S, 2, 6> J_pinv = t.J.completeOrthogonalDecomposition().pseudoInverse();
-  const Mat6<S> V_inv = t.cVe.inverse();
-  const Twist<S> camera_twist = -lambda * L_pinv * t.e;  // L⁺ e: the camera twist wanted
-  const Twist<S> robot_twist = V_inv * camera_twist;       // [V_d^c]⁻¹: in the robot frame
-  const WheelSpeeds<S> expected = J_pinv * robot_twist;    // Ĵ⁺: wheels
+  // Each factor from its own reference, in double.
+  const Eigen::Matrix<double, 6, 8> L_pinv = normal_equations_inverse<8, 6>(t.L.template cast<double>());
+  const Eigen::Matrix<double, 2, 6> J_pinv = normal_equations_inverse<6, 2>(t.J.template cast<double>());
+  const Mat6<double> V_inv = t.cVe.template cast<double>().inverse();
+  const Twist<double> camera_twist = -double(lambda) * L_pinv * t.e.template cast<double>();  // L⁺ e
+  const Twist<double> robot_twist = V_inv * camera_twist;     // [V_d^c]⁻¹: in the robot frame
+  const WheelSpeeds<double> expected = J_pinv * robot_twist;  // Ĵ⁺: wheels
   EXPECT_TRUE(near(w, expected, sizeof(S) == 4 ? 1e-4 : 1e-10));
 }
 
