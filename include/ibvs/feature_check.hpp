@@ -33,14 +33,19 @@ template <class S, int N> Status check_depths(const Depths<S, N>& Z) {
 /// eigenvalues m ± r of the symmetric 2×2 scatter [a b; b c] (m = (a+c)/2, r² = h² + b²,
 /// h = (a−c)/2). For tolerance t > 0 this is λ_min < t²·λ_max, i.e. m(1 − t²) < r(1 + t²), which
 /// is compared squared when its left side is ≥ 0 (r ≥ 0) so no square root is taken; scatters
-/// so large or small that the squares could overflow or underflow use the square roots.
-/// All points equal (λ_max = 0) or a NaN tolerance is collinear; t ≤ 0 never is otherwise.
+/// so large or small that the squares could overflow or underflow use the square roots, and r
+/// there is hypot(h, b): h² and b² of a tiny scatter are subnormal and lose the digits that
+/// decide m − r. All points equal (λ_max = 0) or a NaN tolerance is collinear; t ≤ 0 never is
+/// otherwise. The coordinates are taken relative to the first point before the mean is
+/// subtracted, so that equal points give an exactly zero scatter rather than the rounding error
+/// of their mean.
 template <class S, int N>
 bool points_are_collinear(const PointCoordinates<S, N>& p, S tolerance) noexcept {
   using Coordinates = Eigen::Array<S, N, 1>;
   const Eigen::Map<const Coordinates> x(p.xs.data()), y(p.ys.data());
-  const Coordinates dx = x - x.mean();
-  const Coordinates dy = y - y.mean();
+  const Coordinates x0 = x - p.xs[0], y0 = y - p.ys[0];
+  const Coordinates dx = x0 - x0.mean();
+  const Coordinates dy = y0 - y0.mean();
   const S a = dx.square().sum();
   const S b = (dx * dy).sum();
   const S c = dy.square().sum();
@@ -55,7 +60,7 @@ bool points_are_collinear(const PointCoordinates<S, N>& p, S tolerance) noexcept
     const S right = S(1) + q;
     return !(left * left >= (h * h + b * b) * (right * right));  // left ≥ 0 as q ≤ 1
   }
-  const S r = std::sqrt(h * h + b * b);
+  const S r = std::hypot(h, b);
   return !(std::sqrt(std::max(m - r, S(0)) / (m + r)) >= tolerance);
 }
 

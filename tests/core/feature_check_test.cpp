@@ -17,7 +17,9 @@ namespace ibvs::test {
 namespace {
 
 /// The implementation check_features had before the grid and the sqrt-free line test, kept
-/// here as the reference for its verdicts.
+/// here as the reference for its verdicts, with the line test's two later corrections: the
+/// points relative to the first one (equal points: an exact zero scatter, not their mean's
+/// rounding error) and r = hypot(h, b) (h² and b² of a tiny scatter are subnormal).
 template <class S, int N>
 Status reference_check_features(const Features<S, N>& s, const FeatureCheckOptions<S>& options) {
   if (!s.allFinite()) return Status::non_finite_input;
@@ -28,17 +30,18 @@ Status reference_check_features(const Features<S, N>& s, const FeatureCheckOptio
       if ((s.template segment<2>(2 * i) - s.template segment<2>(2 * j)).squaredNorm() < min_d2)
         return Status::coincident_points;
   if constexpr (N >= 3) {
+    const Vec2<S> first = s.template segment<2>(0);
     Vec2<S> mean = Vec2<S>::Zero();
-    for (int i = 0; i < N; ++i) mean += s.template segment<2>(2 * i);
+    for (int i = 0; i < N; ++i) mean += s.template segment<2>(2 * i) - first;
     mean /= S(N);
     Mat2<S> scatter = Mat2<S>::Zero();
     for (int i = 0; i < N; ++i) {
-      const Vec2<S> d = s.template segment<2>(2 * i) - mean;
+      const Vec2<S> d = s.template segment<2>(2 * i) - first - mean;
       scatter.noalias() += d * d.transpose();
     }
     const S m = (scatter(0, 0) + scatter(1, 1)) / S(2);
     const S h = (scatter(0, 0) - scatter(1, 1)) / S(2);
-    const S r = std::sqrt(h * h + scatter(0, 1) * scatter(0, 1));
+    const S r = std::hypot(h, scatter(0, 1));
     if (!(std::sqrt(std::max(m - r, S(0)) / (m + r)) >= options.collinearity_tolerance))
       return Status::collinear_points;
   }
@@ -347,6 +350,21 @@ TYPED_TEST(FeatureCheck, NamedVerdicts) {
   EXPECT_EQ((check_features<S, 4>(far)), Status::feature_out_of_range);
   far[5] = std::numeric_limits<S>::infinity();
   EXPECT_EQ((check_features<S, 4>(far)), Status::non_finite_input);  // before the range test
+}
+
+TYPED_TEST(FeatureCheck, EqualPointsAreCollinearWhereverTheirMeanRounds) {
+  // Three equal points whose float or double mean is not exactly them (3x/3 ≠ x for about one
+  // x in seven here): the scatter about the rounded mean was a tiny rank-1 matrix whose h² was
+  // subnormal, and the line test called it two-dimensional. Found on ARM by the property below.
+  using S = TypeParam;
+  FeatureCheckOptions<S> no_separation;
+  no_separation.min_separation = S(0);
+  for (int i = 0; i < 2000; ++i) {
+    const S x = S(-1e-4 + 2e-11 * i), y = S(-1e-4);
+    Features<S, 3> same;
+    same << x, y, x, y, x, y;
+    ASSERT_EQ((check_features<S, 3>(same, no_separation)), Status::collinear_points) << x;
+  }
 }
 
 TYPED_TEST(FeatureCheck, AllocatesNothing) {
