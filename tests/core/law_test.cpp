@@ -19,6 +19,13 @@ void expect_penrose(const Eigen::Matrix<S, R, C>& a, const Eigen::Matrix<S, C, R
   EXPECT_TRUE(near((p * a).transpose(), p * a, tol));            // (A⁺ A)ᵀ = A⁺ A
 }
 
+/// A⁺ = (AᵀA)⁻¹Aᵀ of a full-column-rank A: a reference that shares no code with the SVD and the
+/// two-column QR of pseudo_inverse(), and is exact enough for well-conditioned matrices (the
+/// tests below compute it in double).
+template <class S, int R, int C> Eigen::Matrix<S, C, R> normal_equations_inverse(const Eigen::Matrix<S, R, C>& a) {
+  return (a.transpose() * a).inverse() * a.transpose();
+}
+
 template <class S> class Law : public ::testing::Test {};
 TYPED_TEST_SUITE(Law, Scalars);
 
@@ -34,7 +41,7 @@ TYPED_TEST(Law, PseudoInverseMeetsPenroseConditions) {
   const auto p82 = pseudo_inverse<S, 8, 2>(b);
   expect_penrose<S, 8, 2>(b, p82.matrix, tol);
   // Full column rank: A⁺ = (AᵀA)⁻¹Aᵀ.
-  EXPECT_TRUE(near(p82.matrix, ((b.transpose() * b).inverse() * b.transpose()).eval(), 10 * tol));
+  EXPECT_TRUE(near(p82.matrix, normal_equations_inverse<S, 8, 2>(b), 10 * tol));
   const Eigen::Matrix<S, 2, 6> c = Eigen::Matrix<S, 2, 6>::Random();  // wide
   expect_penrose<S, 2, 6>(c, pseudo_inverse<S, 2, 6>(c).matrix, tol);
 }
@@ -71,13 +78,6 @@ TEST(LawProperty, PenroseOverRandomMatrices) {
   }));
 }
 
-/// A⁺ = (AᵀA)⁻¹Aᵀ of a full-column-rank A, in double: a reference that shares no code with the
-/// SVD and the two-column QR of pseudo_inverse(), and is exact enough for these well-conditioned
-/// matrices.
-template <int R, int C> Eigen::Matrix<double, C, R> normal_equations_inverse(const Eigen::Matrix<double, R, C>& a) {
-  return (a.transpose() * a).inverse() * a.transpose();
-}
-
 /// A generic 4-dot task seen from a pose off the goal.
 template <class S> struct Task {
   WallScene<S> scene;
@@ -101,7 +101,7 @@ TYPED_TEST(Law, JointSolvesTheLeastSquaresNormalEquations) {
   const Vec2<S> residual = A.transpose() * (A * w + lambda * t.e);
   EXPECT_LT(residual.norm(), (sizeof(S) == 4 ? 1e-4 : 1e-12) * (A.norm() * lambda * t.e.norm()));
   // And equals −λ(AᵀA)⁻¹Aᵀe, solved in double.
-  const Eigen::Matrix<double, 2, 8> reference = normal_equations_inverse<8, 2>(A.template cast<double>());
+  const Eigen::Matrix<double, 2, 8> reference = normal_equations_inverse<double, 8, 2>(A.template cast<double>());
   EXPECT_TRUE(near(w, (-double(lambda) * reference * t.e.template cast<double>()).eval(),
                    sizeof(S) == 4 ? 1e-4 : 1e-11));
 }
@@ -112,8 +112,8 @@ TYPED_TEST(Law, FactoredIsEquation37BuiltStepByStep) {
   const S lambda = S(0.7);
   const WheelSpeeds<S> w = wheel_speeds<S, 4>(t.L, t.cVe, t.J, t.e, lambda, Inversion::factored);
   // Each factor from its own reference, in double.
-  const Eigen::Matrix<double, 6, 8> L_pinv = normal_equations_inverse<8, 6>(t.L.template cast<double>());
-  const Eigen::Matrix<double, 2, 6> J_pinv = normal_equations_inverse<6, 2>(t.J.template cast<double>());
+  const Eigen::Matrix<double, 6, 8> L_pinv = normal_equations_inverse<double, 8, 6>(t.L.template cast<double>());
+  const Eigen::Matrix<double, 2, 6> J_pinv = normal_equations_inverse<double, 6, 2>(t.J.template cast<double>());
   const Mat6<double> V_inv = t.cVe.template cast<double>().inverse();
   const Twist<double> camera_twist = -double(lambda) * L_pinv * t.e.template cast<double>();  // L⁺ e
   const Twist<double> robot_twist = V_inv * camera_twist;     // [V_d^c]⁻¹: in the robot frame
