@@ -292,6 +292,36 @@ TYPED_TEST(Detector, StrideLargerThanWidthIgnoresThePadding) {
   EXPECT_NEAR(det.blobs()[0].centre.y(), 14.5, 1e-4);
 }
 
+// refine() runs its rows to whole vector blocks when the image goes on past the grown box, and
+// stops at the box when it does not: the two must give the same centre, bit for bit, and the
+// second must not read past the image (the sanitize preset runs this).
+TYPED_TEST(Detector, TheSubPixelCentreIsTheSameWhetherTheImageEndsAtTheDotOrGoesOn) {
+  using S = TypeParam;
+  int cut_short = 0;
+  for (double radius = 4.0; radius < 12.0; radius += 0.35) {
+    const DotScene scene = render_dot_scene({radius, 0.3, 1.0, 0.5, 0.2, -0.1, 200, 110, 7}, 2.0, 0.5, 0.004);
+    DetectorConfig config;
+    config.threshold_mode = ThresholdMode::fixed;
+    config.threshold = 145;
+    BlobDetector<S> det(config, 128);
+    ASSERT_EQ(det.detect(scene.image.view()), DetectionStatus::ok) << radius;
+    ASSERT_EQ(det.blobs().size(), 1u) << radius;
+    const Blob<S> whole = det.blobs()[0];
+    // The same pixels in an image that ends where the grown box ends.
+    const int width = whole.box.right() + config.refine_margin, height = scene.image.height();
+    ASSERT_LT(width, scene.image.width());
+    GrayImage cut(width, height);
+    for (int y = 0; y < height; ++y)
+      for (int x = 0; x < width; ++x) cut.at(x, y) = scene.image.view().at(x, y);
+    ASSERT_EQ(det.detect(cut.view()), DetectionStatus::ok) << radius;
+    ASSERT_EQ(det.blobs().size(), 1u) << radius;
+    EXPECT_EQ(det.blobs()[0].centre, whole.centre) << radius;
+    EXPECT_EQ(det.blobs()[0].contrast, whole.contrast) << radius;
+    cut_short += (whole.box.width + 2 * config.refine_margin) % 8 != 0;
+  }
+  EXPECT_GT(cut_short, 10);  // most boxes are not a whole number of blocks wide
+}
+
 TYPED_TEST(Detector, ABlobCutByTheRegionEdgeIsRejected) {
   using S = TypeParam;
   GrayImage img = filled(40, 40, 230);

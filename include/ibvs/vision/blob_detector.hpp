@@ -57,7 +57,7 @@ struct DetectorConfig {
   double min_ellipse_fit = 0.8;  ///< area / area of the moments' ellipse (or its inverse), 1 for an ellipse
   int tile_shift = 5;          ///< local mode: tiles of 2^tile_shift pixels (32)
   double local_contrast = 0.3;  ///< local mode: a dot differs from its tile's background by this fraction
-  int refine_margin = 2;       ///< [pixel] box growth for the sub-pixel centre (more for blurred images)
+  int refine_margin = 2;       ///< [pixel] box growth for the sub-pixel centre (more for blurred images; at most 16)
   double noise_dead_zone = 2.0;  ///< k of δ = k·σ
 };
 
@@ -118,6 +118,7 @@ template <class S> class BlobDetector {
     runs_b_.resize(runs_a_.size());
     components_.resize(static_cast<std::size_t>(std::max(1, max_components)));
     mask_.resize(3 * mask_stride());
+    columns_.resize(2 * static_cast<std::size_t>(max_width_ + 2 * kMaxRefineMargin + kWeightBlock));
     blobs_.reserve(static_cast<std::size_t>(std::max(1, max_blobs)));
     max_blobs_ = std::max(1, max_blobs);
   }
@@ -196,7 +197,10 @@ template <class S> class BlobDetector {
   bool is_foreground(std::uint8_t v, int t, bool dark) const { return dark ? int(v) < t : int(v) > t; }
   bool is_foreground(std::uint8_t v, int x, int y, bool dark) const { return is_foreground(v, threshold_at(x, y), dark); }
 
-  std::size_t mask_stride() const { return static_cast<std::size_t>(max_width_) + 2; }
+  /// refine()'s interior loop runs over whole blocks of this many columns (one SSE or NEON byte vector).
+  static constexpr int kMaskBlock = 16;
+  /// A mask row: a leading zero, the box widened by one column on each side, zeros up to a whole block and one more.
+  std::size_t mask_stride() const { return static_cast<std::size_t>(max_width_) + 2 + kMaskBlock + 2; }
 
   /// out[i] = 1 where pixel (x0 + i, y) is foreground, for i in [0, width).
   void foreground_mask(const GrayImageView& image, int y, int x0, int width, bool dark, std::uint8_t* out) const {
@@ -319,42 +323,42 @@ template <class S> class BlobDetector {
   }
 
   /// One pass over the region: runs, union-find, integer moments. Background is skipped a block
-  /// at a time; only blocks holding a foreground pixel are scanned pixel by pixel.
+  /// at a time; only blocks holding a foreground pixel are scanned pixel by pixel. The polarity
+  /// and the threshold mode are compile-time in the pass, so that scan is a plain compare loop.
   bool label(const GrayImageView& image, const Rect& roi, bool dark) {
+    if (local_) return dark ? label_pass<true, true>(image, roi) : label_pass<false, true>(image, roi);
+    return dark ? label_pass<true, false>(image, roi) : label_pass<false, false>(image, roi);
+  }
+
+  template <bool Dark, bool Local> bool label_pass(const GrayImageView& image, const Rect& roi) {
+    constexpr bool dark = Dark;
     n_components_ = 0;
     Run* prev = runs_a_.data();
     Run* cur = runs_b_.data();
     int n_prev = 0;
-    const bool blocks = !local_ || config_.tile_shift >= 5;
+    const bool blocks = !Local || config_.tile_shift >= 5;
     for (int y = roi.y; y < roi.bottom(); ++y) {
       const std::uint8_t* row = image.row(y);
       int n_cur = 0, p = 0;
-      int x = roi.x;
       const int end = roi.right();
       // Local mode: this row's tile thresholds, the region's origin being the grid's.
       const int* tile_row =
-          local_ ? &tiles_[static_cast<std::size_t>(std::min((y - tile_y0_) >> config_.tile_shift, tile_ny_ - 1) * tile_nx_)]
-                 : nullptr;
-      const int shift = config_.tile_shift, x_origin = tile_x0_;
-      const auto threshold_of = [&](int at) { return tile_row ? tile_row[(at - x_origin) >> shift] : threshold_; };
-      const auto fg = [&](int at) { return is_foreground(row[at], threshold_of(at), dark); };
+          Local ? &tiles_[static_cast<std::size_t>(std::min((y - tile_y0_) >> config_.tile_shift, tile_ny_ - 1) * tile_nx_)]
+                : nullptr;
+      const int shift = config_.tile_shift, x_origin = tile_x0_, global = threshold_;
+      const auto threshold_of = [&](int at) {
+        if constexpr (Local) return tile_row[(at - x_origin) >> shift];
+        else return global;
+      };
+      const auto fg = [&](int at) { return Dark ? int(row[at]) < threshold_of(at) : int(row[at]) > threshold_of(at); };
       // The threshold under which a whole block [at, at + kBlock) is background (its two tiles').
       const auto block_threshold = [&](int at) {
-        if (!tile_row) return threshold_;
+        if constexpr (!Local) return global;
         const int t0 = threshold_of(at), t1 = threshold_of(at + kBlock - 1);
         return dark ? std::max(t0, t1) : std::min(t0, t1);
       };
-      while (x < end) {
-        if (blocks && x + kBlock <= end && block_is_background(row + x, block_threshold(x), dark)) {
-          x += kBlock;
-          continue;
-        }
-        const int stop = std::min(end, x + kBlock);
-        while (x < stop && !fg(x)) ++x;
-        if (x == stop) continue;
-        const int a = x;
-        while (x < end && fg(x)) ++x;
-        const int b = x;  // run [a, b)
+      // Run [a, b) of row y: joins the components of the runs it touches in the row above.
+      const auto add_run = [&](int a, int b) {
         int label = -1;
         while (p < n_prev && prev[p].x1 < a) ++p;
         for (int j = p; j < n_prev && prev[j].x0 <= b; ++j) {
@@ -382,12 +386,30 @@ template <class S> class BlobDetector {
             c.syy += n * std::int64_t(y) * y;
         c.x0 = std::min(c.x0, a), c.x1 = std::max(c.x1, b - 1), c.y1 = y;
         cur[n_cur++] = Run{a, b, label};
+        return true;
+      };
+      for (int x = roi.x; x < end;) {
+        if (blocks && x + kBlock <= end && block_is_background(row + x, block_threshold(x), dark)) {
+          x += kBlock;
+          continue;
+        }
+        const int stop = std::min(end, x + kBlock);
+        while (x < stop && !fg(x)) ++x;
+        if (x == stop) continue;
+        const int a = x;
+        while (x < end && fg(x)) ++x;
+        if (!add_run(a, x)) return false;
       }
       std::swap(prev, cur);
       n_prev = n_cur;
     }
     return true;
   }
+
+  /// refine()'s weight loop runs over whole blocks of this many columns (two SSE or NEON float vectors).
+  static constexpr int kWeightBlock = 8;
+  /// The largest DetectorConfig::refine_margin honoured (refine()'s column sums are sized for it).
+  static constexpr int kMaxRefineMargin = 16;
 
   /// Otsu mode: how many times a foreground class that crosses the region is split again.
   static constexpr int kMaxResplits = 2;
@@ -457,29 +479,61 @@ template <class S> class BlobDetector {
     return true;
   }
 
+  /// The background plane I ≈ a + b·X + c·Y of a box's outer ring (X, Y relative to the box's
+  /// corner), by least squares, and the ring's noise σ (RMS residual to the plane). The sums are
+  /// integers, exact, and taken in closed form where they are geometry; the 3×3 normal equations
+  /// are solved in double whatever S (once per blob: the sums pass float's 24-bit mantissa), and
+  /// the residual comes from the same sums: Σr² = ΣI² − 2·pᵀ·rhs + pᵀ·M·p.
+  struct RingPlane {
+    Vec3<S> plane;
+    S sigma;
+  };
+  static RingPlane fit_ring_plane(const GrayImageView& image, const Rect& g) {
+    const std::int64_t W = g.width, H = g.height;
+    std::int64_t n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, si = 0, sxi = 0, syi = 0, sii = 0;
+    const auto s1 = [](std::int64_t m) { return m * (m + 1) / 2; };            // Σ_{k=0..m} k
+    const auto s2 = [](std::int64_t m) { return m * (m + 1) * (2 * m + 1) / 6; };  // Σ_{k=0..m} k²
+    const auto add_row = [&](std::int64_t Y) {  // the whole row Y
+      const std::uint8_t* p = image.row(g.y + int(Y)) + g.x;
+      std::int64_t i0 = 0, i1 = 0, i2 = 0;
+      for (int X = 0; X < int(W); ++X) i0 += p[X], i1 += std::int64_t(X) * p[X], i2 += std::int64_t(p[X]) * p[X];
+      n += W, sx += s1(W - 1), sy += W * Y, sxx += s2(W - 1), sxy += Y * s1(W - 1), syy += W * Y * Y;
+      si += i0, sxi += i1, syi += Y * i0, sii += i2;
+    };
+    const auto add_column = [&](std::int64_t X) {  // rows 1 .. H − 2 of column X
+      std::int64_t i0 = 0, i1 = 0, i2 = 0;
+      for (int Y = 1; Y < int(H) - 1; ++Y) {
+        const std::int64_t v = image.row(g.y + Y)[g.x + int(X)];
+        i0 += v, i1 += std::uint32_t(Y) * v, i2 += v * v;
+      }
+      const std::int64_t m = std::max<std::int64_t>(0, H - 2);
+      n += m, sx += m * X, sy += s1(m), sxx += m * X * X, sxy += X * s1(m), syy += s2(m);
+      si += i0, sxi += X * i0, syi += i1, sii += i2;
+    };
+    add_row(0);
+    if (H > 1) add_row(H - 1);
+    add_column(0);
+    if (W > 1) add_column(W - 1);
+    Eigen::Matrix3d M;
+    M << double(n), double(sx), double(sy), double(sx), double(sxx), double(sxy), double(sy), double(sxy), double(syy);
+    const Eigen::Vector3d rhs{double(si), double(sxi), double(syi)};
+    Eigen::Vector3d p(rhs(0) / double(n), 0.0, 0.0);
+    const double N = double(n);
+    if (std::abs(M.determinant()) > 1e-6 * N * N * N) p = M.inverse() * rhs;
+    const double residual = double(sii) - 2 * p.dot(rhs) + p.dot(M * p);
+    return {p.cast<S>(), S(std::sqrt(std::max(0.0, residual) / N))};
+  }
+
   /// The gray-weighted sub-pixel centre (see the header comment). Coordinates relative to the
   /// grown box keep float sums exact enough.
   void refine(const GrayImageView& image, bool dark, Blob<S>& blob) {
-    const Rect g = Rect{blob.box.x - config_.refine_margin, blob.box.y - config_.refine_margin,
-                        blob.box.width + 2 * config_.refine_margin, blob.box.height + 2 * config_.refine_margin}
+    const int margin = std::clamp(config_.refine_margin, 0, kMaxRefineMargin);
+    const Rect g = Rect{blob.box.x - margin, blob.box.y - margin, blob.box.width + 2 * margin, blob.box.height + 2 * margin}
                        .clipped_to(image.bounds());
     const int ox = g.x, oy = g.y;
-    // Background plane I ≈ a + b·x + c·y fitted to the ring (least squares, 3×3 normal equations).
-    S n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, si = 0, sxi = 0, syi = 0;
-    for (int y = g.y; y < g.bottom(); ++y) {
-      const std::uint8_t* row = image.row(y);
-      const bool edge_row = y == g.y || y == g.bottom() - 1;
-      for (int x = g.x; x < g.right(); x += (edge_row || x == g.right() - 1) ? 1 : std::max(1, g.width - 1)) {
-        const S X = S(x - ox), Y = S(y - oy), I = S(row[x]);
-        n += 1, sx += X, sy += Y, sxx += X * X, sxy += X * Y, syy += Y * Y, si += I, sxi += X * I, syi += Y * I;
-      }
-    }
-    Mat3<S> M;
-    M << n, sx, sy, sx, sxx, sxy, sy, sxy, syy;
-    const Vec3<S> rhs(si, sxi, syi);
-    Vec3<S> plane(si / n, S(0), S(0));
-    const S det = M.determinant();
-    if (std::abs(det) > S(1e-6) * n * n * n) plane = M.inverse() * rhs;
+    const RingPlane ring = fit_ring_plane(image, g);
+    const Vec3<S>& plane = ring.plane;
+    const S sigma = ring.sigma;
     const S sign = dark ? S(-1) : S(1);
     const auto background = [&](int x, int y) { return plane(0) + plane(1) * S(x - ox) + plane(2) * S(y - oy); };
     // Illumination multiplies both levels, so the dot's contrast at a pixel scales like the
@@ -489,32 +543,32 @@ template <class S> class BlobDetector {
       const S b = std::max(S(1), background(x, y));
       return sign * (S(v) - b) * (centre_level / b);
     };
-    S res = 0;  // the ring's noise: RMS residual to the plane
-    for (int y = g.y; y < g.bottom(); ++y) {
-      const std::uint8_t* row = image.row(y);
-      const bool edge_row = y == g.y || y == g.bottom() - 1;
-      for (int x = g.x; x < g.right(); x += (edge_row || x == g.right() - 1) ? 1 : std::max(1, g.width - 1)) {
-        const S r = S(row[x]) - background(x, y);
-        res += r * r;
-      }
-    }
-    const S sigma = std::sqrt(res / n);
 
     // Dot level C: the contrast of the mean interior pixel (foreground, and so are its 4
     // neighbours) at the interior's mean position: integer sums, no division per pixel. The
-    // foreground masks of three rows roll over the box's columns widened by one.
-    const int mask_x0 = blob.box.x - 1, mask_width = blob.box.width + 2;  // in the image: blobs do not touch the region's edge
-    std::uint8_t* above = mask_.data();
+    // foreground masks of three rows roll over the box's columns widened by one (in the image:
+    // blobs do not touch the region's edge); each mask has a zero before it and zeros after it,
+    // so the columns next to the widened box are never interior, and like the weights below the
+    // rows run to whole blocks of kMaskBlock columns when the image is that wide.
+    const int mask_x0 = blob.box.x - 1, mask_width = blob.box.width + 2;
+    const int mask_padded = (mask_width + kMaskBlock - 1) / kMaskBlock * kMaskBlock;
+    const int mask_run = mask_x0 + mask_padded <= image.width() ? mask_padded : mask_width;
+    std::uint8_t* above = mask_.data() + 1;
     std::uint8_t* here = above + mask_stride();
     std::uint8_t* below = here + mask_stride();
-    foreground_mask(image, blob.box.y - 1, mask_x0, mask_width, dark, above);
-    foreground_mask(image, blob.box.y, mask_x0, mask_width, dark, here);
+    const auto mask_row = [&](int y, std::uint8_t* out) {
+      foreground_mask(image, y, mask_x0, mask_run, dark, out);
+      std::fill(out + mask_width, out + mask_run + 1, std::uint8_t(0));
+    };
+    above[-1] = here[-1] = below[-1] = 0;
+    mask_row(blob.box.y - 1, above);
+    mask_row(blob.box.y, here);
     std::int64_t interior_n = 0, interior_v = 0, interior_x = 0, interior_y = 0;
     for (int y = blob.box.y; y < blob.box.bottom(); ++y) {
-      foreground_mask(image, y + 1, mask_x0, mask_width, dark, below);
+      mask_row(y + 1, below);
       const std::uint8_t* row = image.row(y) + mask_x0;
       std::int32_t row_n = 0, row_v = 0, row_x = 0;
-      for (int i = 1; i < mask_width - 1; ++i) {
+      for (int i = 0; i < mask_run; ++i) {
         const std::int32_t in = here[i] & here[i - 1] & here[i + 1] & above[i] & below[i];
         row_n += in, row_v += in * row[i], row_x += in * i;
       }
@@ -538,45 +592,36 @@ template <class S> class BlobDetector {
     if (!(C > S(0))) return;  // keep the binary centre
     const S delta = std::min(S(config_.noise_dead_zone) * sigma, S(0.25) * C);
     const S scale = S(1) / (C - S(2) * delta);
+    // Rows are run to a multiple of kWeightBlock columns when the image is that wide: the extra
+    // columns' sums are never read, and the loop has no scalar tail.
+    const int padded = (g.width + kWeightBlock - 1) / kWeightBlock * kWeightBlock;
+    const int run = g.x + padded <= image.width() ? padded : g.width;
+    S* col_w = columns_.data();
+    S* col_wy = col_w + padded;
+    std::fill(col_w, col_w + 2 * padded, S(0));
+    for (int y = g.y; y < g.bottom(); ++y)
+      add_weights_of_row(image.row(y) + g.x, run, S(y - oy), plane, sign * centre_level, delta, scale, col_w, col_wy);
     S sw = 0, swx = 0, swy = 0;
-    for (int y = g.y; y < g.bottom(); ++y) {
-      const S Y = S(y - oy);
-      const S row_w = weights_along_row(image.row(y) + g.x, g.width, S(g.x - ox), plane(0) + plane(2) * Y, plane(1),
-                                        sign * centre_level, delta, scale, swx);
-      sw += row_w, swy += row_w * Y;
-    }
+    for (int i = 0; i < g.width; ++i) sw += col_w[i], swx += col_w[i] * S(i), swy += col_wy[i];
     if (sw > S(0)) blob.centre = Vec2<S>(S(ox) + swx / sw, S(oy) + swy / sw);
   }
 
-  /// Σw over the n pixels p[0, n) of a row, and Σw·X added to sum_wx, where X = X0 + i, the
-  /// background is b = max(1, level + slope·X) and w = clamp((signed_level·(v − b)/b − δ)·scale,
-  /// 0, 1) (the coverage of refine()). The weights of a chunk are computed first, element-wise
-  /// and without branches (max(1, b) = (1 + b + |b − 1|)/2, clamp(t, 0, 1) = (|t| − |t − 1| + 1)/2,
-  /// exact up to rounding), so the compiler vectorizes that loop; then summed in four
-  /// independent lanes, so no add waits for the one before.
-  static S weights_along_row(const std::uint8_t* p, int n, S X0, S level, S slope, S signed_level, S delta, S scale,
-                             S& sum_wx) {
-    constexpr int kChunk = 64, kLanes = 4;
-    S w[kChunk];
-    S lane_w[kLanes] = {}, lane_wx[kLanes] = {};
-    for (int i0 = 0; i0 < n; i0 += kChunk) {
-      const int m = std::min(kChunk, n - i0);
-      const std::uint8_t* v = p + i0;
-      const S Xc = X0 + S(i0);
-      for (int i = 0; i < m; ++i) {
-        const S b_raw = level + slope * (Xc + S(i));
-        const S b = S(0.5) * (S(1) + b_raw + std::abs(b_raw - S(1)));
-        const S t = ((S(v[i]) - b) * (signed_level / b) - delta) * scale;
-        w[i] = S(0.5) * (std::abs(t) - std::abs(t - S(1)) + S(1));
-      }
-      int i = 0;
-      for (; i + kLanes <= m; i += kLanes)
-        for (int k = 0; k < kLanes; ++k) lane_w[k] += w[i + k], lane_wx[k] += w[i + k] * (Xc + S(i + k));
-      for (; i < m; ++i) lane_w[0] += w[i], lane_wx[0] += w[i] * (Xc + S(i));
+  /// Adds each pixel's weight w to col_w[X] and w·Y to col_wy[X], for the n pixels p[0, n) of row
+  /// Y of the grown box, X = 0 .. n − 1: the background is b = max(1, a + b·X + c·Y) and
+  /// w = clamp((signed_level·(v − b)/b − δ)·scale, 0, 1), the coverage of refine(). Sums per
+  /// column keep the loop element-wise (no floating-point reduction to reorder) and without
+  /// branches (max(1, b) = (1 + b + |b − 1|)/2, clamp(t, 0, 1) = (|t| − |t − 1| + 1)/2, exact up to
+  /// rounding), so the compiler vectorizes it.
+  static void add_weights_of_row(const std::uint8_t* p, int n, S Y, const Vec3<S>& plane, S signed_level, S delta,
+                                 S scale, S* col_w, S* col_wy) {
+    const S level = plane(0) + plane(2) * Y, slope = plane(1);
+    for (int i = 0; i < n; ++i) {
+      const S b_raw = level + slope * S(i);
+      const S b = S(0.5) * (S(1) + b_raw + std::abs(b_raw - S(1)));
+      const S t = ((S(p[i]) - b) * (signed_level / b) - delta) * scale;
+      const S w = S(0.5) * (std::abs(t) - std::abs(t - S(1)) + S(1));
+      col_w[i] += w, col_wy[i] += w * Y;
     }
-    S sw = 0;
-    for (int k = 0; k < kLanes; ++k) sw += lane_w[k], sum_wx += lane_wx[k];
-    return sw;
   }
 
   DetectorConfig config_;
@@ -592,6 +637,7 @@ template <class S> class BlobDetector {
   Histogram histogram_{};
   std::vector<Run> runs_a_, runs_b_;
   std::vector<std::uint8_t> mask_;  ///< refine(): foreground masks of three rows
+  std::vector<S> columns_;          ///< refine(): per column of the grown box, Σw and Σw·Y
   std::vector<Component> components_;
   std::vector<Blob<S>> blobs_;
 };
