@@ -72,6 +72,11 @@ template <class S> struct TrackerConfig {
   int min_half_window = 8;          ///< [pixel] smallest half-size of a search window
   S window_factor = S(1.5);         ///< half window = factor·semi-major + |displacement| + 2
   int growths = 2;                  ///< times a window is doubled after a miss, in the same frame
+  /// [pixel] A dot with a carried threshold is first looked for in a window of half-size
+  /// semi-major + |displacement|/2 + this, just big enough for it where it is predicted (about
+  /// half the full window's pixels); the full window follows when that finds nothing. ≤ 0: no
+  /// first look.
+  S tight_window_margin = S(4);
   S max_area_ratio = S(2.5);        ///< a blob whose area differs more from the dot's is not it
   S gate_factor = S(1.5);           ///< accept within factor·semi-major + |displacement|/2 + 2 px of the prediction
   S shape_tolerance = S(0.15);      ///< a dot off its companions' prediction by more than this × scale is dropped
@@ -180,6 +185,12 @@ template <class S, int N> class DotTracker {
       const S motion = d.displacement.norm();
       const S gate = config_.gate_factor * d.semi_major + S(0.5) * motion + S(2);
       S half = std::max(S(config_.min_half_window), config_.window_factor * d.semi_major + motion + S(2));
+      const S tight = d.semi_major + S(0.5) * motion + config_.tight_window_margin;
+      if (d.threshold >= 0 && config_.tight_window_margin > S(0) && tight < half)
+        if (const Blob<S>* blob = search(image, predicted, tight, gate, d.area, S(1), found, d.threshold)) {
+          take(i, *blob);
+          found[i] = true;
+        }
       for (int attempt = 0; attempt <= config_.growths && !found[i]; ++attempt, half *= S(2)) {
         const Blob<S>* blob = search(image, predicted, half, gate, d.area, S(1), found, d.threshold);
         if (!blob && d.threshold >= 0) blob = search(image, predicted, half, gate, d.area, S(1), found);
