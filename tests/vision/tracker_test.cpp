@@ -182,6 +182,36 @@ TYPED_TEST(Tracking, IdentityKeptThroughFastRotation) {
   EXPECT_EQ(tracked, 60 * 4);
 }
 
+// The tight first look finds the same blob as the full window, so it changes no centre; it is
+// taken only where the last prediction held, and a dot taken back by re-detection has no error yet.
+TYPED_TEST(Tracking, TheFirstLookChangesNoCentreAndFollowsOnlyAPredictionThatHeld) {
+  using S = TypeParam;
+  std::vector<Shot> shots = approach(40);
+  for (int k = 12; k < 22; ++k) shots[std::size_t(k)].hidden[2] = true;
+  const Sequence seq = render(shots);
+  TrackerConfig<S> without;
+  without.tight_window_margin = S(0);
+  DotTracker<S, 4> tight({}, 640), full(without, 640);
+  ASSERT_EQ(tight.initialise(seq.frames[0].view(), desired_pixels<S>()), InitStatus::ok);
+  ASSERT_EQ(full.initialise(seq.frames[0].view(), desired_pixels<S>()), InitStatus::ok);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(tight.dot(i).status, DotStatus::tracked) << i;  // as status() says
+  for (std::size_t f = 0; f < seq.frames.size(); ++f) {
+    EXPECT_EQ(tight.track(seq.frames[f].view()), full.track(seq.frames[f].view())) << f;
+    for (int i = 0; i < 4; ++i) {
+      EXPECT_EQ(tight.dot(i).status, full.dot(i).status) << f << " " << i;
+      EXPECT_EQ(tight.dot(i).centre, full.dot(i).centre) << f << " " << i;
+      const S e = tight.dot(i).prediction_error;
+      if (tight.dot(i).status == DotStatus::lost || (i == 2 && f == 22)) {
+        EXPECT_EQ(e, S(-1)) << f << " " << i;  // lost, or taken back where the others put it
+      } else {
+        EXPECT_GE(e, S(0)) << f << " " << i;
+        EXPECT_LT(e, S(3)) << f << " " << i;  // smooth motion: the prediction held
+      }
+    }
+  }
+  EXPECT_EQ(tight.dot(2).status, DotStatus::tracked);
+}
+
 TYPED_TEST(Tracking, AHiddenDotIsLostThenRecovered) {
   using S = TypeParam;
   std::vector<Shot> shots = approach(40);

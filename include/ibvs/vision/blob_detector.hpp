@@ -406,8 +406,14 @@ template <class S> class BlobDetector {
     return true;
   }
 
-  /// refine()'s weight loop runs over whole blocks of this many columns (two SSE or NEON float vectors).
+  /// refine()'s weight loop runs over whole blocks of this many columns (two SSE float vectors).
+  /// 32-bit ARM GCC keeps float loops off NEON unless -ffast-math (NEON flushes denormals): the
+  /// loop is scalar there, and padding would only add pixels.
+#if defined(__arm__) && !defined(__FAST_MATH__)
+  static constexpr int kWeightBlock = 1;
+#else
   static constexpr int kWeightBlock = 8;
+#endif
   /// The largest DetectorConfig::refine_margin honoured (refine()'s column sums are sized for it).
   static constexpr int kMaxRefineMargin = 16;
 

@@ -72,10 +72,11 @@ template <class S> struct TrackerConfig {
   int min_half_window = 8;          ///< [pixel] smallest half-size of a search window
   S window_factor = S(1.5);         ///< half window = factor·semi-major + |displacement| + 2
   int growths = 2;                  ///< times a window is doubled after a miss, in the same frame
-  /// [pixel] A dot with a carried threshold is first looked for in a window of half-size
+  /// [pixel] A dot with a carried threshold, found within half the slack (|displacement|/4 +
+  /// this/2) of its prediction in the last frame, is first looked for in a window of half-size
   /// semi-major + |displacement|/2 + this, just big enough for it where it is predicted (about
-  /// half the full window's pixels); the full window follows when that finds nothing. ≤ 0: no
-  /// first look.
+  /// half the full window's pixels); the full window follows when that finds nothing. Motion that
+  /// the prediction does not follow (jitter) goes straight to the full window. ≤ 0: no first look.
   S tight_window_margin = S(4);
   S max_area_ratio = S(2.5);        ///< a blob whose area differs more from the dot's is not it
   S gate_factor = S(1.5);           ///< accept within factor·semi-major + |displacement|/2 + 2 px of the prediction
@@ -99,6 +100,9 @@ template <class S> struct TrackedDot {
   /// threshold its next window is searched with (the window's own threshold mode when that
   /// finds nothing); -1 when unknown.
   int threshold = -1;
+  /// How far from its prediction the last frame's windowed search found it [pixel]; -1 when it
+  /// was not found that way (lost, re-detected, or the first frame).
+  S prediction_error = S(-1);
 };
 
 template <class S, int N> class DotTracker {
@@ -143,7 +147,14 @@ template <class S, int N> class DotTracker {
     if (!best_subset(desired, chosen, residual)) return InitStatus::no_consistent_set;
     if (n > N && residual > config_.init_tolerance) return InitStatus::no_consistent_set;
     for (std::size_t i = 0; i < M; ++i) take(i, detector_.blobs()[std::size_t(chosen[i])]);
-    for (std::size_t i = 0; i < M; ++i) reference_[i] = dots_[i].centre;
+    for (std::size_t i = 0; i < M; ++i) {
+      TrackedDot<S>& d = dots_[i];
+      reference_[i] = d.centre;
+      d.displacement.setZero();
+      d.status = DotStatus::tracked;  // as status() says: the next frame searches their windows
+      d.lost_frames = 0;
+      d.prediction_error = S(-1);
+    }
     initialised_ = true;
     status_ = TrackingStatus::all_tracked;
     return InitStatus::ok;
@@ -171,6 +182,8 @@ template <class S, int N> class DotTracker {
 
     std::array<Vec2<S>, M> previous{};
     std::array<bool, M> was_tracked{}, found{};
+    std::array<S, M> window_error{};
+    window_error.fill(S(-1));
     for (std::size_t i = 0; i < M; ++i) {
       previous[i] = dots_[i].centre;
       was_tracked[i] = dots_[i].status == DotStatus::tracked;
@@ -185,8 +198,9 @@ template <class S, int N> class DotTracker {
       const S motion = d.displacement.norm();
       const S gate = config_.gate_factor * d.semi_major + S(0.5) * motion + S(2);
       S half = std::max(S(config_.min_half_window), config_.window_factor * d.semi_major + motion + S(2));
-      const S tight = d.semi_major + S(0.5) * motion + config_.tight_window_margin;
-      if (d.threshold >= 0 && config_.tight_window_margin > S(0) && tight < half)
+      const S slack = S(0.5) * motion + config_.tight_window_margin, tight = d.semi_major + slack;
+      if (d.threshold >= 0 && config_.tight_window_margin > S(0) && tight < half && d.prediction_error >= S(0) &&
+          d.prediction_error <= S(0.5) * slack)
         if (const Blob<S>* blob = search(image, predicted, tight, gate, d.area, S(1), found, d.threshold)) {
           take(i, *blob);
           found[i] = true;
@@ -199,6 +213,7 @@ template <class S, int N> class DotTracker {
           found[i] = true;
         }
       }
+      if (found[i]) window_error[i] = (dots_[i].centre - predicted).norm();
     }
 
     // 2. Consistency: with three or more found, drop the worst dot while it is off the similarity
@@ -217,6 +232,7 @@ template <class S, int N> class DotTracker {
       }
       if (worst == M || worst_error <= config_.shape_tolerance * std::max(scale, S(1))) break;
       found[worst] = false;
+      window_error[worst] = S(-1);
       dots_[worst].centre = previous[worst];
     }
 
@@ -248,7 +264,9 @@ template <class S, int N> class DotTracker {
         d.displacement = was_tracked[i] ? Vec2<S>(d.centre - previous[i]) : Vec2<S>(Vec2<S>::Zero());
         d.status = DotStatus::tracked;
         d.lost_frames = 0;
+        d.prediction_error = window_error[i];
       } else {
+        d.prediction_error = S(-1);
         d.centre = previous[i];
         d.displacement.setZero();
         d.status = DotStatus::lost;
