@@ -350,7 +350,7 @@ template <class S> class BlobDetector {
         if constexpr (Local) return tile_row[(at - x_origin) >> shift];
         else return global;
       };
-      const auto fg = [&](int at) { return Dark ? int(row[at]) < threshold_of(at) : int(row[at]) > threshold_of(at); };
+      const auto fg = [&](int at) { return is_foreground(row[at], threshold_of(at), dark); };
       // The threshold under which a whole block [at, at + kBlock) is background (its two tiles').
       const auto block_threshold = [&](int at) {
         if constexpr (!Local) return global;
