@@ -19,6 +19,10 @@ template <class S, int Rows, int Cols> struct PseudoInverse {
 
 namespace detail {
 
+/// The QR preconditioner of the SVD that pseudo_inverse() runs. Named so that a build can compile
+/// that SVD once and declare it elsewhere (tests/support/svd_instances.hpp) without restating it.
+inline constexpr int kPseudoInverseSvdPreconditioner = Eigen::ColPivHouseholderQRPreconditioner;
+
 /// The relative size under which a singular value counts as zero: the caller's threshold, but
 /// never below what the precision resolves (16·max(rows, cols)·ε, about 7.6e-6 for a float 8×2
 /// matrix: float SVDs measured on ARM return σ_min/σ_max ≈ 1.1e-6 for an exactly rank-1 one).
@@ -74,7 +78,7 @@ PseudoInverse<S, Rows, Cols> pseudo_inverse(const Eigen::Matrix<S, Rows, Cols>& 
     if (detail::pseudo_inverse_two_columns<S, Rows>(a, relative_threshold, fast)) return fast;
   }
   using Matrix = Eigen::Matrix<S, Rows, Cols>;
-  const Eigen::JacobiSVD<Matrix, Eigen::ColPivHouseholderQRPreconditioner> svd(
+  const Eigen::JacobiSVD<Matrix, detail::kPseudoInverseSvdPreconditioner> svd(
       a, Eigen::ComputeFullU | Eigen::ComputeFullV);
   const auto& sigma = svd.singularValues();
   constexpr int K = Rows < Cols ? Rows : Cols;
