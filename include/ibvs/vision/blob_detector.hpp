@@ -510,7 +510,7 @@ template <class S> class BlobDetector {
       std::int64_t i0 = 0, i1 = 0, i2 = 0;
       for (int Y = 1; Y < int(H) - 1; ++Y) {
         const std::int64_t v = image.row(g.y + Y)[g.x + int(X)];
-        i0 += v, i1 += std::uint32_t(Y) * v, i2 += v * v;
+        i0 += v, i1 += std::int64_t(Y) * v, i2 += v * v;
       }
       const std::int64_t m = std::max<std::int64_t>(0, H - 2);
       n += m, sx += m * X, sy += s1(m), sxx += m * X * X, sxy += X * s1(m), syy += s2(m);
