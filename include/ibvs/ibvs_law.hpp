@@ -87,6 +87,7 @@ template <class S, int N> class IbvsLaw {
       return;
     }
     M_star_ = inverse.matrix;
+    M_star_rows_ = M_star_.transpose();
   }
 
   /// ok, or why the law refuses to run: invalid_configuration for a bad robot, mount, gain,
@@ -109,20 +110,20 @@ template <class S, int N> class IbvsLaw {
     }
 
     const Features<S, N> e = s - s_star_;
-    ControlGain<S, N> current_matrix;
-    const ControlGain<S, N>* M = &M_star_;
-    if (options_.interaction != InteractionModel::desired) {
+    WheelSpeeds<S> Me;
+    if (options_.interaction == InteractionModel::desired) {
+      Me = times_desired_gain(e);
+    } else {
       Interaction<S, N> L = stacked_interaction<S, N>(s, Z);
       if (options_.interaction == InteractionModel::mean) L = (L + L_star_) / S(2);
       if (!L.allFinite()) return stop(Status::numerical_failure);  // 1/Z overflowed
       const auto inverse = task_inverse<S, N>(L, cVe_, J_, options_.inversion, options_.rank_threshold);
       if (!inverse.full_rank) return stop(Status::rank_deficient);
-      current_matrix = inverse.matrix;
-      M = &current_matrix;
+      Me = inverse.matrix * e;
     }
 
     const S lambda = options_.gain(e.template lpNorm<Eigen::Infinity>());
-    WheelSpeeds<S> wanted = -lambda * (*M * e);
+    WheelSpeeds<S> wanted = -lambda * Me;
     if (options_.smooth_start > S(0)) {
       if (steps_ == 0) first_ = wanted;
       wanted -= first_ * std::exp(-options_.smooth_start * S(steps_) * options_.period);
@@ -161,6 +162,13 @@ template <class S, int N> class IbvsLaw {
     return {WheelSpeeds<S>::Zero(), why, false};
   }
 
+  /// M*·e as two dot products with M*'s rows, stored as contiguous columns: vectorized at every N.
+  /// Eigen's own M*·e on the column-major 2-row matrix is 1.2-3.9× slower from N = 8 on
+  /// (docs/performance.md, "The desired gain stored transposed").
+  WheelSpeeds<S> times_desired_gain(const Features<S, N>& e) const {
+    return {M_star_rows_.col(0).dot(e), M_star_rows_.col(1).dot(e)};
+  }
+
   Status check_configuration() const {
     const bool robot_ok = std::isfinite(robot_.wheel_radius) && std::isfinite(robot_.wheel_separation) &&
                           robot_.wheel_radius > S(0) && robot_.wheel_separation > S(0);
@@ -185,6 +193,7 @@ template <class S, int N> class IbvsLaw {
   RobotJacobian<S> J_;
   Interaction<S, N> L_star_ = Interaction<S, N>::Zero();
   ControlGain<S, N> M_star_ = ControlGain<S, N>::Zero();
+  Eigen::Matrix<S, 2 * N, 2> M_star_rows_ = Eigen::Matrix<S, 2 * N, 2>::Zero();  ///< M*ᵀ, for times_desired_gain()
   Status problem_ = Status::ok;
   WheelSpeeds<S> previous_ = WheelSpeeds<S>::Zero();
   WheelSpeeds<S> first_ = WheelSpeeds<S>::Zero();
