@@ -10,6 +10,7 @@
 //   step-current-factored   IbvsLaw<S,4>::step(s, Z), L(s, Z) each step, J⁺·V⁻¹·L⁺ (eq 31/37)
 //   detect                  BlobDetector<S>::detect on a 640×480 frame with four dots
 //   track                   DotTracker<S,4>::track on 640×480 frames (two alternating views)
+//   track-smooth            the same along a smooth path (the prediction holds: the tight first look)
 //   encode                  protocol::encode_wheel_command (12-byte frame, CRC-16)
 //   none                    only the setup (K is ignored): the baseline of the other stages
 //
@@ -127,6 +128,31 @@ int run_track(long k) {
   return failed == 0 ? 0 : 1;
 }
 
+/// Four views 3 mrad apart in turn (≈ 1.8 px at f = 600 px) and 2 mm apart along the axis, visited
+/// 0, 1, 2, 3, 2, 1, 0, ...: constant velocity but at the two ends of the path, the motion the tracker's
+/// prediction is made for. A multiple of kSmoothCycle steps visits each step of the cycle equally.
+constexpr long kSmoothCycle = 6;
+int run_track_smooth(long k) {
+  const WallScene scene;
+  std::array<vision::GrayImage, 4> frames;
+  std::array<Vec2<S>, 4> first{};
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    const auto c = scene.render(frames[f], 1.0 + 0.002 * double(f), 0.05, 0.05 + 0.003 * double(f));
+    if (f == 0) first = c;
+  }
+  vision::DotTracker<S, 4> tracker;
+  if (tracker.initialise(frames[0].view(), first) != vision::InitStatus::ok) return 1;
+  long failed = 0;
+  for (long i = 1; i <= k; ++i) {
+    const long phase = i % kSmoothCycle;
+    const long f = phase <= 3 ? phase : kSmoothCycle - phase;
+    const vision::TrackingStatus st = tracker.track(frames[std::size_t(f)].view());
+    failed += st != vision::TrackingStatus::all_tracked;
+    sink(tracker.dot(0).centre.x());
+  }
+  return failed == 0 ? 0 : 1;
+}
+
 int run_encode(long k) {
   hal::protocol::FrameBytes bytes{};
   long failed = 0;
@@ -159,6 +185,7 @@ int main(int argc, char** argv) {
   else if (stage == "step-current-factored") rc = run_step(k, InteractionModel::current, Inversion::factored);
   else if (stage == "detect") rc = run_detect(k);
   else if (stage == "track") rc = run_track(k);
+  else if (stage == "track-smooth") rc = run_track_smooth(k);
   else if (stage == "encode") rc = run_encode(k);
   else if (stage == "none") rc = 0;
   else std::fprintf(stderr, "unknown stage %s\n", stage.c_str());

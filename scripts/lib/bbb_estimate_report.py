@@ -38,6 +38,7 @@ LABELS = {
     "step-current-factored": "control step, current L(s, Z), factored (float)",
     "detect": "dot detection, 640×480, whole frame (float)",
     "track": "tracking 4 dots, 640×480 (float)",
+    "track-smooth": "tracking 4 dots along a smooth path, 640×480 (float)",
     "encode": "protocol encode, one wheel command",
 }
 
