@@ -162,7 +162,7 @@ template <class S, int N> class IbvsLaw {
     return {WheelSpeeds<S>::Zero(), why, false};
   }
 
-  /// M*·e as two dot products with M*'s rows, stored as contiguous columns: vectorized at every N.
+  /// M*·e as two dot products with M*'s rows, stored as contiguous columns that Eigen vectorizes.
   /// Eigen's own M*·e on the column-major 2-row matrix is 1.2-3.9× slower from N = 8 on
   /// (docs/performance.md, "The desired gain stored transposed").
   WheelSpeeds<S> times_desired_gain(const Features<S, N>& e) const {
