@@ -111,21 +111,29 @@ int run_detect(long k) {
   return failed == 0 ? 0 : 1;
 }
 
+/// Initialises a tracker on frames[0] at the dots `first`, then tracks frames[frame_at(i)] for
+/// steps i = 1 .. k. 0 when every step tracked all four dots.
+template <std::size_t F, class FrameAt>
+int track_steps(const std::array<vision::GrayImage, F>& frames, const std::array<Vec2<S>, 4>& first, long k,
+                FrameAt frame_at) {
+  vision::DotTracker<S, 4> tracker;
+  if (tracker.initialise(frames[0].view(), first) != vision::InitStatus::ok) return 1;
+  long failed = 0;
+  for (long i = 1; i <= k; ++i) {
+    const vision::TrackingStatus st = tracker.track(frames[std::size_t(frame_at(i))].view());
+    failed += st != vision::TrackingStatus::all_tracked;
+    sink(tracker.dot(0).centre.x());
+  }
+  return failed == 0 ? 0 : 1;
+}
+
 int run_track(long k) {
   const WallScene scene;
   // Two views 5 mm and 0.6° apart: the tracker follows the dots back and forth between them.
   std::array<vision::GrayImage, 2> frames;
   const std::array<Vec2<S>, 4> first = scene.render(frames[0], 1.0, 0.05, 0.05);
   scene.render(frames[1], 1.005, 0.05, 0.06);
-  vision::DotTracker<S, 4> tracker;
-  if (tracker.initialise(frames[0].view(), first) != vision::InitStatus::ok) return 1;
-  long failed = 0;
-  for (long i = 0; i < k; ++i) {
-    const vision::TrackingStatus st = tracker.track(frames[std::size_t((i + 1) % 2)].view());
-    failed += st != vision::TrackingStatus::all_tracked;
-    sink(tracker.dot(0).centre.x());
-  }
-  return failed == 0 ? 0 : 1;
+  return track_steps(frames, first, k, [](long i) { return i % 2; });
 }
 
 /// Four views 3 mrad apart in turn (≈ 1.8 px at f = 600 px) and 2 mm apart along the axis, visited
@@ -140,17 +148,10 @@ int run_track_smooth(long k) {
     const auto c = scene.render(frames[f], 1.0 + 0.002 * double(f), 0.05, 0.05 + 0.003 * double(f));
     if (f == 0) first = c;
   }
-  vision::DotTracker<S, 4> tracker;
-  if (tracker.initialise(frames[0].view(), first) != vision::InitStatus::ok) return 1;
-  long failed = 0;
-  for (long i = 1; i <= k; ++i) {
+  return track_steps(frames, first, k, [](long i) {
     const long phase = i % kSmoothCycle;
-    const long f = phase <= 3 ? phase : kSmoothCycle - phase;
-    const vision::TrackingStatus st = tracker.track(frames[std::size_t(f)].view());
-    failed += st != vision::TrackingStatus::all_tracked;
-    sink(tracker.dot(0).centre.x());
-  }
-  return failed == 0 ? 0 : 1;
+    return phase <= 3 ? phase : kSmoothCycle - phase;
+  });
 }
 
 int run_encode(long k) {
