@@ -2,6 +2,7 @@
 // against the renderer's truth over random poses, sizes, contrasts and positions, degenerate frames.
 #include <cmath>
 #include <sstream>
+#include <tuple>
 #include <vector>
 
 #include <ibvs/vision/blob_detector.hpp>
@@ -216,6 +217,8 @@ TYPED_TEST(Detector, OtsuSplitsTheForegroundAgainWhenItsFirstSplitCutsAShadedBac
   EXPECT_LT(det.threshold(), 160);  // the second split: under every background pixel
   EXPECT_NEAR(double(det.blobs()[0].centre.x()), 15, 0.05);
   EXPECT_NEAR(double(det.blobs()[0].centre.y()), 30, 0.05);
+  // detect_single() does not split again: it says the foreground is not one dot, not that there is none.
+  EXPECT_EQ(det.detect_single(img.view()), DetectionStatus::not_one_dot);
   // The same frame in negative, a light dot: the light class is split again.
   GrayImage negative = img;
   for (int y = 0; y < 64; ++y)
@@ -363,6 +366,160 @@ TYPED_TEST(Detector, LocalThresholdSurvivesAnIlluminationGradientThatDefeatsOtsu
             DetectionStatus::region_too_tall);
 }
 
+// Runs are found 8 pixels per word compare, with the last pixels of a range read from the word
+// that ends there: 40 runs of many starts and lengths per threshold and polarity, their pixels
+// one gray level either side of the threshold, must come back exact from detect() and
+// detect_single(), over the whole width and over regions that start inside the row (the word
+// before the region's start is read and shifted out) and are narrower than a word.
+TYPED_TEST(Detector, RunsAreExactAtEveryOffsetLengthAndThreshold) {
+  using S = TypeParam;
+  constexpr int kWidth = 37, kRows = 3 * 40;
+  const DetectorConfig shapeless{.threshold_mode = ThresholdMode::fixed, .min_area = 1, .max_aspect = 1e9,
+                                 .min_ellipse_fit = 0.0};
+  int checked = 0;
+  for (const Polarity polarity : {Polarity::dark_on_light, Polarity::light_on_dark})
+    for (const int t : {0, 1, 2, 7, 8, 9, 127, 128, 129, 200, 254, 255}) {
+      const bool dark = polarity == Polarity::dark_on_light;
+      if (dark ? t < 1 : t > 254) continue;  // no byte is below (above) it
+      // The levels nearest the threshold on each side: dark foreground < t ≤ background, light foreground > t ≥ background.
+      const std::uint8_t fg = std::uint8_t(dark ? t - 1 : t + 1), bg = std::uint8_t(t);
+      GrayImage img(kWidth, kRows, bg);
+      std::vector<Rect> runs;
+      for (int k = 0; k < kRows / 3; ++k) {  // row 3k + 1: run [a, a + n), within columns 1 .. kWidth − 2
+        const int a = 1 + (7 * k + t) % 20, n = 1 + (11 * k + 3 * t) % (kWidth - 1 - a);
+        for (int x = a; x < a + n; ++x) img.at(x, 3 * k + 1) = fg;
+        runs.push_back({a, 3 * k + 1, n, 1});
+      }
+      DetectorConfig config = shapeless;
+      config.polarity = polarity, config.threshold = t;
+      BlobDetector<S> det(config, 64, 8192, 64, kRows);
+      ASSERT_EQ(det.detect(img.view()), DetectionStatus::ok) << t;
+      ASSERT_EQ(det.blobs().size(), runs.size()) << t;
+      for (std::size_t k = 0; k < runs.size(); ++k) {
+        const Blob<S>& b = det.blobs()[k];
+        EXPECT_EQ(b.box.x, runs[k].x) << t << " " << k;
+        EXPECT_EQ(b.box.y, runs[k].y) << t << " " << k;
+        EXPECT_EQ(b.area, runs[k].width) << t << " " << k;
+      }
+      BlobDetector<S> single(config, 64, 8192, 64, kRows);
+      for (std::size_t k = 0; k < runs.size(); ++k) {
+        const Rect& r = runs[k];
+        const int x0 = std::max(0, r.x - 1 - int(k % 3));
+        const Rect whole{0, r.y - 1, kWidth, 3}, part{x0, r.y - 1, r.x + r.width + 1 + int(k % 5) - x0, 3};
+        for (const Rect& region : {whole, part}) {
+          ASSERT_EQ(single.detect_single(img.view(), region), DetectionStatus::ok) << t << " " << r.x << " " << region.x;
+          EXPECT_EQ(single.blobs()[0].box.x, r.x);
+          EXPECT_EQ(single.blobs()[0].area, r.width);
+          ASSERT_EQ(det.detect(img.view(), region), DetectionStatus::ok) << t << " " << r.x << " " << region.x;
+          EXPECT_EQ(det.blobs()[0].area, r.width);
+        }
+        ++checked;
+      }
+    }
+  EXPECT_EQ(checked, 22 * 40);
+  // Thresholds no byte passes: nothing is foreground, by the word scan or otherwise.
+  const GrayImage gray(kWidth, 9, 255), black(kWidth, 9, 0);
+  for (const auto& [polarity, t, img] : {std::tuple{Polarity::dark_on_light, 0, &black},
+                                         std::tuple{Polarity::light_on_dark, 255, &gray}}) {
+    DetectorConfig config = shapeless;
+    config.polarity = polarity, config.threshold = t;
+    BlobDetector<S> det(config, 64);
+    EXPECT_EQ(det.detect(img->view()), DetectionStatus::no_blob) << t;
+    EXPECT_EQ(det.detect_single(img->view()), DetectionStatus::no_blob) << t;
+  }
+}
+
+// detect_single() measures a region without labelling it. When it accepts, its blob is detect()'s
+// for the same region, bit for bit; when it finds nothing, so does detect(). Random dots, the
+// tracker's fixed threshold halfway to the background and Otsu's; per dot a tight window up to
+// 2 px off it, which must mostly be accepted, and one up to 10 px off, often cut by the image's
+// edge or cutting the dot.
+TYPED_TEST(Detector, DetectSingleMatchesDetectOrRefuses) {
+  using S = TypeParam;
+  EXPECT_TRUE(rc::check([] {
+    const auto batch = *dot_scene_batch(12, 4, 16, 45);
+    const double noise = *test::real(0, 3), blur = *test::real(0, 0.8);
+    const bool otsu = *rc::gen::arbitrary<bool>();
+    int accepted = 0;
+    for (const DotSceneParams& p : batch) {
+      const DotScene scene = render_dot_scene(p, noise, blur);
+      const DetectorConfig config{.threshold_mode = otsu ? ThresholdMode::otsu : ThresholdMode::fixed,
+                                  .threshold = int(std::lround(p.background - 0.5 * p.contrast))};
+      BlobDetector<S> labelled(config, 128), single(config, 128);
+      const double half = p.radius_px * 1.6 + 4;
+      for (const double off : {2.0, 10.0}) {
+        const Vec2<double> at = scene.truth.image_centroid + Vec2<double>(*test::real(-off, off), *test::real(-off, off));
+        const Rect window{int(std::floor(at.x() - half)), int(std::floor(at.y() - half)), int(2 * half) + 2,
+                          int(2 * half) + 2};
+        const DetectionStatus s = single.detect_single(scene.image.view(), window);
+        const DetectionStatus d = labelled.detect(scene.image.view(), window);
+        RC_ASSERT(s == DetectionStatus::ok || s == DetectionStatus::no_blob || s == DetectionStatus::not_one_dot ||
+                  s == DetectionStatus::uniform_region);
+        if (s == DetectionStatus::not_one_dot) continue;
+        RC_ASSERT(d == s);
+        if (s != DetectionStatus::ok) continue;
+        accepted += off == 2.0;
+        RC_ASSERT(single.blobs().size() == 1u);
+        RC_ASSERT(labelled.blobs().size() == 1u);
+        const Blob<S>& a = single.blobs()[0];
+        const Blob<S>& b = labelled.blobs()[0];
+        RC_ASSERT(a.centre == b.centre);
+        RC_ASSERT(a.binary_centre == b.binary_centre);
+        RC_ASSERT(a.area == b.area);
+        RC_ASSERT((a.box.x == b.box.x && a.box.y == b.box.y && a.box.width == b.box.width && a.box.height == b.box.height));
+        RC_ASSERT((a.mu20 == b.mu20 && a.mu11 == b.mu11 && a.mu02 == b.mu02));
+        RC_ASSERT((a.contrast == b.contrast && a.background == b.background));
+        RC_ASSERT((scene.truth.image_centroid - a.centre.template cast<double>()).norm() < 0.3);
+      }
+    }
+    RC_ASSERT(accepted >= 10);  // a dot alone in its window is measured without labelling
+  }));
+}
+
+TYPED_TEST(Detector, DetectSingleRefusesWhatIsNotOneDot) {
+  using S = TypeParam;
+  const auto disc = [](GrayImage& img, double cx, double cy, double r) {
+    for (int y = 0; y < img.height(); ++y)
+      for (int x = 0; x < img.width(); ++x)
+        if ((x - cx) * (x - cx) + (y - cy) * (y - cy) <= r * r) img.at(x, y) = 30;
+  };
+  BlobDetector<S> det({.threshold_mode = ThresholdMode::fixed}, 64, 8192, 64, 48);
+  GrayImage img = filled(64, 48, 220);
+  disc(img, 20, 20, 6);
+  const Rect window{8, 8, 25, 25};
+  ASSERT_EQ(det.detect_single(img.view(), window), DetectionStatus::ok);
+  EXPECT_NEAR(det.blobs()[0].centre.x(), 20.0, 1e-3);
+
+  GrayImage two = img;  // a second dot in the window: two runs in a row
+  disc(two, 29, 20, 2);
+  EXPECT_EQ(det.detect_single(two.view(), window), DetectionStatus::not_one_dot);
+  EXPECT_EQ(det.detect(two.view(), window), DetectionStatus::ok);  // labelling still finds the dot
+
+  GrayImage speck = img;  // a speck below the dot, rows of background between them
+  speck.at(20, 29) = 30;
+  EXPECT_EQ(det.detect_single(speck.view(), window), DetectionStatus::not_one_dot);
+
+  GrayImage diagonal = img;  // rows whose runs do not touch: (20, 27) is 8-connected to the dot, (23, 28) is not
+  diagonal.at(20, 27) = 30, diagonal.at(23, 28) = 30;
+  EXPECT_EQ(det.detect_single(diagonal.view(), window), DetectionStatus::not_one_dot);
+
+  GrayImage ring = img;  // a ring: its middle rows hold two runs
+  disc(ring, 20, 20, 6);
+  for (int y = 17; y <= 23; ++y)
+    for (int x = 17; x <= 23; ++x) ring.at(x, y) = 220;
+  EXPECT_EQ(det.detect_single(ring.view(), window), DetectionStatus::not_one_dot);
+
+  // A dot cut by the region's edge is rejected as detect() rejects it; an empty region has none.
+  EXPECT_EQ(det.detect_single(img.view(), Rect{17, 8, 20, 25}), DetectionStatus::no_blob);
+  EXPECT_EQ(det.detect(img.view(), Rect{17, 8, 20, 25}), DetectionStatus::no_blob);
+  EXPECT_EQ(det.detect_single(img.view(), Rect{36, 8, 20, 25}), DetectionStatus::no_blob);
+  EXPECT_EQ(det.detect_single(img.view(), Rect{100, 8, 20, 25}), DetectionStatus::empty_region);
+  EXPECT_EQ(det.detect_single(GrayImageView(), window), DetectionStatus::invalid_image);
+  EXPECT_EQ((BlobDetector<S>({.threshold_mode = ThresholdMode::fixed}, 64, 8192, 64, 20).detect_single(img.view(), window)),
+            DetectionStatus::region_too_tall);
+  EXPECT_STREQ(to_string(DetectionStatus::not_one_dot), "not_one_dot");
+}
+
 TYPED_TEST(Detector, DetectionAllocatesNothing) {
   using S = TypeParam;
   const DotScene scene = render_dot_scene({8, 0.3, 1, 2, 0.1, -0.2, 200, 120, 3}, 3.0);
@@ -370,7 +527,8 @@ TYPED_TEST(Detector, DetectionAllocatesNothing) {
   ASSERT_EQ(det.detect(scene.image.view()), DetectionStatus::ok);
   BlobDetector<S> local({.threshold_mode = ThresholdMode::local}, 128);
   AllocationCounter counter;
-  for (int k = 0; k < 10; ++k) det.detect(scene.image.view()), local.detect(scene.image.view());
+  for (int k = 0; k < 10; ++k)
+    det.detect(scene.image.view()), local.detect(scene.image.view()), det.detect_single(scene.image.view());
   EXPECT_EQ(counter.count(), 0u);
   EXPECT_EQ(local.blobs().size(), 1u);
 }

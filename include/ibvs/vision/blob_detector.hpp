@@ -5,8 +5,10 @@
 // Labelling is run-based: each row is cut into runs of foreground pixels, a run joins the
 // components of the runs it touches in the row above (8-connectivity, union-find), and the
 // integer moments (area, Σx, Σy, Σx², Σxy, Σy²) are summed per run in closed form; background is
-// skipped 32 pixels at a time (one vectorized min or max). Only two rows
-// of runs and a fixed table of components are kept: no label image, memory fixed at construction.
+// skipped 32 pixels at a time (one vectorized min or max), and with one threshold for the region
+// the runs' ends are found 8 pixels per 64-bit word compare. Only two rows of runs and a fixed
+// table of components are kept: no label image, memory fixed at construction. detect_single()
+// measures a region that holds one dot without labelling it (one run per row, touching rows).
 //
 // The sub-pixel centre of an accepted blob comes from a second, local look at the pixels of its
 // box grown by `refine_margin`: the background is a plane fitted to the box's outer ring (which
@@ -22,8 +24,10 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <span>
 #include <vector>
 
@@ -80,10 +84,11 @@ enum class DetectionStatus : std::uint8_t {
   invalid_image,        ///< null data, non-positive size or stride < width
   empty_region,         ///< the region does not overlap the image
   region_too_wide,      ///< wider than the detector was built for
-  region_too_tall,      ///< local mode: taller than the detector was built for
+  region_too_tall,      ///< local mode or detect_single(): taller than the detector was built for
   uniform_region,       ///< Otsu found no two classes (an all-black or all-white region)
   too_many_components,  ///< more components than the table holds (a textured or noisy scene)
   too_many_blobs,       ///< more blobs than the output holds: the first ones are kept
+  not_one_dot,          ///< detect_single(): the foreground is not one component of one run per row (or crosses the region, Otsu)
 };
 
 constexpr const char* to_string(DetectionStatus s) {
@@ -97,6 +102,7 @@ constexpr const char* to_string(DetectionStatus s) {
     case DetectionStatus::uniform_region: return "uniform_region";
     case DetectionStatus::too_many_components: return "too_many_components";
     case DetectionStatus::too_many_blobs: return "too_many_blobs";
+    case DetectionStatus::not_one_dot: return "not_one_dot";
   }
   return "unknown";
 }
@@ -105,7 +111,7 @@ constexpr const char* to_string(DetectionStatus s) {
 /// allocates nothing, throws nothing and prints nothing.
 template <class S> class BlobDetector {
  public:
-  /// max_height only bounds the local mode's tile grid.
+  /// max_height only bounds the local mode's tile grid and detect_single()'s regions.
   explicit BlobDetector(const DetectorConfig& config = {}, int max_width = 1920, int max_components = 8192,
                         int max_blobs = 64, int max_height = 1088)
       : config_(config), max_width_(std::max(1, max_width)), max_height_(std::max(1, max_height)) {
@@ -116,9 +122,10 @@ template <class S> class BlobDetector {
     strip_.resize(3 * static_cast<std::size_t>((max_width_ >> 2) + 2));
     runs_a_.resize(static_cast<std::size_t>(max_width_ / 2 + 1));
     runs_b_.resize(runs_a_.size());
+    row_runs_.resize(static_cast<std::size_t>(max_height_));
     components_.resize(static_cast<std::size_t>(std::max(1, max_components)));
     mask_.resize(3 * mask_stride());
-    columns_.resize(2 * static_cast<std::size_t>(max_width_ + 2 * kMaxRefineMargin + kWeightBlock));
+    columns_.resize(3 * static_cast<std::size_t>(max_width_ + 2 * kMaxRefineMargin + kWeightBlock));
     blobs_.reserve(static_cast<std::size_t>(std::max(1, max_blobs)));
     max_blobs_ = std::max(1, max_blobs);
   }
@@ -127,9 +134,9 @@ template <class S> class BlobDetector {
   const DetectorConfig& config() const { return config_; }
   int max_width() const { return max_width_; }
 
-  /// The blobs of the last detect(), in the order their first row was met.
+  /// The blobs of the last detect() or detect_single(), in the order their first row was met.
   std::span<const Blob<S>> blobs() const { return {blobs_.data(), blobs_.size()}; }
-  /// The threshold of the last detect() (for a dark polarity, foreground is < this); -1 in local mode.
+  /// The threshold of the last detection (for a dark polarity, foreground is < this); -1 in local mode.
   int threshold() const { return threshold_; }
 
   DetectionStatus detect(const GrayImageView& image) { return detect(image, image.bounds()); }
@@ -137,28 +144,9 @@ template <class S> class BlobDetector {
   /// Detects in `region` (clipped to the image). A blob touching the region's edge is rejected:
   /// its centre would be biased by the cut.
   DetectionStatus detect(const GrayImageView& image, const Rect& region) {
-    blobs_.clear();
-    if (!image.valid()) return DetectionStatus::invalid_image;
-    const Rect roi = region.clipped_to(image.bounds());
-    if (roi.empty()) return DetectionStatus::empty_region;
-    if (roi.width > max_width_) return DetectionStatus::region_too_wide;
-
+    Rect roi;
+    if (const DetectionStatus ds = prepare(image, region, roi); ds != DetectionStatus::ok) return ds;
     const bool dark = config_.polarity == Polarity::dark_on_light;
-    if (config_.threshold_mode == ThresholdMode::otsu) {
-      histogram(image, roi, histogram_);
-      if (!set_otsu_threshold(dark)) return DetectionStatus::uniform_region;
-    } else if (config_.threshold_mode == ThresholdMode::local) {
-      config_.tile_shift = std::clamp(config_.tile_shift, 2, 8);
-      const int T = 1 << config_.tile_shift;
-      const std::size_t need = static_cast<std::size_t>((roi.width + T - 1) / T) * static_cast<std::size_t>((roi.height + T - 1) / T);
-      if (roi.height > max_height_ || need > tiles_.size()) return DetectionStatus::region_too_tall;
-      local_thresholds(image, roi, dark);
-      threshold_ = -1;
-    } else {
-      threshold_ = std::clamp(config_.threshold, 0, 256);
-    }
-    local_ = config_.threshold_mode == ThresholdMode::local;
-
     if (!label(image, roi, dark)) return DetectionStatus::too_many_components;
     DetectionStatus status = collect_blobs(image, roi, dark);
     // Under an illumination gradient Otsu can split the shaded background from the lit one: the
@@ -177,6 +165,28 @@ template <class S> class BlobDetector {
     return status;
   }
 
+  DetectionStatus detect_single(const GrayImageView& image) { return detect_single(image, image.bounds()); }
+
+  /// Detects the one dot a region is expected to hold (a tracker's window around its
+  /// prediction) without labelling it: the region's foreground must be one run per row, the runs
+  /// of consecutive rows touching (8-connected), so that it is one component. That component is
+  /// then filtered and refined as detect() does, and gives the same blob and status (ok or
+  /// no_blob) detect() gives for this region. not_one_dot when the foreground is not one such
+  /// component (two blobs, a ragged edge, a ring), or, in Otsu mode, is one that crosses the
+  /// region (detect() would split the foreground class again): detect() tells more.
+  /// region_too_tall for regions taller than the detector's max_height.
+  DetectionStatus detect_single(const GrayImageView& image, const Rect& region) {
+    if (image.valid() && region.clipped_to(image.bounds()).height > static_cast<int>(row_runs_.size())) {
+      blobs_.clear();
+      return DetectionStatus::region_too_tall;
+    }
+    Rect roi;
+    if (const DetectionStatus ds = prepare(image, region, roi); ds != DetectionStatus::ok) return ds;
+    const bool dark = config_.polarity == Polarity::dark_on_light;
+    if (local_) return dark ? single_pass<true, true>(image, roi) : single_pass<false, true>(image, roi);
+    return dark ? single_pass<true, false>(image, roi) : single_pass<false, false>(image, roi);
+  }
+
  private:
   struct Run {
     int x0, x1, component;  // [x0, x1)
@@ -186,6 +196,32 @@ template <class S> class BlobDetector {
     std::int64_t area, sx, sy, sxx, sxy, syy;
     int x0, y0, x1, y1;  // inclusive box
   };
+
+  /// Clips `region` to the image into `roi` and sets the threshold for it (threshold_, or the
+  /// local mode's tiles); ok, or why nothing can be detected there.
+  DetectionStatus prepare(const GrayImageView& image, const Rect& region, Rect& roi) {
+    blobs_.clear();
+    if (!image.valid()) return DetectionStatus::invalid_image;
+    roi = region.clipped_to(image.bounds());
+    if (roi.empty()) return DetectionStatus::empty_region;
+    if (roi.width > max_width_) return DetectionStatus::region_too_wide;
+    const bool dark = config_.polarity == Polarity::dark_on_light;
+    if (config_.threshold_mode == ThresholdMode::otsu) {
+      histogram(image, roi, histogram_);
+      if (!set_otsu_threshold(dark)) return DetectionStatus::uniform_region;
+    } else if (config_.threshold_mode == ThresholdMode::local) {
+      config_.tile_shift = std::clamp(config_.tile_shift, 2, 8);
+      const int T = 1 << config_.tile_shift;
+      const std::size_t need = static_cast<std::size_t>((roi.width + T - 1) / T) * static_cast<std::size_t>((roi.height + T - 1) / T);
+      if (roi.height > max_height_ || need > tiles_.size()) return DetectionStatus::region_too_tall;
+      local_thresholds(image, roi, dark);
+      threshold_ = -1;
+    } else {
+      threshold_ = std::clamp(config_.threshold, 0, 256);
+    }
+    local_ = config_.threshold_mode == ThresholdMode::local;
+    return DetectionStatus::ok;
+  }
 
   /// The threshold that applies at (x, y).
   int threshold_at(int x, int y) const {
@@ -323,40 +359,22 @@ template <class S> class BlobDetector {
   }
 
   /// One pass over the region: runs, union-find, integer moments. Background is skipped a block
-  /// at a time; only blocks holding a foreground pixel are scanned pixel by pixel. The polarity
-  /// and the threshold mode are compile-time in the pass, so that scan is a plain compare loop.
+  /// at a time; only blocks holding a foreground pixel are scanned for runs, 8 pixels per word
+  /// with one threshold for the region, pixel by pixel with the local mode's tiles (RowScan).
   bool label(const GrayImageView& image, const Rect& roi, bool dark) {
     if (local_) return dark ? label_pass<true, true>(image, roi) : label_pass<false, true>(image, roi);
     return dark ? label_pass<true, false>(image, roi) : label_pass<false, false>(image, roi);
   }
 
   template <bool Dark, bool Local> bool label_pass(const GrayImageView& image, const Rect& roi) {
-    constexpr bool dark = Dark;
     n_components_ = 0;
     Run* prev = runs_a_.data();
     Run* cur = runs_b_.data();
     int n_prev = 0;
-    const bool blocks = !Local || config_.tile_shift >= 5;
     for (int y = roi.y; y < roi.bottom(); ++y) {
-      const std::uint8_t* row = image.row(y);
+      const RowScan<Dark, Local> scan = row_scan<Dark, Local>(image, y);
       int n_cur = 0, p = 0;
       const int end = roi.right();
-      // Local mode: this row's tile thresholds, the region's origin being the grid's.
-      const int* tile_row =
-          Local ? &tiles_[static_cast<std::size_t>(std::min((y - tile_y0_) >> config_.tile_shift, tile_ny_ - 1) * tile_nx_)]
-                : nullptr;
-      const int shift = config_.tile_shift, x_origin = tile_x0_, global = threshold_;
-      const auto threshold_of = [&](int at) {
-        if constexpr (Local) return tile_row[(at - x_origin) >> shift];
-        else return global;
-      };
-      const auto fg = [&](int at) { return is_foreground(row[at], threshold_of(at), dark); };
-      // The threshold under which a whole block [at, at + kBlock) is background (its two tiles').
-      const auto block_threshold = [&](int at) {
-        if constexpr (!Local) return global;
-        const int t0 = threshold_of(at), t1 = threshold_of(at + kBlock - 1);
-        return dark ? std::max(t0, t1) : std::min(t0, t1);
-      };
       // Run [a, b) of row y: joins the components of the runs it touches in the row above.
       const auto add_run = [&](int a, int b) {
         int label = -1;
@@ -378,32 +396,169 @@ template <class S> class BlobDetector {
           label = n_components_++;
           components_[static_cast<std::size_t>(label)] = Component{label, 0, 0, 0, 0, 0, 0, a, y, b - 1, y};
         }
-        Component& c = components_[static_cast<std::size_t>(label)];
-        const std::int64_t n = b - a, s1 = (std::int64_t(a) + b - 1) * n / 2;
-        // Σx² over [a, b) = S2(b − 1) − S2(a − 1), S2(m) = m(m + 1)(2m + 1)/6.
-        const auto s2 = [](std::int64_t m) { return m * (m + 1) * (2 * m + 1) / 6; };
-        c.area += n, c.sx += s1, c.sy += n * y, c.sxx += s2(b - 1) - s2(a - 1), c.sxy += s1 * y,
-            c.syy += n * std::int64_t(y) * y;
-        c.x0 = std::min(c.x0, a), c.x1 = std::max(c.x1, b - 1), c.y1 = y;
+        add_run_moments(components_[static_cast<std::size_t>(label)], a, b, y);
         cur[n_cur++] = Run{a, b, label};
         return true;
       };
-      for (int x = roi.x; x < end;) {
-        if (blocks && x + kBlock <= end && block_is_background(row + x, block_threshold(x), dark)) {
-          x += kBlock;
-          continue;
-        }
-        const int stop = std::min(end, x + kBlock);
-        while (x < stop && !fg(x)) ++x;
-        if (x == stop) continue;
+      for (int x = scan.next_foreground(roi.x, end); x < end; x = scan.next_foreground(x, end)) {
         const int a = x;
-        while (x < end && fg(x)) ++x;
+        x = scan.run_end(x, end);
         if (!add_run(a, x)) return false;
       }
       std::swap(prev, cur);
       n_prev = n_cur;
     }
     return true;
+  }
+
+  /// Adds run [a, b) of row y to a component: its integer moments in closed form, its box.
+  static void add_run_moments(Component& c, int a, int b, int y) {
+    const std::int64_t n = b - a, s1 = (std::int64_t(a) + b - 1) * n / 2;
+    // Σx² over [a, b) = S2(b − 1) − S2(a − 1), S2(m) = m(m + 1)(2m + 1)/6.
+    const auto s2 = [](std::int64_t m) { return m * (m + 1) * (2 * m + 1) / 6; };
+    c.area += n, c.sx += s1, c.sy += n * y, c.sxx += s2(b - 1) - s2(a - 1), c.sxy += s1 * y,
+        c.syy += n * std::int64_t(y) * y;
+    c.x0 = std::min(c.x0, a), c.x1 = std::max(c.x1, b - 1), c.y1 = y;
+  }
+
+  /// detect_single()'s pass: each row's run (rejecting a second run, a gap between rows or runs
+  /// of consecutive rows that do not touch), the moments, then the interior sums refine() needs,
+  /// taken from the runs in closed form (a pixel is interior when it and its 4 neighbours are
+  /// foreground: the intersection of its row's run, narrowed by one pixel, with the runs above
+  /// and below) instead of from foreground masks.
+  template <bool Dark, bool Local> DetectionStatus single_pass(const GrayImageView& image, const Rect& roi) {
+    const auto run_of = [&](int y) -> Run& { return row_runs_[static_cast<std::size_t>(y - roi.y)]; };
+    Component c{};
+    int first = -1, last = -1;  // the rows with foreground
+    for (int y = roi.y; y < roi.bottom(); ++y) {
+      const RowScan<Dark, Local> scan = row_scan<Dark, Local>(image, y);
+      const int end = roi.right();
+      const int a = scan.next_foreground(roi.x, end);
+      if (a == end) continue;
+      const int b = scan.run_end(a, end);
+      if (scan.next_foreground(b, end) != end) return DetectionStatus::not_one_dot;
+      if (first < 0) {
+        first = y;
+        c.x0 = a, c.y0 = y, c.x1 = b - 1;
+      } else if (last != y - 1 || run_of(y - 1).x1 < a || run_of(y - 1).x0 > b) {
+        return DetectionStatus::not_one_dot;  // a gap, or runs that do not touch (label()'s test)
+      }
+      last = y;
+      run_of(y) = Run{a, b, 0};
+      add_run_moments(c, a, b, y);
+    }
+    if (first < 0) return DetectionStatus::no_blob;
+    Blob<S> blob;
+    if (!describe(c, roi, blob)) {
+      // Otsu's split in the shaded background (see detect()): detect() splits again, this does not.
+      const bool split_again = config_.threshold_mode == ThresholdMode::otsu && crosses(c, roi);
+      return split_again ? DetectionStatus::not_one_dot : DetectionStatus::no_blob;
+    }
+    const Rect g = refine_box(image, blob.box);
+    InteriorSums interior;
+    for (int y = first + 1; y < last; ++y) {
+      const int x0 = std::max({run_of(y).x0 + 1, run_of(y - 1).x0, run_of(y + 1).x0});
+      const int x1 = std::min({run_of(y).x1 - 1, run_of(y - 1).x1, run_of(y + 1).x1});
+      if (x1 <= x0) continue;
+      const std::int64_t n = x1 - x0;
+      interior.n += n;
+      interior.v += row_sum(image.row(y) + x0, x1 - x0);
+      interior.x += (std::int64_t(x0 - g.x) + (x1 - 1 - g.x)) * n / 2;
+      interior.y += n * (y - g.y);
+    }
+    refine(image, Dark, blob, g, interior);
+    blobs_.push_back(blob);
+    return DetectionStatus::ok;
+  }
+
+  /// One row's foreground test, the threshold fixed or per tile (compile-time), and the scans
+  /// label_pass() and single_pass() make with it.
+  template <bool Dark, bool Local> struct RowScan {
+    const std::uint8_t* row;
+    const int* tile_row;  ///< Local: this row's tile thresholds, the region's origin being the grid's
+    int shift, x_origin, global;
+    bool blocks;  ///< whole blocks of background may be skipped (Local: tiles at least kBlock wide)
+    /// The fixed threshold as a byte in each byte of a word (dark: foreground ≤ it, light: > it),
+    /// when there is one: runs are then found 8 pixels per word.
+    bool words;
+    std::uint64_t threshold_bytes;
+
+    int threshold_of(int at) const {
+      if constexpr (Local) return tile_row[(at - x_origin) >> shift];
+      else return global;
+    }
+    bool fg(int at) const { return Dark ? int(row[at]) < threshold_of(at) : int(row[at]) > threshold_of(at); }
+    /// The threshold under which a whole block [at, at + kBlock) is background (its two tiles').
+    int block_threshold(int at) const {
+      if constexpr (!Local) return global;
+      const int t0 = threshold_of(at), t1 = threshold_of(at + kBlock - 1);
+      return Dark ? std::max(t0, t1) : std::min(t0, t1);
+    }
+    /// Bit 7 of byte k of the result is set when pixel at + k is foreground, the other bits are
+    /// clear (k < 8, little-endian byte order). A bytewise unsigned compare T < v in one 64-bit
+    /// word (Hacker's Delight, ch. 2): the low 7 bits are compared by a subtraction that cannot
+    /// borrow across bytes, the high bits decide where they differ. Needs `words`.
+    std::uint64_t fg_bits(int at) const {
+      std::uint64_t v;
+      std::memcpy(&v, row + at, sizeof v);
+      const std::uint64_t t = threshold_bytes;
+      const std::uint64_t low_ge = (t | kHighBits) - (v & ~kHighBits);  // bit 7: low bits of t ≥ those of v
+      const std::uint64_t t_below_v = ((~t & v) | (~(t ^ v) & ~low_ge)) & kHighBits;
+      return Dark ? ~t_below_v & kHighBits : t_below_v;
+    }
+    /// The first pixel in [x, end) whose foreground test is Want, or end.
+    template <bool Want> int next_with(int x, int end) const {
+      if (words) {
+        for (; x + 8 <= end; x += 8)
+          if (const std::uint64_t w = Want ? fg_bits(x) : ~fg_bits(x) & kHighBits) return x + lowest_byte(w);
+        if (x < end && end >= 8) {  // the last pixels: the word that ends at `end`, those before x shifted out
+          const std::uint64_t w = (Want ? fg_bits(end - 8) : ~fg_bits(end - 8) & kHighBits) >> (8 * (x - (end - 8)));
+          return w ? x + lowest_byte(w) : end;
+        }
+      }
+      while (x < end && fg(x) != Want) ++x;
+      return x;
+    }
+    /// The first foreground pixel in [x, end), or end; background skipped a block at a time.
+    int next_foreground(int x, int end) const {
+      while (x < end) {
+        if (blocks && x + kBlock <= end && block_is_background(row + x, block_threshold(x), Dark)) {
+          x += kBlock;
+          continue;
+        }
+        const int stop = std::min(end, x + kBlock);
+        x = next_with<true>(x, stop);
+        if (x < stop) return x;
+      }
+      return end;
+    }
+    /// One past the last pixel of the foreground run that starts at x (x itself when it is background).
+    int run_end(int x, int end) const { return next_with<false>(x, end); }
+  };
+
+  static constexpr std::uint64_t kHighBits = 0x8080808080808080u;  ///< bit 7 of every byte
+
+  /// The index of the lowest nonzero byte of w ≠ 0 (32-bit counts where 64-bit ones are a library call).
+  static int lowest_byte(std::uint64_t w) {
+    if constexpr (sizeof(void*) >= 8) {
+      return std::countr_zero(w) >> 3;
+    } else {
+      const auto lo = static_cast<std::uint32_t>(w);
+      return lo ? std::countr_zero(lo) >> 3 : 4 + (std::countr_zero(static_cast<std::uint32_t>(w >> 32)) >> 3);
+    }
+  }
+
+  template <bool Dark, bool Local> RowScan<Dark, Local> row_scan(const GrayImageView& image, int y) const {
+    const int* tile_row =
+        Local ? &tiles_[static_cast<std::size_t>(std::min((y - tile_y0_) >> config_.tile_shift, tile_ny_ - 1) * tile_nx_)]
+              : nullptr;
+    // Dark: v < t ⇔ v ≤ t − 1 for t ≥ 1; light: v > t as a byte for t ≤ 254; otherwise no pixel is
+    // foreground and the scalar test says so.
+    const int t = threshold_;
+    const bool words = !Local && std::endian::native == std::endian::little && (Dark ? t >= 1 : t <= 254);
+    const auto byte_threshold = static_cast<std::uint64_t>(std::clamp(Dark ? t - 1 : t, 0, 255));
+    return {image.row(y), tile_row, config_.tile_shift, tile_x0_, t, !Local || config_.tile_shift >= 5, words,
+            byte_threshold * 0x0101010101010101u};
   }
 
   /// refine()'s weight loop runs over whole blocks of this many columns (two SSE float vectors).
@@ -455,10 +610,12 @@ template <class S> class BlobDetector {
   bool crosses_region(const Rect& roi) const {
     for (int i = 0; i < n_components_; ++i) {
       const Component& c = components_[static_cast<std::size_t>(i)];
-      if (c.parent != i) continue;
-      if (touches_edge(c, roi) && (4 * (c.x1 - c.x0 + 1) >= 3 * roi.width || 4 * (c.y1 - c.y0 + 1) >= 3 * roi.height)) return true;
+      if (c.parent == i && crosses(c, roi)) return true;
     }
     return false;
+  }
+  static bool crosses(const Component& c, const Rect& roi) {
+    return touches_edge(c, roi) && (4 * (c.x1 - c.x0 + 1) >= 3 * roi.width || 4 * (c.y1 - c.y0 + 1) >= 3 * roi.height);
   }
 
   /// Moments, shape and filters of a component; false when it is rejected.
@@ -530,12 +687,63 @@ template <class S> class BlobDetector {
     return {p.cast<S>(), S(std::sqrt(std::max(0.0, residual) / N))};
   }
 
-  /// The gray-weighted sub-pixel centre (see the header comment). Coordinates relative to the
-  /// grown box keep float sums exact enough.
-  void refine(const GrayImageView& image, bool dark, Blob<S>& blob) {
+  /// Sums over a blob's interior pixels (foreground, and so are their 4 neighbours): count,
+  /// gray levels, and coordinates relative to the grown box's corner.
+  struct InteriorSums {
+    std::int64_t n = 0, v = 0, x = 0, y = 0;
+  };
+
+  /// The box refine() looks at: the blob's, grown by refine_margin, in the image.
+  Rect refine_box(const GrayImageView& image, const Rect& box) const {
     const int margin = std::clamp(config_.refine_margin, 0, kMaxRefineMargin);
-    const Rect g = Rect{blob.box.x - margin, blob.box.y - margin, blob.box.width + 2 * margin, blob.box.height + 2 * margin}
-                       .clipped_to(image.bounds());
+    return Rect{box.x - margin, box.y - margin, box.width + 2 * margin, box.height + 2 * margin}.clipped_to(image.bounds());
+  }
+
+  /// The interior sums of the pixels of `box` from foreground masks. The masks of three rows roll
+  /// over the box's columns widened by one (in the image: blobs do not touch the region's edge);
+  /// each mask has a zero before it and zeros after it, so the columns next to the widened box
+  /// are never interior, and like refine()'s weights the rows run to whole blocks of kMaskBlock
+  /// columns when the image is that wide.
+  InteriorSums interior_sums(const GrayImageView& image, bool dark, const Rect& box, const Rect& g) {
+    const int mask_x0 = box.x - 1, mask_width = box.width + 2;
+    const int mask_padded = (mask_width + kMaskBlock - 1) / kMaskBlock * kMaskBlock;
+    const int mask_run = mask_x0 + mask_padded <= image.width() ? mask_padded : mask_width;
+    std::uint8_t* above = mask_.data() + 1;
+    std::uint8_t* here = above + mask_stride();
+    std::uint8_t* below = here + mask_stride();
+    const auto mask_row = [&](int y, std::uint8_t* out) {
+      foreground_mask(image, y, mask_x0, mask_run, dark, out);
+      std::fill(out + mask_width, out + mask_run + 1, std::uint8_t(0));
+    };
+    above[-1] = here[-1] = below[-1] = 0;
+    mask_row(box.y - 1, above);
+    mask_row(box.y, here);
+    InteriorSums sums;
+    std::int64_t columns = 0;  // Σ (x − mask_x0)
+    for (int y = box.y; y < box.bottom(); ++y) {
+      mask_row(y + 1, below);
+      const std::uint8_t* row = image.row(y) + mask_x0;
+      std::int32_t row_n = 0, row_v = 0, row_x = 0;
+      for (int i = 0; i < mask_run; ++i) {
+        const std::int32_t in = here[i] & here[i - 1] & here[i + 1] & above[i] & below[i];
+        row_n += in, row_v += in * row[i], row_x += in * i;
+      }
+      sums.n += row_n, sums.v += row_v, columns += row_x, sums.y += std::int64_t(row_n) * (y - g.y);
+      std::uint8_t* t = above;
+      above = here, here = below, below = t;
+    }
+    sums.x = columns + sums.n * (mask_x0 - g.x);
+    return sums;
+  }
+
+  void refine(const GrayImageView& image, bool dark, Blob<S>& blob) {
+    const Rect g = refine_box(image, blob.box);
+    refine(image, dark, blob, g, interior_sums(image, dark, blob.box, g));
+  }
+
+  /// The gray-weighted sub-pixel centre (see the header comment) from the grown box g and the
+  /// blob's interior sums. Coordinates relative to the grown box keep float sums exact enough.
+  void refine(const GrayImageView& image, bool dark, Blob<S>& blob, const Rect& g, const InteriorSums& interior) {
     const int ox = g.x, oy = g.y;
     const RingPlane ring = fit_ring_plane(image, g);
     const Vec3<S>& plane = ring.plane;
@@ -550,44 +758,14 @@ template <class S> class BlobDetector {
       return sign * (S(v) - b) * (centre_level / b);
     };
 
-    // Dot level C: the contrast of the mean interior pixel (foreground, and so are its 4
-    // neighbours) at the interior's mean position: integer sums, no division per pixel. The
-    // foreground masks of three rows roll over the box's columns widened by one (in the image:
-    // blobs do not touch the region's edge); each mask has a zero before it and zeros after it,
-    // so the columns next to the widened box are never interior, and like the weights below the
-    // rows run to whole blocks of kMaskBlock columns when the image is that wide.
-    const int mask_x0 = blob.box.x - 1, mask_width = blob.box.width + 2;
-    const int mask_padded = (mask_width + kMaskBlock - 1) / kMaskBlock * kMaskBlock;
-    const int mask_run = mask_x0 + mask_padded <= image.width() ? mask_padded : mask_width;
-    std::uint8_t* above = mask_.data() + 1;
-    std::uint8_t* here = above + mask_stride();
-    std::uint8_t* below = here + mask_stride();
-    const auto mask_row = [&](int y, std::uint8_t* out) {
-      foreground_mask(image, y, mask_x0, mask_run, dark, out);
-      std::fill(out + mask_width, out + mask_run + 1, std::uint8_t(0));
-    };
-    above[-1] = here[-1] = below[-1] = 0;
-    mask_row(blob.box.y - 1, above);
-    mask_row(blob.box.y, here);
-    std::int64_t interior_n = 0, interior_v = 0, interior_x = 0, interior_y = 0;
-    for (int y = blob.box.y; y < blob.box.bottom(); ++y) {
-      mask_row(y + 1, below);
-      const std::uint8_t* row = image.row(y) + mask_x0;
-      std::int32_t row_n = 0, row_v = 0, row_x = 0;
-      for (int i = 0; i < mask_run; ++i) {
-        const std::int32_t in = here[i] & here[i - 1] & here[i + 1] & above[i] & below[i];
-        row_n += in, row_v += in * row[i], row_x += in * i;
-      }
-      interior_n += row_n, interior_v += row_v, interior_x += row_x, interior_y += std::int64_t(row_n) * (y - oy);
-      std::uint8_t* t = above;
-      above = here, here = below, below = t;
-    }
+    // Dot level C: the contrast of the mean interior pixel at the interior's mean position
+    // (integer sums, no division per pixel).
     S C = 0;
-    if (interior_n > 0) {
-      const S n_in = S(interior_n);
-      const S mean_x = S(mask_x0 - ox) + S(interior_x) / n_in, mean_y = S(interior_y) / n_in;
+    if (interior.n > 0) {
+      const S n_in = S(interior.n);
+      const S mean_x = S(interior.x) / n_in, mean_y = S(interior.y) / n_in;
       const S b = std::max(S(1), plane(0) + plane(1) * mean_x + plane(2) * mean_y);
-      C = sign * (S(interior_v) / n_in - b) * (centre_level / b);
+      C = sign * (S(interior.v) / n_in - b) * (centre_level / b);
     } else {  // too small for an interior: the most contrasted foreground pixel
       for (int y = blob.box.y; y < blob.box.bottom(); ++y)
         for (int x = blob.box.x; x < blob.box.right(); ++x)
@@ -604,27 +782,38 @@ template <class S> class BlobDetector {
     const int run = g.x + padded <= image.width() ? padded : g.width;
     S* col_w = columns_.data();
     S* col_wy = col_w + padded;
+    S* ramp = col_wy + padded;  // the plane's change along the row, per column
     std::fill(col_w, col_w + 2 * padded, S(0));
-    for (int y = g.y; y < g.bottom(); ++y)
-      add_weights_of_row(image.row(y) + g.x, run, S(y - oy), plane, sign * centre_level, delta, scale, col_w, col_wy);
+    for (int i = 0; i < run; ++i) ramp[i] = plane(1) * S(i);
+    const S gain = sign * centre_level * scale, offset = delta * scale;
+    for (int y = g.y; y < g.bottom(); ++y) {
+      const S Y = S(y - oy), level = plane(0) + plane(2) * Y;
+      // The plane is linear along the row, so the box's two ends bound it: max(1, b) is needed
+      // only when one is below 1. (Padding columns, never read, may then divide by b ≤ 0.)
+      if (std::min(level, level + ramp[g.width - 1]) < S(1))
+        add_weights_of_row<true>(image.row(y) + g.x, run, Y, level, ramp, gain, offset, col_w, col_wy);
+      else
+        add_weights_of_row<false>(image.row(y) + g.x, run, Y, level, ramp, gain, offset, col_w, col_wy);
+    }
     S sw = 0, swx = 0, swy = 0;
     for (int i = 0; i < g.width; ++i) sw += col_w[i], swx += col_w[i] * S(i), swy += col_wy[i];
     if (sw > S(0)) blob.centre = Vec2<S>(S(ox) + swx / sw, S(oy) + swy / sw);
   }
 
   /// Adds each pixel's weight w to col_w[X] and w·Y to col_wy[X], for the n pixels p[0, n) of row
-  /// Y of the grown box, X = 0 .. n − 1: the background is b = max(1, a + b·X + c·Y) and
-  /// w = clamp((signed_level·(v − b)/b − δ)·scale, 0, 1), the coverage of refine(). Sums per
-  /// column keep the loop element-wise (no floating-point reduction to reorder) and without
-  /// branches (max(1, b) = (1 + b + |b − 1|)/2, clamp(t, 0, 1) = (|t| − |t − 1| + 1)/2, exact up to
+  /// Y of the grown box, X = 0 .. n − 1: the background is b = level + ramp[X] (ramp[X] = slope·X), taken as
+  /// max(1, b) when Clamp, and w = clamp((v − b)·gain/b − offset, 0, 1), the coverage of
+  /// refine() (gain = ±centre level/(C − 2δ), offset = δ/(C − 2δ)). Sums per column keep the loop
+  /// element-wise (no floating-point reduction to reorder) and without branches
+  /// (max(1, b) = (1 + b + |b − 1|)/2, clamp(t, 0, 1) = (|t| − |t − 1| + 1)/2, exact up to
   /// rounding), so the compiler vectorizes it.
-  static void add_weights_of_row(const std::uint8_t* p, int n, S Y, const Vec3<S>& plane, S signed_level, S delta,
-                                 S scale, S* col_w, S* col_wy) {
-    const S level = plane(0) + plane(2) * Y, slope = plane(1);
+  template <bool Clamp>
+  static void add_weights_of_row(const std::uint8_t* p, int n, S Y, S level, const S* ramp, S gain, S offset, S* col_w,
+                                 S* col_wy) {
     for (int i = 0; i < n; ++i) {
-      const S b_raw = level + slope * S(i);
-      const S b = S(0.5) * (S(1) + b_raw + std::abs(b_raw - S(1)));
-      const S t = ((S(p[i]) - b) * (signed_level / b) - delta) * scale;
+      const S b_raw = level + ramp[i];
+      const S b = Clamp ? S(0.5) * (S(1) + b_raw + std::abs(b_raw - S(1))) : b_raw;
+      const S t = (S(p[i]) - b) * (gain / b) - offset;
       const S w = S(0.5) * (std::abs(t) - std::abs(t - S(1)) + S(1));
       col_w[i] += w, col_wy[i] += w * Y;
     }
@@ -642,8 +831,9 @@ template <class S> class BlobDetector {
   int n_components_ = 0;
   Histogram histogram_{};
   std::vector<Run> runs_a_, runs_b_;
+  std::vector<Run> row_runs_;  ///< detect_single(): the run of each row of the region
   std::vector<std::uint8_t> mask_;  ///< refine(): foreground masks of three rows
-  std::vector<S> columns_;          ///< refine(): per column of the grown box, Σw and Σw·Y
+  std::vector<S> columns_;          ///< refine(): per column X of the grown box, Σw, Σw·Y and the plane's slope·X
   std::vector<Component> components_;
   std::vector<Blob<S>> blobs_;
 };

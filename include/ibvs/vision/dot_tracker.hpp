@@ -75,7 +75,8 @@ template <class S> struct TrackerConfig {
   /// [pixel] A dot with a carried threshold, found within half the slack (|displacement|/4 +
   /// this/2) of its prediction in the last frame, is first looked for in a window of half-size
   /// semi-major + |displacement|/2 + this, just big enough for it where it is predicted (about
-  /// half the full window's pixels); the full window follows when that finds nothing. Motion that
+  /// half the full window's pixels), measured without labelling (BlobDetector::detect_single); the
+  /// full window follows when that finds nothing or more than the dot. Motion that
   /// the prediction does not follow (jitter) goes straight to the full window. ≤ 0: no first look.
   S tight_window_margin = S(4);
   S max_area_ratio = S(2.5);        ///< a blob whose area differs more from the dot's is not it
@@ -201,7 +202,7 @@ template <class S, int N> class DotTracker {
       const S slack = S(0.5) * motion + config_.tight_window_margin, tight = d.semi_major + slack;
       if (d.threshold >= 0 && config_.tight_window_margin > S(0) && tight < half && d.prediction_error >= S(0) &&
           d.prediction_error <= S(0.5) * slack)
-        if (const Blob<S>* blob = search(image, predicted, tight, gate, d.area, S(1), found, d.threshold)) {
+        if (const Blob<S>* blob = search(image, predicted, tight, gate, d.area, S(1), found, d.threshold, true)) {
           take(i, *blob);
           found[i] = true;
         }
@@ -306,15 +307,17 @@ template <class S, int N> class DotTracker {
   /// The blob nearest `predicted` inside a square window, within `gate`, of a plausible area
   /// (area_scale: expected area change), and not the blob of an already found dot. The window
   /// is thresholded at `threshold` when it is ≥ 0, else in the detector's threshold mode.
+  /// one_dot: the window is expected to hold the dot alone, and is measured without labelling
+  /// (BlobDetector::detect_single); nothing is found when it holds anything else.
   const Blob<S>* search(const GrayImageView& image, const Vec2<S>& predicted, S half, S gate, int area, S area_scale,
-                        const std::array<bool, M>& found, int threshold = -1) {
+                        const std::array<bool, M>& found, int threshold = -1, bool one_dot = false) {
     // Far outside any frame (or not finite): nothing to search, and the int casts stay defined.
     if (!(std::abs(predicted.x()) < S(1e6)) || !(std::abs(predicted.y()) < S(1e6))) return nullptr;
     const int h = int(std::ceil(std::min(half, S(4 * std::max(image.width(), image.height())))));
     const Rect window{int(std::floor(predicted.x())) - h, int(std::floor(predicted.y())) - h, 2 * h + 2, 2 * h + 2};
     const DetectorConfig& c = detector_.config();
-    const DetectionStatus ds = threshold >= 0 ? detect_with(image, window, ThresholdMode::fixed, threshold)
-                                              : detect_with(image, window, c.threshold_mode, c.threshold);
+    const DetectionStatus ds = threshold >= 0 ? detect_with(image, window, ThresholdMode::fixed, threshold, one_dot)
+                                              : detect_with(image, window, c.threshold_mode, c.threshold, one_dot);
     if (ds != DetectionStatus::ok && ds != DetectionStatus::too_many_blobs) return nullptr;
     const Blob<S>* best = nullptr;
     S best_distance = gate;
@@ -391,14 +394,15 @@ template <class S, int N> class DotTracker {
     return detect_with(image, image.bounds(), config_.full_frame_threshold, detector_.config().threshold);
   }
 
-  /// One detection in `region` with the given threshold mode (and fixed threshold); the
-  /// detector's own configuration is restored afterwards.
-  DetectionStatus detect_with(const GrayImageView& image, const Rect& region, ThresholdMode mode, int threshold) {
+  /// One detection in `region` with the given threshold mode (and fixed threshold), by
+  /// detect_single() when one_dot; the detector's own configuration is restored afterwards.
+  DetectionStatus detect_with(const GrayImageView& image, const Rect& region, ThresholdMode mode, int threshold,
+                              bool one_dot = false) {
     DetectorConfig& c = detector_.config();
     const ThresholdMode own_mode = c.threshold_mode;
     const int own_threshold = c.threshold;
     c.threshold_mode = mode, c.threshold = threshold;
-    const DetectionStatus ds = detector_.detect(image, region);
+    const DetectionStatus ds = one_dot ? detector_.detect_single(image, region) : detector_.detect(image, region);
     c.threshold_mode = own_mode, c.threshold = own_threshold;
     return ds;
   }
