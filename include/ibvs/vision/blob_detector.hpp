@@ -230,7 +230,7 @@ template <class S> class BlobDetector {
     const int ty = std::clamp((y - tile_y0_) >> config_.tile_shift, 0, tile_ny_ - 1);
     return tiles_[static_cast<std::size_t>(ty * tile_nx_ + tx)];
   }
-  bool is_foreground(std::uint8_t v, int t, bool dark) const { return dark ? int(v) < t : int(v) > t; }
+  static bool is_foreground(std::uint8_t v, int t, bool dark) { return dark ? int(v) < t : int(v) > t; }
   bool is_foreground(std::uint8_t v, int x, int y, bool dark) const { return is_foreground(v, threshold_at(x, y), dark); }
 
   /// refine()'s interior loop runs over whole blocks of this many columns (one SSE or NEON byte vector).
@@ -487,7 +487,7 @@ template <class S> class BlobDetector {
       if constexpr (Local) return tile_row[(at - x_origin) >> shift];
       else return global;
     }
-    bool fg(int at) const { return Dark ? int(row[at]) < threshold_of(at) : int(row[at]) > threshold_of(at); }
+    bool fg(int at) const { return is_foreground(row[at], threshold_of(at), Dark); }
     /// The threshold under which a whole block [at, at + kBlock) is background (its two tiles').
     int block_threshold(int at) const {
       if constexpr (!Local) return global;
