@@ -413,10 +413,9 @@ template <class S> class BlobDetector {
 
   /// Adds run [a, b) of row y to a component: its integer moments in closed form, its box.
   static void add_run_moments(Component& c, int a, int b, int y) {
-    const std::int64_t n = b - a, s1 = (std::int64_t(a) + b - 1) * n / 2;
-    // Σx² over [a, b) = S2(b − 1) − S2(a − 1), S2(m) = m(m + 1)(2m + 1)/6.
-    const auto s2 = [](std::int64_t m) { return m * (m + 1) * (2 * m + 1) / 6; };
-    c.area += n, c.sx += s1, c.sy += n * y, c.sxx += s2(b - 1) - s2(a - 1), c.sxy += s1 * y,
+    // Σx = n·a + n(n − 1)/2 and Σx² = n·a·(a + n − 1) + (n − 1)n(2n − 1)/6 over x = a .. a + n − 1.
+    const std::int64_t n = b - a, na = n * a, s1 = na + n * (n - 1) / 2;
+    c.area += n, c.sx += s1, c.sy += n * y, c.sxx += na * (b - 1) + (n - 1) * n * (2 * n - 1) / 6, c.sxy += s1 * y,
         c.syy += n * std::int64_t(y) * y;
     c.x0 = std::min(c.x0, a), c.x1 = std::max(c.x1, b - 1), c.y1 = y;
   }
@@ -780,42 +779,52 @@ template <class S> class BlobDetector {
     // columns' sums are never read, and the loop has no scalar tail.
     const int padded = (g.width + kWeightBlock - 1) / kWeightBlock * kWeightBlock;
     const int run = g.x + padded <= image.width() ? padded : g.width;
-    S* col_w = columns_.data();
-    S* col_wy = col_w + padded;
-    S* ramp = col_wy + padded;  // the plane's change along the row, per column
-    std::fill(col_w, col_w + 2 * padded, S(0));
+    // Per column X, Σu and Σu·Y over the rows, u = 2w − 1 (see add_weights_of_row()).
+    S* col_u = columns_.data();
+    S* col_uy = col_u + padded;
+    S* ramp = col_uy + padded;  // the plane's change along the row, per column
+    std::fill(col_u, col_u + 2 * padded, S(0));
     for (int i = 0; i < run; ++i) ramp[i] = plane(1) * S(i);
-    const S gain = sign * centre_level * scale, offset = delta * scale;
+    // w = clamp(v·gain/b − gain_offset, 0, 1): gain = ±centre level/(C − 2δ), gain_offset = gain + δ/(C − 2δ).
+    const S gain = sign * centre_level * scale, gain_offset = gain + delta * scale;
     for (int y = g.y; y < g.bottom(); ++y) {
       const S Y = S(y - oy), level = plane(0) + plane(2) * Y;
       // The plane is linear along the row, so the box's two ends bound it: max(1, b) is needed
       // only when one is below 1. (Padding columns, never read, may then divide by b ≤ 0.)
       if (std::min(level, level + ramp[g.width - 1]) < S(1))
-        add_weights_of_row<true>(image.row(y) + g.x, run, Y, level, ramp, gain, offset, col_w, col_wy);
+        add_weights_of_row<true>(image.row(y) + g.x, run, Y, level, ramp, gain, gain_offset, col_u, col_uy);
       else
-        add_weights_of_row<false>(image.row(y) + g.x, run, Y, level, ramp, gain, offset, col_w, col_wy);
+        add_weights_of_row<false>(image.row(y) + g.x, run, Y, level, ramp, gain, gain_offset, col_u, col_uy);
     }
+    // Σw = (Σu + H)/2 and Σw·Y = (Σu·Y + ΣY)/2 per column, H rows, ΣY = H(H − 1)/2; the halves
+    // cancel in the centre.
+    const S rows = S(g.height), row_sum_y = S(g.height) * S(g.height - 1) / S(2);
     S sw = 0, swx = 0, swy = 0;
-    for (int i = 0; i < g.width; ++i) sw += col_w[i], swx += col_w[i] * S(i), swy += col_wy[i];
+    for (int i = 0; i < g.width; ++i) {
+      const S w = col_u[i] + rows;
+      sw += w, swx += w * S(i), swy += col_uy[i] + row_sum_y;
+    }
     if (sw > S(0)) blob.centre = Vec2<S>(S(ox) + swx / sw, S(oy) + swy / sw);
   }
 
-  /// Adds each pixel's weight w to col_w[X] and w·Y to col_wy[X], for the n pixels p[0, n) of row
-  /// Y of the grown box, X = 0 .. n − 1: the background is b = level + ramp[X] (ramp[X] = slope·X), taken as
-  /// max(1, b) when Clamp, and w = clamp((v − b)·gain/b − offset, 0, 1), the coverage of
-  /// refine() (gain = ±centre level/(C − 2δ), offset = δ/(C − 2δ)). Sums per column keep the loop
-  /// element-wise (no floating-point reduction to reorder) and without branches
-  /// (max(1, b) = (1 + b + |b − 1|)/2, clamp(t, 0, 1) = (|t| − |t − 1| + 1)/2, exact up to
-  /// rounding), so the compiler vectorizes it.
+  /// For the n pixels p[0, n) of row Y of the grown box, X = 0 .. n − 1, adds u = 2w − 1 to
+  /// col_u[X] and u·Y to col_uy[X], w = clamp(t, 0, 1), t = v·gain/b − gain_offset the coverage of
+  /// refine(), b = level + ramp[X] the background (ramp[X] = slope·X), taken as max(1, b) when
+  /// Clamp. Branch-free, so the compiler vectorizes it (floating-point min and max, like the
+  /// comparisons, would need -fno-trapping-math): u = |t| − |t − 1| and max(1, b) =
+  /// (1 + b + |b − 1|)/2, exact up to rounding. Sums per column keep the loop element-wise (no
+  /// floating-point reduction to reorder); the constant 1 of 2w = u + 1 is added once per column
+  /// afterwards.
   template <bool Clamp>
-  static void add_weights_of_row(const std::uint8_t* p, int n, S Y, S level, const S* ramp, S gain, S offset, S* col_w,
-                                 S* col_wy) {
+  static void add_weights_of_row(const std::uint8_t* p, int n, S Y, S level, const S* ramp, S gain, S gain_offset,
+                                 S* col_u, S* col_uy) {
+    const S gain_offset_1 = gain_offset + S(1);
     for (int i = 0; i < n; ++i) {
       const S b_raw = level + ramp[i];
       const S b = Clamp ? S(0.5) * (S(1) + b_raw + std::abs(b_raw - S(1))) : b_raw;
-      const S t = (S(p[i]) - b) * (gain / b) - offset;
-      const S w = S(0.5) * (std::abs(t) - std::abs(t - S(1)) + S(1));
-      col_w[i] += w, col_wy[i] += w * Y;
+      const S m = S(p[i]) * (gain / b);
+      const S u = std::abs(m - gain_offset) - std::abs(m - gain_offset_1);
+      col_u[i] += u, col_uy[i] += u * Y;
     }
   }
 
