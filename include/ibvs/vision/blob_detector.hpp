@@ -412,7 +412,7 @@ template <class S> class BlobDetector {
   }
 
   /// Adds run [a, b) of row y to a component: its integer moments in closed form, its box.
-  static void add_run_moments(Component& c, int a, int b, int y) {
+  [[gnu::always_inline]] static void add_run_moments(Component& c, int a, int b, int y) {
     // Σx = n·a + n(n − 1)/2 and Σx² = n·a·(a + n − 1) + (n − 1)n(2n − 1)/6 over x = a .. a + n − 1.
     const std::int64_t n = b - a, na = n * a, s1 = na + n * (n - 1) / 2;
     c.area += n, c.sx += s1, c.sy += n * y, c.sxx += na * (b - 1) + (n - 1) * n * (2 * n - 1) / 6, c.sxy += s1 * y,
