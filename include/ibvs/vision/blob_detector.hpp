@@ -814,10 +814,11 @@ template <class S> class BlobDetector {
   /// comparisons, would need -fno-trapping-math): u = |t| − |t − 1| and max(1, b) =
   /// (1 + b + |b − 1|)/2, exact up to rounding. Sums per column keep the loop element-wise (no
   /// floating-point reduction to reorder); the constant 1 of 2w = u + 1 is added once per column
-  /// afterwards.
+  /// afterwards. The four arrays never overlap: `__restrict` spares the run-time overlap checks the
+  /// compiler would otherwise make on every row.
   template <bool Clamp>
-  static void add_weights_of_row(const std::uint8_t* p, int n, S Y, S level, const S* ramp, S gain, S gain_offset,
-                                 S* col_u, S* col_uy) {
+  static void add_weights_of_row(const std::uint8_t* __restrict p, int n, S Y, S level, const S* __restrict ramp, S gain,
+                                 S gain_offset, S* __restrict col_u, S* __restrict col_uy) {
     const S gain_offset_1 = gain_offset + S(1);
     for (int i = 0; i < n; ++i) {
       const S b_raw = level + ramp[i];
