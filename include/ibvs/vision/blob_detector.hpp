@@ -779,7 +779,7 @@ template <class S> class BlobDetector {
     // columns' sums are never read, and the loop has no scalar tail.
     const int padded = (g.width + kWeightBlock - 1) / kWeightBlock * kWeightBlock;
     const int run = g.x + padded <= image.width() ? padded : g.width;
-    // Per column X, Σu and Σu·Y over the rows, u = 2w − 1 (see add_weights_of_row()).
+    // Per column X, Σu and Σu·Y over the rows, u = 2w − 1 (see add_weights_of_rows()).
     S* col_u = columns_.data();
     S* col_uy = col_u + padded;
     S* ramp = col_uy + padded;  // the plane's change along the row, per column
@@ -787,45 +787,73 @@ template <class S> class BlobDetector {
     for (int i = 0; i < run; ++i) ramp[i] = plane(1) * S(i);
     // w = clamp(v·gain/b − gain_offset, 0, 1): gain = ±centre level/(C − 2δ), gain_offset = gain + δ/(C − 2δ).
     const S gain = sign * centre_level * scale, gain_offset = gain + delta * scale;
-    for (int y = g.y; y < g.bottom(); ++y) {
-      const S Y = S(y - oy), level = plane(0) + plane(2) * Y;
+    // Two rows at a time (one load and store of the column sums for both), the last one alone.
+    for (int y = g.y; y < g.bottom(); y += 2) {
+      const bool pair = y + 1 < g.bottom();
+      const RowPair rows{image.row(y) + g.x, image.row(pair ? y + 1 : y) + g.x, S(y - oy), S(y + 1 - oy)};
       // The plane is linear along the row, so the box's two ends bound it: max(1, b) is needed
       // only when one is below 1. (Padding columns, never read, may then divide by b ≤ 0.)
-      if (std::min(level, level + ramp[g.width - 1]) < S(1))
-        add_weights_of_row<true>(image.row(y) + g.x, run, Y, level, ramp, gain, gain_offset, col_u, col_uy);
-      else
-        add_weights_of_row<false>(image.row(y) + g.x, run, Y, level, ramp, gain, gain_offset, col_u, col_uy);
+      const auto needs_clamp = [&](S Y) {
+        const S level = plane(0) + plane(2) * Y;
+        return std::min(level, level + ramp[g.width - 1]) < S(1);
+      };
+      const bool clamp = needs_clamp(rows.Y0) || (pair && needs_clamp(rows.Y1));
+      if (pair && clamp) add_weights_of_rows<true, 2>(rows, plane, run, ramp, gain, gain_offset, col_u, col_uy);
+      else if (pair) add_weights_of_rows<false, 2>(rows, plane, run, ramp, gain, gain_offset, col_u, col_uy);
+      else if (clamp) add_weights_of_rows<true, 1>(rows, plane, run, ramp, gain, gain_offset, col_u, col_uy);
+      else add_weights_of_rows<false, 1>(rows, plane, run, ramp, gain, gain_offset, col_u, col_uy);
     }
     // Σw = (Σu + H)/2 and Σw·Y = (Σu·Y + ΣY)/2 per column, H rows, ΣY = H(H − 1)/2; the halves
     // cancel in the centre.
-    const S rows = S(g.height), row_sum_y = S(g.height) * S(g.height - 1) / S(2);
+    const S height = S(g.height), sum_y = S(g.height) * S(g.height - 1) / S(2);
     S sw = 0, swx = 0, swy = 0;
     for (int i = 0; i < g.width; ++i) {
-      const S w = col_u[i] + rows;
-      sw += w, swx += w * S(i), swy += col_uy[i] + row_sum_y;
+      const S w = col_u[i] + height;
+      sw += w, swx += w * S(i), swy += col_uy[i] + sum_y;
     }
     if (sw > S(0)) blob.centre = Vec2<S>(S(ox) + swx / sw, S(oy) + swy / sw);
   }
 
-  /// For the n pixels p[0, n) of row Y of the grown box, X = 0 .. n − 1, adds u = 2w − 1 to
-  /// col_u[X] and u·Y to col_uy[X], w = clamp(t, 0, 1), t = v·gain/b − gain_offset the coverage of
-  /// refine(), b = level + ramp[X] the background (ramp[X] = slope·X), taken as max(1, b) when
-  /// Clamp. Branch-free, so the compiler vectorizes it (floating-point min and max, like the
-  /// comparisons, would need -fno-trapping-math): u = |t| − |t − 1| and max(1, b) =
-  /// (1 + b + |b − 1|)/2, exact up to rounding. Sums per column keep the loop element-wise (no
-  /// floating-point reduction to reorder); the constant 1 of 2w = u + 1 is added once per column
-  /// afterwards. The four arrays never overlap: `__restrict` spares the run-time overlap checks the
-  /// compiler would otherwise make on every row.
-  template <bool Clamp>
-  static void add_weights_of_row(const std::uint8_t* __restrict p, int n, S Y, S level, const S* __restrict ramp, S gain,
-                                 S gain_offset, S* __restrict col_u, S* __restrict col_uy) {
+  /// One or two rows of the grown box for add_weights_of_rows(): their pixels from the box's left
+  /// column, and their Y.
+  struct RowPair {
+    const std::uint8_t* p0;
+    const std::uint8_t* p1;
+    S Y0, Y1;
+  };
+
+  /// For the n pixels of Rows (1 or 2) rows of the grown box, X = 0 .. n − 1, adds Σu to col_u[X]
+  /// and Σu·Y to col_uy[X], u = 2w − 1, w = clamp(t, 0, 1), t = v·gain/b − gain_offset the
+  /// coverage of refine(), b = plane(0) + plane(2)·Y + ramp[X] the background (ramp[X] =
+  /// plane(1)·X), taken as max(1, b) when Clamp. Branch-free, so the compiler vectorizes it
+  /// (floating-point min and max, like the comparisons, would need -fno-trapping-math):
+  /// u = |t| − |t − 1| and max(1, b) = (1 + b + |b − 1|)/2, exact up to rounding. Sums per column
+  /// keep the loop element-wise (no floating-point reduction to reorder); the constant 1 of
+  /// 2w = u + 1 is added once per column afterwards. Two rows per call load and store the column
+  /// sums once for both. The arrays never overlap: `__restrict` spares the run-time overlap
+  /// checks the compiler would otherwise make on every call.
+  template <bool Clamp, int Rows>
+  static void add_weights_of_rows(const RowPair& rows, const Vec3<S>& plane, int n, const S* __restrict ramp, S gain,
+                                  S gain_offset, S* __restrict col_u, S* __restrict col_uy) {
+    static_assert(Rows == 1 || Rows == 2);
+    const std::uint8_t* __restrict p0 = rows.p0;
+    const std::uint8_t* __restrict p1 = rows.p1;
+    const S Y0 = rows.Y0, Y1 = rows.Y1, level0 = plane(0) + plane(2) * Y0, level1 = plane(0) + plane(2) * Y1;
     const S gain_offset_1 = gain_offset + S(1);
-    for (int i = 0; i < n; ++i) {
-      const S b_raw = level + ramp[i];
+    const auto u_of = [&](std::uint8_t v, S level, S slope_x) {
+      const S b_raw = level + slope_x;
       const S b = Clamp ? S(0.5) * (S(1) + b_raw + std::abs(b_raw - S(1))) : b_raw;
-      const S m = S(p[i]) * (gain / b);
-      const S u = std::abs(m - gain_offset) - std::abs(m - gain_offset_1);
-      col_u[i] += u, col_uy[i] += u * Y;
+      const S m = S(v) * (gain / b);
+      return std::abs(m - gain_offset) - std::abs(m - gain_offset_1);
+    };
+    for (int i = 0; i < n; ++i) {
+      const S u0 = u_of(p0[i], level0, ramp[i]);
+      if constexpr (Rows == 1) {
+        col_u[i] += u0, col_uy[i] += u0 * Y0;
+      } else {
+        const S u1 = u_of(p1[i], level1, ramp[i]);
+        col_u[i] += u0 + u1, col_uy[i] += u0 * Y0 + u1 * Y1;
+      }
     }
   }
 
