@@ -787,21 +787,21 @@ template <class S> class BlobDetector {
     for (int i = 0; i < run; ++i) ramp[i] = plane(1) * S(i);
     // w = clamp(v·gain/b − gain_offset, 0, 1): gain = ±centre level/(C − 2δ), gain_offset = gain + δ/(C − 2δ).
     const S gain = sign * centre_level * scale, gain_offset = gain + delta * scale;
-    // Two rows at a time (one load and store of the column sums for both), the last one alone.
+    // Two rows at a time (one load and store of the column sums for both), an odd last row alone.
     for (int y = g.y; y < g.bottom(); y += 2) {
       const bool pair = y + 1 < g.bottom();
-      const RowPair rows{image.row(y) + g.x, image.row(pair ? y + 1 : y) + g.x, S(y - oy), S(y + 1 - oy)};
+      const S Y0 = S(y - oy), Y1 = S(y + 1 - oy);
+      const RowPair rows{image.row(y) + g.x, image.row(pair ? y + 1 : y) + g.x, Y0, Y1, plane(0) + plane(2) * Y0,
+                         plane(0) + plane(2) * Y1};
       // The plane is linear along the row, so the box's two ends bound it: max(1, b) is needed
-      // only when one is below 1. (Padding columns, never read, may then divide by b ≤ 0.)
-      const auto needs_clamp = [&](S Y) {
-        const S level = plane(0) + plane(2) * Y;
-        return std::min(level, level + ramp[g.width - 1]) < S(1);
-      };
-      const bool clamp = needs_clamp(rows.Y0) || (pair && needs_clamp(rows.Y1));
-      if (pair && clamp) add_weights_of_rows<true, 2>(rows, plane, run, ramp, gain, gain_offset, col_u, col_uy);
-      else if (pair) add_weights_of_rows<false, 2>(rows, plane, run, ramp, gain, gain_offset, col_u, col_uy);
-      else if (clamp) add_weights_of_rows<true, 1>(rows, plane, run, ramp, gain, gain_offset, col_u, col_uy);
-      else add_weights_of_rows<false, 1>(rows, plane, run, ramp, gain, gain_offset, col_u, col_uy);
+      // only when one is below 1, and then both rows take it (for b ≥ 1 it is b up to rounding).
+      // Padding columns, never read, may then divide by b ≤ 0.
+      const auto needs_clamp = [&](S level) { return std::min(level, level + ramp[g.width - 1]) < S(1); };
+      const bool clamp = needs_clamp(rows.level0) || (pair && needs_clamp(rows.level1));
+      if (pair && clamp) add_weights_of_rows<true, 2>(rows, run, ramp, gain, gain_offset, col_u, col_uy);
+      else if (pair) add_weights_of_rows<false, 2>(rows, run, ramp, gain, gain_offset, col_u, col_uy);
+      else if (clamp) add_weights_of_rows<true, 1>(rows, run, ramp, gain, gain_offset, col_u, col_uy);
+      else add_weights_of_rows<false, 1>(rows, run, ramp, gain, gain_offset, col_u, col_uy);
     }
     // Σw = (Σu + H)/2 and Σw·Y = (Σu·Y + ΣY)/2 per column, H rows, ΣY = H(H − 1)/2; the halves
     // cancel in the centre.
@@ -815,30 +815,31 @@ template <class S> class BlobDetector {
   }
 
   /// One or two rows of the grown box for add_weights_of_rows(): their pixels from the box's left
-  /// column, and their Y.
+  /// column, their Y and the background plane's level at X = 0. A single row leaves the second
+  /// unused (p1 = p0).
   struct RowPair {
     const std::uint8_t* p0;
     const std::uint8_t* p1;
-    S Y0, Y1;
+    S Y0, Y1, level0, level1;
   };
 
   /// For the n pixels of Rows (1 or 2) rows of the grown box, X = 0 .. n − 1, adds Σu to col_u[X]
   /// and Σu·Y to col_uy[X], u = 2w − 1, w = clamp(t, 0, 1), t = v·gain/b − gain_offset the
-  /// coverage of refine(), b = plane(0) + plane(2)·Y + ramp[X] the background (ramp[X] =
-  /// plane(1)·X), taken as max(1, b) when Clamp. Branch-free, so the compiler vectorizes it
-  /// (floating-point min and max, like the comparisons, would need -fno-trapping-math):
-  /// u = |t| − |t − 1| and max(1, b) = (1 + b + |b − 1|)/2, exact up to rounding. Sums per column
-  /// keep the loop element-wise (no floating-point reduction to reorder); the constant 1 of
-  /// 2w = u + 1 is added once per column afterwards. Two rows per call load and store the column
-  /// sums once for both. The arrays never overlap: `__restrict` spares the run-time overlap
-  /// checks the compiler would otherwise make on every call.
+  /// coverage of refine(), b = level + ramp[X] the background (ramp[X] = plane(1)·X), taken as
+  /// max(1, b) when Clamp. Branch-free, so the compiler vectorizes it (floating-point min and max,
+  /// like the comparisons, would need -fno-trapping-math): u = |t| − |t − 1| and max(1, b) =
+  /// (1 + b + |b − 1|)/2, exact up to rounding. Sums per column keep the loop element-wise (no
+  /// floating-point reduction to reorder); the constant 1 of 2w = u + 1 is added once per column
+  /// afterwards. Two rows per call load and store the column sums once for both. col_u, col_uy and
+  /// ramp are disjoint segments of columns_, and the pixels are only read: `__restrict` spares the
+  /// run-time overlap checks the compiler would otherwise make on every call.
   template <bool Clamp, int Rows>
-  static void add_weights_of_rows(const RowPair& rows, const Vec3<S>& plane, int n, const S* __restrict ramp, S gain,
-                                  S gain_offset, S* __restrict col_u, S* __restrict col_uy) {
+  static void add_weights_of_rows(const RowPair& rows, int n, const S* __restrict ramp, S gain, S gain_offset,
+                                  S* __restrict col_u, S* __restrict col_uy) {
     static_assert(Rows == 1 || Rows == 2);
     const std::uint8_t* __restrict p0 = rows.p0;
     const std::uint8_t* __restrict p1 = rows.p1;
-    const S Y0 = rows.Y0, Y1 = rows.Y1, level0 = plane(0) + plane(2) * Y0, level1 = plane(0) + plane(2) * Y1;
+    const S Y0 = rows.Y0, Y1 = rows.Y1, level0 = rows.level0, level1 = rows.level1;
     const S gain_offset_1 = gain_offset + S(1);
     const auto u_of = [&](std::uint8_t v, S level, S slope_x) {
       const S b_raw = level + slope_x;
@@ -871,7 +872,7 @@ template <class S> class BlobDetector {
   std::vector<Run> runs_a_, runs_b_;
   std::vector<Run> row_runs_;  ///< detect_single(): the run of each row of the region
   std::vector<std::uint8_t> mask_;  ///< refine(): foreground masks of three rows
-  std::vector<S> columns_;          ///< refine(): per column X of the grown box, Σw, Σw·Y and the plane's slope·X
+  std::vector<S> columns_;          ///< refine(): per column X of the grown box, Σu, Σu·Y (u = 2w − 1) and the plane's slope·X
   std::vector<Component> components_;
   std::vector<Blob<S>> blobs_;
 };
