@@ -411,11 +411,15 @@ template <class S> class BlobDetector {
     return true;
   }
 
+  /// Σ k and Σ k² over k = 0 .. m, in closed form (0 for m = −1).
+  static constexpr std::int64_t sum_to(std::int64_t m) { return m * (m + 1) / 2; }
+  static constexpr std::int64_t sum_of_squares_to(std::int64_t m) { return m * (m + 1) * (2 * m + 1) / 6; }
+
   /// Adds run [a, b) of row y to a component: its integer moments in closed form, its box.
   [[gnu::always_inline]] static void add_run_moments(Component& c, int a, int b, int y) {
-    // Σx = n·a + n(n − 1)/2 and Σx² = n·a·(a + n − 1) + (n − 1)n(2n − 1)/6 over x = a .. a + n − 1.
-    const std::int64_t n = b - a, na = n * a, s1 = na + n * (n - 1) / 2;
-    c.area += n, c.sx += s1, c.sy += n * y, c.sxx += na * (b - 1) + (n - 1) * n * (2 * n - 1) / 6, c.sxy += s1 * y,
+    // Over x = a + k, k = 0 .. n − 1: Σx = n·a + Σk and Σx² = n·a·(a + n − 1) + Σk².
+    const std::int64_t n = b - a, na = n * a, s1 = na + sum_to(n - 1);
+    c.area += n, c.sx += s1, c.sy += n * y, c.sxx += na * (b - 1) + sum_of_squares_to(n - 1), c.sxy += s1 * y,
         c.syy += n * std::int64_t(y) * y;
     c.x0 = std::min(c.x0, a), c.x1 = std::max(c.x1, b - 1), c.y1 = y;
   }
@@ -653,13 +657,12 @@ template <class S> class BlobDetector {
   static RingPlane fit_ring_plane(const GrayImageView& image, const Rect& g) {
     const std::int64_t W = g.width, H = g.height;
     std::int64_t n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, si = 0, sxi = 0, syi = 0, sii = 0;
-    const auto s1 = [](std::int64_t m) { return m * (m + 1) / 2; };            // Σ_{k=0..m} k
-    const auto s2 = [](std::int64_t m) { return m * (m + 1) * (2 * m + 1) / 6; };  // Σ_{k=0..m} k²
     const auto add_row = [&](std::int64_t Y) {  // the whole row Y
       const std::uint8_t* p = image.row(g.y + int(Y)) + g.x;
       std::int64_t i0 = 0, i1 = 0, i2 = 0;
       for (int X = 0; X < int(W); ++X) i0 += p[X], i1 += std::int64_t(X) * p[X], i2 += std::int64_t(p[X]) * p[X];
-      n += W, sx += s1(W - 1), sy += W * Y, sxx += s2(W - 1), sxy += Y * s1(W - 1), syy += W * Y * Y;
+      n += W, sx += sum_to(W - 1), sy += W * Y, sxx += sum_of_squares_to(W - 1), sxy += Y * sum_to(W - 1),
+          syy += W * Y * Y;
       si += i0, sxi += i1, syi += Y * i0, sii += i2;
     };
     const auto add_column = [&](std::int64_t X) {  // rows 1 .. H − 2 of column X
@@ -669,7 +672,7 @@ template <class S> class BlobDetector {
         i0 += v, i1 += std::int64_t(Y) * v, i2 += v * v;
       }
       const std::int64_t m = std::max<std::int64_t>(0, H - 2);
-      n += m, sx += m * X, sy += s1(m), sxx += m * X * X, sxy += X * s1(m), syy += s2(m);
+      n += m, sx += m * X, sy += sum_to(m), sxx += m * X * X, sxy += X * sum_to(m), syy += sum_of_squares_to(m);
       si += i0, sxi += X * i0, syi += i1, sii += i2;
     };
     add_row(0);
