@@ -782,10 +782,11 @@ template <class S> class BlobDetector {
     // columns' sums are never read, and the loop has no scalar tail.
     const int padded = (g.width + kWeightBlock - 1) / kWeightBlock * kWeightBlock;
     const int run = g.x + padded <= image.width() ? padded : g.width;
-    // Per column X, Σu and Σu·Y over the rows, u = 2w − 1 (see add_weights_of_rows()).
+    // Per column X, over the rows so far, S = Σu (u = 2w − 1) and the running sum of S (see
+    // add_weights_of_rows()).
     S* col_u = columns_.data();
-    S* col_uy = col_u + padded;
-    S* ramp = col_uy + padded;  // the plane's change along the row, per column
+    S* col_s = col_u + padded;
+    S* ramp = col_s + padded;  // the plane's change along the row, per column
     std::fill(col_u, col_u + 2 * padded, S(0));
     for (int i = 0; i < run; ++i) ramp[i] = plane(1) * S(i);
     // w = clamp(v·gain/b − gain_offset, 0, 1): gain = ±centre level/(C − 2δ), gain_offset = gain + δ/(C − 2δ).
@@ -793,56 +794,58 @@ template <class S> class BlobDetector {
     // Two rows at a time (one load and store of the column sums for both), an odd last row alone.
     for (int y = g.y; y < g.bottom(); y += 2) {
       const bool pair = y + 1 < g.bottom();
-      const S Y0 = S(y - oy), Y1 = S(y + 1 - oy);
-      const RowPair rows{image.row(y) + g.x, image.row(pair ? y + 1 : y) + g.x, Y0, Y1, plane(0) + plane(2) * Y0,
-                         plane(0) + plane(2) * Y1};
+      const RowPair rows{image.row(y) + g.x, image.row(pair ? y + 1 : y) + g.x, plane(0) + plane(2) * S(y - oy),
+                         plane(0) + plane(2) * S(y + 1 - oy)};
       // The plane is linear along the row, so the box's two ends bound it: max(1, b) is needed
       // only when one is below 1, and then both rows take it (for b ≥ 1 it is b up to rounding).
       // Padding columns, never read, may then divide by b ≤ 0.
       const auto needs_clamp = [&](S level) { return std::min(level, level + ramp[g.width - 1]) < S(1); };
       const bool clamp = needs_clamp(rows.level0) || (pair && needs_clamp(rows.level1));
-      if (pair && clamp) add_weights_of_rows<true, 2>(rows, run, ramp, gain, gain_offset, col_u, col_uy);
-      else if (pair) add_weights_of_rows<false, 2>(rows, run, ramp, gain, gain_offset, col_u, col_uy);
-      else if (clamp) add_weights_of_rows<true, 1>(rows, run, ramp, gain, gain_offset, col_u, col_uy);
-      else add_weights_of_rows<false, 1>(rows, run, ramp, gain, gain_offset, col_u, col_uy);
+      if (pair && clamp) add_weights_of_rows<true, 2>(rows, run, ramp, gain, gain_offset, col_u, col_s);
+      else if (pair) add_weights_of_rows<false, 2>(rows, run, ramp, gain, gain_offset, col_u, col_s);
+      else if (clamp) add_weights_of_rows<true, 1>(rows, run, ramp, gain, gain_offset, col_u, col_s);
+      else add_weights_of_rows<false, 1>(rows, run, ramp, gain, gain_offset, col_u, col_s);
     }
-    // Σw = (Σu + H)/2 and Σw·Y = (Σu·Y + ΣY)/2 per column, H rows, ΣY = H(H − 1)/2; the halves
-    // cancel in the centre.
+    // Per column, over the H rows: Σu·Y = H·S − ΣS (summation by parts: u at row Y is counted
+    // by the H − Y running sums from row Y on, and Y = H − (H − Y)). Then Σw = (Σu + H)/2 and
+    // Σw·Y = (Σu·Y + ΣY)/2 with ΣY = H(H − 1)/2; the halves cancel in the centre.
     const S height = S(g.height), sum_y = S(g.height) * S(g.height - 1) / S(2);
     S sw = 0, swx = 0, swy = 0;
     for (int i = 0; i < g.width; ++i) {
       const S w = col_u[i] + height;
-      sw += w, swx += w * S(i), swy += col_uy[i] + sum_y;
+      sw += w, swx += w * S(i), swy += height * col_u[i] - col_s[i] + sum_y;
     }
     if (sw > S(0)) blob.centre = Vec2<S>(S(ox) + swx / sw, S(oy) + swy / sw);
   }
 
   /// One or two rows of the grown box for add_weights_of_rows(): their pixels from the box's left
-  /// column, their Y and the background plane's level at X = 0. A single row leaves the second
-  /// unused (p1 = p0).
+  /// column and the background plane's level at X = 0. A single row leaves the second unused
+  /// (p1 = p0).
   struct RowPair {
     const std::uint8_t* p0;
     const std::uint8_t* p1;
-    S Y0, Y1, level0, level1;
+    S level0, level1;
   };
 
-  /// For the n pixels of Rows (1 or 2) rows of the grown box, X = 0 .. n − 1, adds Σu to col_u[X]
-  /// and Σu·Y to col_uy[X], u = 2w − 1, w = clamp(t, 0, 1), t = v·gain/b − gain_offset the
-  /// coverage of refine(), b = level + ramp[X] the background (ramp[X] = plane(1)·X), taken as
-  /// max(1, b) when Clamp. Branch-free, so the compiler vectorizes it (floating-point min and max,
-  /// like the comparisons, would need -fno-trapping-math): u = |t| − |t − 1| and max(1, b) =
-  /// (1 + b + |b − 1|)/2, exact up to rounding. Sums per column keep the loop element-wise (no
-  /// floating-point reduction to reorder); the constant 1 of 2w = u + 1 is added once per column
-  /// afterwards. Two rows per call load and store the column sums once for both. col_u, col_uy and
-  /// ramp are disjoint segments of columns_, and the pixels are only read: `__restrict` spares the
-  /// run-time overlap checks the compiler would otherwise make on every call.
+  /// For the n pixels of Rows (1 or 2) rows of the grown box, X = 0 .. n − 1, adds each row's u
+  /// to the running sum col_u[X] and then adds the new col_u[X] to col_s[X]: no multiplication by
+  /// the row's Y, which refine() recovers from both. u = 2w − 1, w = clamp(t, 0, 1),
+  /// t = v·gain/b − gain_offset the coverage of refine(), b = level + ramp[X] the background
+  /// (ramp[X] = plane(1)·X), taken as max(1, b) when Clamp. Branch-free, so the compiler vectorizes
+  /// it (floating-point min and max, like the comparisons, would need -fno-trapping-math):
+  /// u = |t| − |t − 1| and max(1, b) = (1 + b + |b − 1|)/2, exact up to rounding. Sums per column
+  /// keep the loop element-wise (no floating-point reduction to reorder); the constant 1 of
+  /// 2w = u + 1 is added once per column afterwards. Two rows per call load and store the column
+  /// sums once for both. col_u, col_s and ramp are disjoint segments of columns_, and the pixels
+  /// are only read: `__restrict` spares the run-time overlap checks the compiler would otherwise
+  /// make on every call.
   template <bool Clamp, int Rows>
   static void add_weights_of_rows(const RowPair& rows, int n, const S* __restrict ramp, S gain, S gain_offset,
-                                  S* __restrict col_u, S* __restrict col_uy) {
+                                  S* __restrict col_u, S* __restrict col_s) {
     static_assert(Rows == 1 || Rows == 2);
     const std::uint8_t* __restrict p0 = rows.p0;
     const std::uint8_t* __restrict p1 = rows.p1;
-    const S Y0 = rows.Y0, Y1 = rows.Y1, level0 = rows.level0, level1 = rows.level1;
+    const S level0 = rows.level0, level1 = rows.level1;
     const S gain_offset_1 = gain_offset + S(1);
     const auto u_of = [&](std::uint8_t v, S level, S slope_x) {
       const S b_raw = level + slope_x;
@@ -851,12 +854,12 @@ template <class S> class BlobDetector {
       return std::abs(m - gain_offset) - std::abs(m - gain_offset_1);
     };
     for (int i = 0; i < n; ++i) {
-      const S u0 = u_of(p0[i], level0, ramp[i]);
+      const S s0 = col_u[i] + u_of(p0[i], level0, ramp[i]);
       if constexpr (Rows == 1) {
-        col_u[i] += u0, col_uy[i] += u0 * Y0;
+        col_u[i] = s0, col_s[i] += s0;
       } else {
-        const S u1 = u_of(p1[i], level1, ramp[i]);
-        col_u[i] += u0 + u1, col_uy[i] += u0 * Y0 + u1 * Y1;
+        const S s1 = s0 + u_of(p1[i], level1, ramp[i]);
+        col_u[i] = s1, col_s[i] += s0 + s1;
       }
     }
   }
@@ -875,7 +878,7 @@ template <class S> class BlobDetector {
   std::vector<Run> runs_a_, runs_b_;
   std::vector<Run> row_runs_;  ///< detect_single(): the run of each row of the region
   std::vector<std::uint8_t> mask_;  ///< refine(): foreground masks of three rows
-  std::vector<S> columns_;          ///< refine(): per column X of the grown box, Σu, Σu·Y (u = 2w − 1) and the plane's slope·X
+  std::vector<S> columns_;          ///< refine(): per column X of the grown box, Σu (u = 2w − 1), the running sum of Σu, and the plane's slope·X
   std::vector<Component> components_;
   std::vector<Blob<S>> blobs_;
 };
