@@ -1,11 +1,13 @@
 // Gray images, PGM, Otsu, blob detection: exact moments on hand-drawn blobs, sub-pixel accuracy
 // against the renderer's truth over random poses, sizes, contrasts and positions, degenerate frames.
+#include <array>
 #include <cmath>
 #include <sstream>
 #include <tuple>
 #include <vector>
 
 #include <ibvs/vision/blob_detector.hpp>
+#include <ibvs/vision/foreground_bits.hpp>
 #include <ibvs/vision/pgm.hpp>
 
 #include "allocation_counter.hpp"
@@ -69,6 +71,31 @@ TEST(Pgm, BadFilesGiveNamedStatuses) {
   std::stringstream d("P5\n0 4\n255\n");
   EXPECT_EQ(read_pgm(d, img), PgmStatus::bad_header);
   EXPECT_EQ(read_pgm("/nonexistent/frame.pgm", img), PgmStatus::cannot_open);
+}
+
+// The row scans' 16-pixel test: the SSE2 or NEON form (whichever this build has) and the
+// portable SWAR form against the per-pixel definition, for every threshold and every level at
+// every position, then over random rows.
+template <bool Dark> void expect_foreground_bits_match(const std::array<std::uint8_t, 16>& p, std::uint8_t t) {
+  std::uint32_t want = 0;
+  for (int k = 0; k < 16; ++k) want |= std::uint32_t(Dark ? p[std::size_t(k)] <= t : p[std::size_t(k)] > t) << k;
+  ASSERT_EQ(foreground_bits16<Dark>(p.data(), t), want) << "threshold " << int(t);
+  ASSERT_EQ(foreground_bits16_portable<Dark>(p.data(), t), want) << "threshold " << int(t);
+}
+
+TEST(ForegroundBits, BothFormsAreThePixelTestForEveryThresholdAndLevel) {
+  for (int t = 0; t < 256; ++t)
+    for (int v = 0; v < 256; ++v) {
+      std::array<std::uint8_t, 16> p{};
+      for (int k = 0; k < 16; ++k) p[std::size_t(k)] = std::uint8_t(k % 2 ? v : 255 - v);  // both sides in one row
+      expect_foreground_bits_match<true>(p, std::uint8_t(t));
+      expect_foreground_bits_match<false>(p, std::uint8_t(t));
+    }
+  EXPECT_TRUE(rc::check([](std::array<std::uint8_t, 16> p, std::uint8_t t) {
+    expect_foreground_bits_match<true>(p, t);
+    expect_foreground_bits_match<false>(p, t);
+    RC_ASSERT(!::testing::Test::HasFatalFailure());
+  }));
 }
 
 TEST(Otsu, SplitsTwoModesAndRefusesOne) {

@@ -4,9 +4,10 @@
 //
 // Labelling is run-based: each row is cut into runs of foreground pixels, a run joins the
 // components of the runs it touches in the row above (8-connectivity, union-find), and the
-// integer moments (area, Σx, Σy, Σx², Σxy, Σy²) are summed per run in closed form; background is
-// skipped 32 pixels at a time (one vectorized min or max), and with one threshold for the region
-// the runs' ends are found 8 pixels per 64-bit word compare. Only two rows of runs and a fixed
+// integer moments (area, Σx, Σy, Σx², Σxy, Σy²) are summed per run in closed form. With one
+// threshold for the region, background and run ends are found 16 pixels per test (one vector
+// compare into a bit mask, foreground_bits.hpp); with the local mode's tiles, background is
+// skipped 32 pixels at a time (one vectorized min or max). Only two rows of runs and a fixed
 // table of components are kept: no label image, memory fixed at construction. detect_single()
 // measures a region that holds one dot without labelling it (one run per row, touching rows).
 //
@@ -34,6 +35,7 @@
 #include <Eigen/LU>
 
 #include "ibvs/types.hpp"
+#include "ibvs/vision/foreground_bits.hpp"
 #include "ibvs/vision/gray_image.hpp"
 #include "ibvs/vision/threshold.hpp"
 
@@ -358,9 +360,10 @@ template <class S> class BlobDetector {
     return dark ? int(lo) >= t : int(hi) <= t;
   }
 
-  /// One pass over the region: runs, union-find, integer moments. Background is skipped a block
-  /// at a time; only blocks holding a foreground pixel are scanned for runs, 8 pixels per word
-  /// with one threshold for the region, pixel by pixel with the local mode's tiles (RowScan).
+  /// One pass over the region: runs, union-find, integer moments. With one threshold for the
+  /// region the runs are found 16 pixels per test; with the local mode's tiles background is
+  /// skipped a block at a time and the blocks holding foreground are scanned pixel by pixel
+  /// (RowScan).
   bool label(const GrayImageView& image, const Rect& roi, bool dark) {
     if (local_) return dark ? label_pass<true, true>(image, roi) : label_pass<false, true>(image, roi);
     return dark ? label_pass<true, false>(image, roi) : label_pass<false, false>(image, roi);
@@ -481,10 +484,10 @@ template <class S> class BlobDetector {
     const int* tile_row;  ///< Local: this row's tile thresholds, the region's origin being the grid's
     int shift, x_origin, global;
     bool blocks;  ///< whole blocks of background may be skipped (Local: tiles at least kBlock wide)
-    /// The fixed threshold as a byte in each byte of a word (dark: foreground ≤ it, light: > it),
-    /// when there is one: runs are then found 8 pixels per word.
-    bool words;
-    std::uint64_t threshold_bytes;
+    /// With one threshold for the region, as a byte (dark: foreground ≤ it, light: > it), the
+    /// scans test 16 pixels at a time (foreground_bits16()), background and run ends alike.
+    bool bits16;
+    std::uint8_t threshold_byte;
 
     int threshold_of(int at) const {
       if constexpr (Local) return tile_row[(at - x_origin) >> shift];
@@ -497,33 +500,26 @@ template <class S> class BlobDetector {
       const int t0 = threshold_of(at), t1 = threshold_of(at + kBlock - 1);
       return Dark ? std::max(t0, t1) : std::min(t0, t1);
     }
-    /// Bit 7 of byte k of the result is set when pixel at + k is foreground, the other bits are
-    /// clear (k < 8, little-endian byte order). A bytewise unsigned compare T < v in one 64-bit
-    /// word (Hacker's Delight, ch. 2): the low 7 bits are compared by a subtraction that cannot
-    /// borrow across bytes, the high bits decide where they differ. Needs `words`.
-    std::uint64_t fg_bits(int at) const {
-      std::uint64_t v;
-      std::memcpy(&v, row + at, sizeof v);
-      const std::uint64_t t = threshold_bytes;
-      const std::uint64_t low_ge = (t | kHighBits) - (v & ~kHighBits);  // bit 7: low bits of t ≥ those of v
-      const std::uint64_t t_below_v = ((~t & v) | (~(t ^ v) & ~low_ge)) & kHighBits;
-      return Dark ? ~t_below_v & kHighBits : t_below_v;
-    }
+    /// Bit k of the result is set when pixel at + k is foreground (k < 16). Needs `bits16`.
+    std::uint32_t fg_bits(int at) const { return foreground_bits16<Dark>(row + at, threshold_byte); }
     /// The first pixel in [x, end) whose foreground test is Want, or end.
     template <bool Want> int next_with(int x, int end) const {
-      if (words) {
-        for (; x + 8 <= end; x += 8)
-          if (const std::uint64_t w = Want ? fg_bits(x) : ~fg_bits(x) & kHighBits) return x + lowest_byte(w);
-        if (x < end && end >= 8) {  // the last pixels: the word that ends at `end`, those before x shifted out
-          const std::uint64_t w = (Want ? fg_bits(end - 8) : ~fg_bits(end - 8) & kHighBits) >> (8 * (x - (end - 8)));
-          return w ? x + lowest_byte(w) : end;
+      if (bits16) {
+        const auto want = [&](int at) { return Want ? fg_bits(at) : ~fg_bits(at) & 0xFFFFu; };
+        for (; x + 16 <= end; x += 16)
+          if (const std::uint32_t w = want(x)) return x + std::countr_zero(w);
+        if (x < end && end >= 16) {  // the last pixels: the 16 that end at `end`, those before x shifted out
+          const std::uint32_t w = want(end - 16) >> (x - (end - 16));
+          return w ? x + std::countr_zero(w) : end;
         }
       }
       while (x < end && fg(x) != Want) ++x;
       return x;
     }
-    /// The first foreground pixel in [x, end), or end; background skipped a block at a time.
+    /// The first foreground pixel in [x, end), or end; background skipped 16 pixels (bits16) or a
+    /// block (per-pixel tests) at a time.
     int next_foreground(int x, int end) const {
+      if (bits16) return next_with<true>(x, end);
       while (x < end) {
         if (blocks && x + kBlock <= end && block_is_background(row + x, block_threshold(x), Dark)) {
           x += kBlock;
@@ -539,18 +535,6 @@ template <class S> class BlobDetector {
     int run_end(int x, int end) const { return next_with<false>(x, end); }
   };
 
-  static constexpr std::uint64_t kHighBits = 0x8080808080808080u;  ///< bit 7 of every byte
-
-  /// The index of the lowest nonzero byte of w ≠ 0 (32-bit counts where 64-bit ones are a library call).
-  static int lowest_byte(std::uint64_t w) {
-    if constexpr (sizeof(void*) >= 8) {
-      return std::countr_zero(w) >> 3;
-    } else {
-      const auto lo = static_cast<std::uint32_t>(w);
-      return lo ? std::countr_zero(lo) >> 3 : 4 + (std::countr_zero(static_cast<std::uint32_t>(w >> 32)) >> 3);
-    }
-  }
-
   template <bool Dark, bool Local> RowScan<Dark, Local> row_scan(const GrayImageView& image, int y) const {
     const int* tile_row =
         Local ? &tiles_[static_cast<std::size_t>(std::min((y - tile_y0_) >> config_.tile_shift, tile_ny_ - 1) * tile_nx_)]
@@ -558,10 +542,10 @@ template <class S> class BlobDetector {
     // Dark: v < t ⇔ v ≤ t − 1 for t ≥ 1; light: v > t as a byte for t ≤ 254; otherwise no pixel is
     // foreground and the scalar test says so.
     const int t = threshold_;
-    const bool words = !Local && std::endian::native == std::endian::little && (Dark ? t >= 1 : t <= 254);
-    const auto byte_threshold = static_cast<std::uint64_t>(std::clamp(Dark ? t - 1 : t, 0, 255));
-    return {image.row(y), tile_row, config_.tile_shift, tile_x0_, t, !Local || config_.tile_shift >= 5, words,
-            byte_threshold * 0x0101010101010101u};
+    const bool bits16 = !Local && (Dark ? t >= 1 : t <= 254);
+    const auto byte_threshold = static_cast<std::uint8_t>(std::clamp(Dark ? t - 1 : t, 0, 255));
+    return {image.row(y), tile_row, config_.tile_shift, tile_x0_, t, !Local || config_.tile_shift >= 5, bits16,
+            byte_threshold};
   }
 
   /// refine()'s weight loop runs over whole blocks of this many columns (two SSE float vectors).
