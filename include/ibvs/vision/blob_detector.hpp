@@ -548,6 +548,14 @@ template <class S> class BlobDetector {
             byte_threshold};
   }
 
+  /// refine()'s per-pixel weights and their column sums are computed in float whatever S; the
+  /// sums over the columns, and the centre, in S. The weights come from 8-bit pixels and lie in
+  /// [0, 1]; float's rounding (2^-24 of a value) is far below what the pixels' noise leaves of a
+  /// centre. Measured on the benchmarks' 64 tracked frames and 10 full-frame detections, the
+  /// double centres moved by at most 3e-7 px; they are ~0.01 px from the truth. Double weights
+  /// would give the double detector twice the vector work (two doubles per SSE2 register against
+  /// four floats) for nothing.
+  using Weight = float;
   /// refine()'s weight loop runs over whole blocks of this many columns (two SSE float vectors).
   /// 32-bit ARM GCC keeps float loops off NEON unless -ffast-math (NEON flushes denormals): the
   /// loop is scalar there, and padding would only add pixels.
@@ -768,22 +776,24 @@ template <class S> class BlobDetector {
     const int run = g.x + padded <= image.width() ? padded : g.width;
     // Per column X, over the rows so far, S = Σu (u = 2w − 1) and the running sum of S (see
     // add_weights_of_rows()).
-    S* col_u = columns_.data();
-    S* col_s = col_u + padded;
-    S* ramp = col_s + padded;  // the plane's change along the row, per column
-    std::fill(col_u, col_u + 2 * padded, S(0));
-    for (int i = 0; i < run; ++i) ramp[i] = plane(1) * S(i);
+    // The weights in Weight (float) whatever S, the sums over the columns in S.
+    Weight* col_u = columns_.data();
+    Weight* col_s = col_u + padded;
+    Weight* ramp = col_s + padded;  // the plane's change along the row, per column
+    std::fill(col_u, col_u + 2 * padded, Weight(0));
+    for (int i = 0; i < run; ++i) ramp[i] = Weight(plane(1) * S(i));
     // w = clamp(v·gain/b − gain_offset, 0, 1): gain = ±centre level/(C − 2δ), gain_offset = gain + δ/(C − 2δ).
-    const S gain = sign * centre_level * scale, gain_offset = gain + delta * scale;
+    const S gain_s = sign * centre_level * scale;
+    const Weight gain = Weight(gain_s), gain_offset = Weight(gain_s + delta * scale);
     // Two rows at a time (one load and store of the column sums for both), an odd last row alone.
     for (int y = g.y; y < g.bottom(); y += 2) {
       const bool pair = y + 1 < g.bottom();
-      const RowPair rows{image.row(y) + g.x, image.row(pair ? y + 1 : y) + g.x, plane(0) + plane(2) * S(y - oy),
-                         plane(0) + plane(2) * S(y + 1 - oy)};
+      const RowPair rows{image.row(y) + g.x, image.row(pair ? y + 1 : y) + g.x, Weight(plane(0) + plane(2) * S(y - oy)),
+                         Weight(plane(0) + plane(2) * S(y + 1 - oy))};
       // The plane is linear along the row, so the box's two ends bound it: max(1, b) is needed
       // only when one is below 1, and then both rows take it (for b ≥ 1 it is b up to rounding).
       // Padding columns, never read, may then divide by b ≤ 0.
-      const auto needs_clamp = [&](S level) { return std::min(level, level + ramp[g.width - 1]) < S(1); };
+      const auto needs_clamp = [&](Weight level) { return std::min(level, level + ramp[g.width - 1]) < Weight(1); };
       const bool clamp = needs_clamp(rows.level0) || (pair && needs_clamp(rows.level1));
       if (pair && clamp) add_weights_of_rows<true, 2>(rows, run, ramp, gain, gain_offset, col_u, col_s);
       else if (pair) add_weights_of_rows<false, 2>(rows, run, ramp, gain, gain_offset, col_u, col_s);
@@ -796,8 +806,8 @@ template <class S> class BlobDetector {
     const S height = S(g.height), sum_y = S(g.height) * S(g.height - 1) / S(2);
     S sw = 0, swx = 0, swy = 0;
     for (int i = 0; i < g.width; ++i) {
-      const S w = col_u[i] + height;
-      sw += w, swx += w * S(i), swy += height * col_u[i] - col_s[i] + sum_y;
+      const S u = S(col_u[i]), w = u + height;
+      sw += w, swx += w * S(i), swy += height * u - S(col_s[i]) + sum_y;
     }
     if (sw > S(0)) blob.centre = Vec2<S>(S(ox) + swx / sw, S(oy) + swy / sw);
   }
@@ -808,7 +818,7 @@ template <class S> class BlobDetector {
   struct RowPair {
     const std::uint8_t* p0;
     const std::uint8_t* p1;
-    S level0, level1;
+    Weight level0, level1;
   };
 
   /// For the n pixels of Rows (1 or 2) rows of the grown box, X = 0 .. n − 1, adds each row's u
@@ -824,25 +834,26 @@ template <class S> class BlobDetector {
   /// are only read: `__restrict` spares the run-time overlap checks the compiler would otherwise
   /// make on every call.
   template <bool Clamp, int Rows>
-  static void add_weights_of_rows(const RowPair& rows, int n, const S* __restrict ramp, S gain, S gain_offset,
-                                  S* __restrict col_u, S* __restrict col_s) {
+  static void add_weights_of_rows(const RowPair& rows, int n, const Weight* __restrict ramp, Weight gain,
+                                  Weight gain_offset, Weight* __restrict col_u, Weight* __restrict col_s) {
     static_assert(Rows == 1 || Rows == 2);
     const std::uint8_t* __restrict p0 = rows.p0;
     const std::uint8_t* __restrict p1 = rows.p1;
-    const S level0 = rows.level0, level1 = rows.level1;
-    const S gain_offset_1 = gain_offset + S(1);
-    const auto u_of = [&](std::uint8_t v, S level, S slope_x) {
-      const S b_raw = level + slope_x;
-      const S b = Clamp ? S(0.5) * (S(1) + b_raw + std::abs(b_raw - S(1))) : b_raw;
-      const S m = S(v) * (gain / b);
+    using W = Weight;
+    const W level0 = rows.level0, level1 = rows.level1;
+    const W gain_offset_1 = gain_offset + W(1);
+    const auto u_of = [&](std::uint8_t v, W level, W slope_x) {
+      const W b_raw = level + slope_x;
+      const W b = Clamp ? W(0.5) * (W(1) + b_raw + std::abs(b_raw - W(1))) : b_raw;
+      const W m = W(v) * (gain / b);
       return std::abs(m - gain_offset) - std::abs(m - gain_offset_1);
     };
     for (int i = 0; i < n; ++i) {
-      const S s0 = col_u[i] + u_of(p0[i], level0, ramp[i]);
+      const W s0 = col_u[i] + u_of(p0[i], level0, ramp[i]);
       if constexpr (Rows == 1) {
         col_u[i] = s0, col_s[i] += s0;
       } else {
-        const S s1 = s0 + u_of(p1[i], level1, ramp[i]);
+        const W s1 = s0 + u_of(p1[i], level1, ramp[i]);
         col_u[i] = s1, col_s[i] += s0 + s1;
       }
     }
@@ -862,7 +873,7 @@ template <class S> class BlobDetector {
   std::vector<Run> runs_a_, runs_b_;
   std::vector<Run> row_runs_;  ///< detect_single(): the run of each row of the region
   std::vector<std::uint8_t> mask_;  ///< refine(): foreground masks of three rows
-  std::vector<S> columns_;          ///< refine(): per column X of the grown box, Σu (u = 2w − 1), the running sum of Σu, and the plane's slope·X
+  std::vector<Weight> columns_;     ///< refine(): per column X of the grown box, Σu (u = 2w − 1), the running sum of Σu, and the plane's slope·X
   std::vector<Component> components_;
   std::vector<Blob<S>> blobs_;
 };
