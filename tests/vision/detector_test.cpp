@@ -74,8 +74,9 @@ TEST(Pgm, BadFilesGiveNamedStatuses) {
 }
 
 // The row scans' 16-pixel test: the SSE2 or NEON form (whichever this build has) and the
-// portable SWAR form against the per-pixel definition, for every threshold and every level at
-// every position, then over random rows.
+// portable form (SWAR on little-endian targets, a per-pixel loop on big-endian ones) against the
+// per-pixel definition, for every threshold and every level at every position, then over random
+// rows.
 template <bool Dark> void expect_foreground_bits_match(const std::array<std::uint8_t, 16>& p, std::uint8_t t) {
   std::uint32_t want = 0;
   for (int k = 0; k < 16; ++k) want |= std::uint32_t(Dark ? p[std::size_t(k)] <= t : p[std::size_t(k)] > t) << k;
@@ -90,6 +91,7 @@ TEST(ForegroundBits, BothFormsAreThePixelTestForEveryThresholdAndLevel) {
       for (int k = 0; k < 16; ++k) p[std::size_t(k)] = std::uint8_t(k % 2 ? v : 255 - v);  // both sides in one row
       expect_foreground_bits_match<true>(p, std::uint8_t(t));
       expect_foreground_bits_match<false>(p, std::uint8_t(t));
+      if (HasFatalFailure()) return;  // one report, not 2^17
     }
   EXPECT_TRUE(rc::check([](std::array<std::uint8_t, 16> p, std::uint8_t t) {
     expect_foreground_bits_match<true>(p, t);
@@ -393,11 +395,11 @@ TYPED_TEST(Detector, LocalThresholdSurvivesAnIlluminationGradientThatDefeatsOtsu
             DetectionStatus::region_too_tall);
 }
 
-// Runs are found 8 pixels per word compare, with the last pixels of a range read from the word
-// that ends there: 40 runs of many starts and lengths per threshold and polarity, their pixels
-// one gray level either side of the threshold, must come back exact from detect() and
-// detect_single(), over the whole width and over regions that start inside the row (the word
-// before the region's start is read and shifted out) and are narrower than a word.
+// Runs are found 16 pixels per test, the last pixels of a range from the 16 that end there: 40
+// runs of many starts and lengths per threshold and polarity, their pixels one gray level either
+// side of the threshold, must come back exact from detect() and detect_single(), over the whole
+// width and over regions that start inside the row (the pixels before the region's start are
+// read and shifted out) and are narrower than 16 pixels.
 TYPED_TEST(Detector, RunsAreExactAtEveryOffsetLengthAndThreshold) {
   using S = TypeParam;
   constexpr int kWidth = 37, kRows = 3 * 40;

@@ -28,7 +28,6 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <span>
 #include <vector>
 
@@ -543,18 +542,20 @@ template <class S> class BlobDetector {
     // foreground and the scalar test says so.
     const int t = threshold_;
     const bool bits16 = !Local && (Dark ? t >= 1 : t <= 254);
-    const auto byte_threshold = static_cast<std::uint8_t>(std::clamp(Dark ? t - 1 : t, 0, 255));
+    const auto threshold_byte = static_cast<std::uint8_t>(std::clamp(Dark ? t - 1 : t, 0, 255));
     return {image.row(y), tile_row, config_.tile_shift, tile_x0_, t, !Local || config_.tile_shift >= 5, bits16,
-            byte_threshold};
+            threshold_byte};
   }
 
   /// refine()'s per-pixel weights and their column sums are computed in float whatever S; the
   /// sums over the columns, and the centre, in S. The weights come from 8-bit pixels and lie in
-  /// [0, 1]; float's rounding (2^-24 of a value) is far below what the pixels' noise leaves of a
-  /// centre. Measured on the benchmarks' 64 tracked frames and 10 full-frame detections, the
-  /// double centres moved by at most 3e-7 px; they are ~0.01 px from the truth. Double weights
-  /// would give the double detector twice the vector work (two doubles per SSE2 register against
-  /// four floats) for nothing.
+  /// [0, 1], a column's running sums below H(H + 1)/2 for a box of H rows; float's rounding
+  /// (2^-24 of a value) is far below what the pixels' noise leaves of a centre. Measured against
+  /// double weights: on the benchmarks' 64 tracked frames and 10 full-frame detections the double
+  /// centres moved by at most 3e-7 px, on 400 rendered dots of radius 3-20 px by 4.5e-7 px, and
+  /// by 1.2e-6 px at radius 59 px (it grows with the box); they are ~0.01 px from the truth.
+  /// Double weights would give the double detector twice the vector work (two doubles per SSE2
+  /// register against four floats) for nothing.
   using Weight = float;
   /// refine()'s weight loop runs over whole blocks of this many columns (two SSE float vectors).
   /// 32-bit ARM GCC keeps float loops off NEON unless -ffast-math (NEON flushes denormals): the
@@ -774,9 +775,8 @@ template <class S> class BlobDetector {
     // columns' sums are never read, and the loop has no scalar tail.
     const int padded = (g.width + kWeightBlock - 1) / kWeightBlock * kWeightBlock;
     const int run = g.x + padded <= image.width() ? padded : g.width;
-    // Per column X, over the rows so far, S = Σu (u = 2w − 1) and the running sum of S (see
-    // add_weights_of_rows()).
-    // The weights in Weight (float) whatever S, the sums over the columns in S.
+    // Per column X, over the rows so far, R = Σu (u = 2w − 1) and the running sum of R (see
+    // add_weights_of_rows()), in Weight.
     Weight* col_u = columns_.data();
     Weight* col_s = col_u + padded;
     Weight* ramp = col_s + padded;  // the plane's change along the row, per column
@@ -800,7 +800,7 @@ template <class S> class BlobDetector {
       else if (clamp) add_weights_of_rows<true, 1>(rows, run, ramp, gain, gain_offset, col_u, col_s);
       else add_weights_of_rows<false, 1>(rows, run, ramp, gain, gain_offset, col_u, col_s);
     }
-    // Per column, over the H rows: Σu·Y = H·S − ΣS (summation by parts: u at row Y is counted
+    // Per column, over the H rows: Σu·Y = H·R − ΣR (summation by parts: u at row Y is counted
     // by the H − Y running sums from row Y on, and Y = H − (H − Y)). Then Σw = (Σu + H)/2 and
     // Σw·Y = (Σu·Y + ΣY)/2 with ΣY = H(H − 1)/2; the halves cancel in the centre.
     const S height = S(g.height), sum_y = S(g.height) * S(g.height - 1) / S(2);

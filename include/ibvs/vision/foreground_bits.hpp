@@ -1,8 +1,9 @@
 // Sixteen pixels' foreground test as one 16-bit mask: the row scans of BlobDetector find a run's
 // ends with a count of trailing zeros instead of a compare per pixel. One vector compare and a
 // bit gather with SSE2 (x86-64) or NEON (the BeagleBone's Cortex-A8); elsewhere two 64-bit word
-// compares (SWAR) and a multiplication that gathers their bytes' high bits. The portable form is
-// compiled everywhere, so a test can hold the vector forms to it.
+// compares (SWAR), each word's byte high bits gathered by a multiplication (a per-pixel loop on
+// big-endian targets). The portable form is compiled everywhere, so a test can hold the vector
+// forms to it.
 #pragma once
 
 #include <bit>
@@ -20,7 +21,8 @@ namespace ibvs::vision {
 /// Bit k of the result is set when pixel p[k] (k < 16) is foreground: dark, p[k] ≤ t; light,
 /// p[k] > t. Portable: a bytewise unsigned compare in 64-bit words (Hacker's Delight, ch. 2: the
 /// low 7 bits compared by a subtraction that cannot borrow across bytes, the high bits decide where
-/// they differ), then the 8 high bits of a word gathered into a byte by one multiplication.
+/// they differ), then the 8 high bits of a word gathered into a byte by one multiplication. On a
+/// big-endian target, a per-pixel loop.
 template <bool Dark> std::uint32_t foreground_bits16_portable(const std::uint8_t* p, std::uint8_t t) {
   constexpr std::uint64_t kHigh = 0x8080808080808080u, kOnes = 0x0101010101010101u;
   const std::uint64_t T = kOnes * t;
@@ -35,10 +37,13 @@ template <bool Dark> std::uint32_t foreground_bits16_portable(const std::uint8_t
     // and only those with j = k fall in bits 56..63.
     return static_cast<std::uint32_t>(((fg >> 7) * 0x0102040810204080u) >> 56);
   };
-  if constexpr (std::endian::native == std::endian::little) return eight(p) | eight(p + 8) << 8;
-  std::uint32_t bits = 0;
-  for (int k = 0; k < 16; ++k) bits |= std::uint32_t(Dark ? p[k] <= t : p[k] > t) << k;
-  return bits;
+  if constexpr (std::endian::native == std::endian::little) {
+    return eight(p) | eight(p + 8) << 8;
+  } else {
+    std::uint32_t bits = 0;
+    for (int k = 0; k < 16; ++k) bits |= std::uint32_t(Dark ? p[k] <= t : p[k] > t) << k;
+    return bits;
+  }
 }
 
 /// foreground_bits16_portable() with the target's vector unit where there is one.
