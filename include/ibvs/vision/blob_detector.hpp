@@ -468,7 +468,7 @@ template <class S> class BlobDetector {
       const std::int64_t n = x1 - x0;
       interior.n += n;
       interior.v += row_sum(image.row(y) + x0, x1 - x0);
-      interior.x += (std::int64_t(x0 - g.x) + (x1 - 1 - g.x)) * n / 2;
+      interior.x += n * (x0 - g.x) + sum_to(n - 1);  // Σ (x − g.x) over x0 .. x1 − 1
       interior.y += n * (y - g.y);
     }
     refine(image, Dark, blob, g, interior);
