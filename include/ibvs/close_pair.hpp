@@ -52,61 +52,67 @@ template <class S> std::array<S, 2> power_of_two_at_least(S v) noexcept {
 
 }  // namespace detail
 
-/// The same answer as any_pair_closer_by_all_pairs, in O(N) expected time: each point goes into
-/// a square cell of a grid, found by hashing the cell's integer coordinates into a table of
-/// 16·N heads (chains of the points in each bucket), and is compared only with the points in the
-/// 2×2 block of cells it can reach.
+namespace detail {
+
+/// any_pair_closer_by_grid for points known to be finite, with every |x_i|, |y_i| ≤ extent
+/// (finite): each point goes into a square cell of a grid, found by hashing the cell's integer
+/// coordinates into a table of 8·N heads (chains of the points in each bucket; 256 bytes at
+/// N = 32, which compilers clear with a few vector stores, where 16·N took a `rep stos`), and is
+/// compared only with the points in the 2×2 block of cells it can reach.
 ///
 /// Why that block is enough: the cell side c is a power of two ≥ 2.5·|min_separation|, so two
 /// points closer than that differ by less than 0.4 cell in x and in y (under 0.45 with the
-/// rounding of the cell coordinate q = x/c + 2^17 + 1, exact but for that one addition; 2^29 for
+/// rounding of the cell coordinate q = x/c + 2^17 + 1, exact but for that one addition; 2^28 for
 /// double); the other point's cell is then this point's own or the one next to it on the side of
 /// the half of the cell this point is in. Hash collisions only add pairs to compare, which are
-/// tested exactly as in the all-pairs loop. c ≥ extent/2^17 (2^29) too, so that q stays in
-/// [1, 2^18 + 1] (2^30 + 1), which a 32-bit integer holds.
+/// tested exactly as in the all-pairs loop. c ≥ extent/2^17 (2^28) too, so that 2q stays in
+/// [2, 2^19 + 2] (2^30 + 2), which a 32-bit integer holds.
 ///
-/// Inputs for which the argument does not hold (a non-finite coordinate, min_separation² not a
-/// normal number) go to the all-pairs loop; min_separation² ≤ 0 or NaN is answered at once.
+/// min_separation² ≤ 0 or NaN is answered at once; one that is not a normal number goes to the
+/// all-pairs loop.
 template <class S, int N>
-bool any_pair_closer_by_grid(const PointCoordinates<S, N>& p, S min_separation) noexcept {
+bool any_pair_closer_by_grid_of_finite(const PointCoordinates<S, N>& p, S min_separation, S extent) noexcept {
   static_assert(std::is_floating_point_v<S> && std::numeric_limits<S>::is_iec559);
   const S min_d2 = min_separation * min_separation;
   if (!(min_d2 > S(0))) return false;  // d² < min_d2 never holds
   if (!(min_d2 >= std::numeric_limits<S>::min() && min_d2 <= std::numeric_limits<S>::max()))
     return any_pair_closer_by_all_pairs<S, N>(p, min_separation);
 
-  // Whether all coordinates are finite (x − x is NaN for ±∞ and NaN), and the largest.
-  using Coordinates = Eigen::Array<S, N, 1>;
-  const Eigen::Map<const Coordinates> x(p.xs.data()), y(p.ys.data());
-  if (!((x - x).sum() + (y - y).sum() == S(0))) return any_pair_closer_by_all_pairs<S, N>(p, min_separation);
-  const S extent = std::max(x.abs().maxCoeff(), y.abs().maxCoeff());
-
-  constexpr S half_range = sizeof(S) == sizeof(float) ? S(1 << 17) : S(1 << 29);
-  const auto [cell, per_cell] = detail::power_of_two_at_least<S>(
-      std::max(S(2.5) * std::abs(min_separation), extent * (S(1) / half_range)));
+  constexpr S half_range = sizeof(S) == sizeof(float) ? S(1 << 17) : S(1 << 28);
+  const auto [cell, per_cell] =
+      power_of_two_at_least<S>(std::max(S(2.5) * std::abs(min_separation), extent * (S(1) / half_range)));
   (void)cell;
+
+  // t = ⌊2q⌋: the cell is t/2, and t's low bit is the half of the cell the point is in. 2q is
+  // 2x/c + 2·(half_range + 1) (x/c is exact: c is a power of two), so its one rounding is q's,
+  // doubled. A loop of its own, so that it vectorizes.
+  const S twice_per_cell = S(2) * per_cell;
+  constexpr S twice_offset = S(2) * (half_range + S(1));
+  std::array<std::int32_t, N> tx, ty;
+  for (int i = 0; i < N; ++i) {
+    tx[i] = static_cast<std::int32_t>(p.xs[i] * twice_per_cell + twice_offset);
+    ty[i] = static_cast<std::int32_t>(p.ys[i] * twice_per_cell + twice_offset);
+  }
 
   // The hash of a cell: the top bits of a 16-bit sum of products of its coordinates' low 16
   // bits (16-bit lanes multiply in one instruction on SSE2 and NEON).
-  constexpr unsigned buckets = std::bit_ceil(unsigned(16 * N));
+  constexpr unsigned buckets = std::bit_ceil(unsigned(8 * N));
   static_assert(buckets <= 65536, "a 16-bit hash");
   constexpr int shift = 16 - std::countr_zero(buckets);
   constexpr std::uint16_t kx = 0x9E37u, ky = 0x85EBu;  // odd multipliers
   std::array<std::uint16_t, N> own, right_or_left, up_or_down, diagonal;
   for (int i = 0; i < N; ++i) {
-    const S qx = p.xs[i] * per_cell + (half_range + S(1));
-    const S qy = p.ys[i] * per_cell + (half_range + S(1));
-    const auto ix = static_cast<std::int32_t>(qx);
-    const auto iy = static_cast<std::int32_t>(qy);
-    const auto hx = static_cast<std::uint16_t>(static_cast<std::uint16_t>(ix) * kx);
-    const auto hy = static_cast<std::uint16_t>(static_cast<std::uint16_t>(iy) * ky);
-    // The neighbour on the side of the half of the cell the point is in.
-    const auto nx = static_cast<std::uint16_t>(qx - S(ix) >= S(0.5) ? hx + kx : hx - kx);
-    const auto ny = static_cast<std::uint16_t>(qy - S(iy) >= S(0.5) ? hy + ky : hy - ky);
+    const auto cx = static_cast<std::uint16_t>(tx[i] >> 1);
+    const auto cy = static_cast<std::uint16_t>(ty[i] >> 1);
+    // The neighbour on the side of the half of the cell the point is in: c + 1 or c − 1.
+    const auto nx = static_cast<std::uint16_t>(cx + 2 * (tx[i] & 1) - 1);
+    const auto ny = static_cast<std::uint16_t>(cy + 2 * (ty[i] & 1) - 1);
+    const auto hx = static_cast<std::uint16_t>(cx * kx), hnx = static_cast<std::uint16_t>(nx * kx);
+    const auto hy = static_cast<std::uint16_t>(cy * ky), hny = static_cast<std::uint16_t>(ny * ky);
     own[i] = static_cast<std::uint16_t>(static_cast<std::uint16_t>(hx + hy) >> shift);
-    right_or_left[i] = static_cast<std::uint16_t>(static_cast<std::uint16_t>(nx + hy) >> shift);
-    up_or_down[i] = static_cast<std::uint16_t>(static_cast<std::uint16_t>(hx + ny) >> shift);
-    diagonal[i] = static_cast<std::uint16_t>(static_cast<std::uint16_t>(nx + ny) >> shift);
+    right_or_left[i] = static_cast<std::uint16_t>(static_cast<std::uint16_t>(hnx + hy) >> shift);
+    up_or_down[i] = static_cast<std::uint16_t>(static_cast<std::uint16_t>(hx + hny) >> shift);
+    diagonal[i] = static_cast<std::uint16_t>(static_cast<std::uint16_t>(hnx + hny) >> shift);
   }
 
   using Index = std::conditional_t<(N < 128), std::int8_t, std::int32_t>;
@@ -134,6 +140,22 @@ bool any_pair_closer_by_grid(const PointCoordinates<S, N>& p, S min_separation) 
   return false;
 }
 
+}  // namespace detail
+
+/// The same answer as any_pair_closer_by_all_pairs, in O(N) expected time: a spatial hash of
+/// the points (detail::any_pair_closer_by_grid_of_finite says how and why it is exact). Inputs
+/// for which its argument does not hold (a non-finite coordinate, min_separation² not a normal
+/// number) go to the all-pairs loop; min_separation² ≤ 0 or NaN is answered at once.
+template <class S, int N>
+bool any_pair_closer_by_grid(const PointCoordinates<S, N>& p, S min_separation) noexcept {
+  // Whether all coordinates are finite (x − x is NaN for ±∞ and NaN), and the largest.
+  using Coordinates = Eigen::Array<S, N, 1>;
+  const Eigen::Map<const Coordinates> x(p.xs.data()), y(p.ys.data());
+  if (!((x - x).sum() + (y - y).sum() == S(0))) return any_pair_closer_by_all_pairs<S, N>(p, min_separation);
+  const S extent = std::max(x.abs().maxCoeff(), y.abs().maxCoeff());
+  return detail::any_pair_closer_by_grid_of_finite<S, N>(p, min_separation, extent);
+}
+
 /// The N from which any_pair_closer uses the grid: below it all pairs are cheaper (measured in
 /// ibvs_bench_core, docs/performance.md).
 inline constexpr int kCloserPairGridFrom = 16;
@@ -145,5 +167,17 @@ bool any_pair_closer(const PointCoordinates<S, N>& p, S min_separation) noexcept
   if constexpr (N >= kCloserPairGridFrom) return any_pair_closer_by_grid<S, N>(p, min_separation);
   else return any_pair_closer_by_all_pairs<S, N>(p, min_separation);
 }
+
+namespace detail {
+
+/// any_pair_closer for points known to be finite with every |x_i|, |y_i| ≤ extent (finite), as
+/// check_features has them: the grid skips the finiteness and extent passes it would repeat.
+template <class S, int N>
+bool any_pair_closer_of_finite(const PointCoordinates<S, N>& p, S min_separation, S extent) noexcept {
+  if constexpr (N >= kCloserPairGridFrom) return any_pair_closer_by_grid_of_finite<S, N>(p, min_separation, extent);
+  else return any_pair_closer_by_all_pairs<S, N>(p, min_separation);
+}
+
+}  // namespace detail
 
 }  // namespace ibvs

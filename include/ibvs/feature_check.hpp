@@ -73,13 +73,14 @@ Status check_features(const Features<S, N>& s, const FeatureCheckOptions<S>& opt
   // s − s is 0 for finite s and NaN for ±∞ or NaN: its sum is the finiteness test, vectorized
   // (allFinite() is not).
   if (!((s - s).sum() == S(0))) return Status::non_finite_input;
-  if (!(s.cwiseAbs().maxCoeff() <= options.max_coordinate)) return Status::feature_out_of_range;
+  const S extent = s.cwiseAbs().maxCoeff();
+  if (!(extent <= options.max_coordinate)) return Status::feature_out_of_range;
   PointCoordinates<S, N> p;
   for (int i = 0; i < N; ++i) {
     p.xs[i] = s[2 * i];
     p.ys[i] = s[2 * i + 1];
   }
-  if (any_pair_closer<S, N>(p, options.min_separation))
+  if (detail::any_pair_closer_of_finite<S, N>(p, options.min_separation, extent))
     return Status::coincident_points;
   if constexpr (N >= 3) {
     if (points_are_collinear<S, N>(p, options.collinearity_tolerance)) return Status::collinear_points;

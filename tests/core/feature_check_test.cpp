@@ -165,6 +165,11 @@ template <class S, int N> bool grid_agrees_with_all_pairs(Outcomes& seen) {
                      (expected ? seen.closer : seen.apart) += 1;
                      RC_ASSERT((any_pair_closer_by_grid<S, N>(p, sep)) == expected);
                      RC_ASSERT((any_pair_closer<S, N>(p, sep)) == expected);
+                     // check_features' entry: finite points and their extent, as it has them.
+                     S extent = S(0);
+                     for (int i = 0; i < N; ++i) extent = std::max({extent, std::abs(p.xs[i]), std::abs(p.ys[i])});
+                     if (std::isfinite(extent))
+                       RC_ASSERT((detail::any_pair_closer_of_finite<S, N>(p, sep, extent)) == expected);
                    });
 }
 
