@@ -39,7 +39,7 @@ bool any_pair_closer_by_all_pairs(const PointCoordinates<S, N>& p, S min_separat
 namespace detail {
 
 /// The smallest power of two ≥ v and its reciprocal, both exact, for a normal v whose power of
-/// two has a normal reciprocal (the grid's v is within [2^−63, 2^111] for float, [2^−511, 2^995]
+/// two has a normal reciprocal (the grid's v is within [2^−63, 2^111] for float, [2^−511, 2^996]
 /// for double).
 template <class S> std::array<S, 2> power_of_two_at_least(S v) noexcept {
   using Bits = std::conditional_t<sizeof(S) == 4, std::uint32_t, std::uint64_t>;
@@ -57,7 +57,7 @@ namespace detail {
 /// any_pair_closer_by_grid for points known to be finite, with every |x_i|, |y_i| ≤ extent
 /// (finite): each point goes into a square cell of a grid, found by hashing the cell's integer
 /// coordinates into a table of 8·N heads (chains of the points in each bucket; 256 bytes at
-/// N = 32, which compilers clear with a few vector stores, where 16·N took a `rep stos`), and is
+/// N = 32, which GCC clears with a few vector stores, where 16·N took a `rep stos`), and is
 /// compared only with the points in the 2×2 block of cells it can reach.
 ///
 /// Why that block is enough: the cell side c is a power of two ≥ 2.5·|min_separation|, so two
@@ -99,7 +99,9 @@ bool any_pair_closer_by_grid_of_finite(const PointCoordinates<S, N>& p, S min_se
   constexpr unsigned buckets = std::bit_ceil(unsigned(8 * N));
   static_assert(buckets <= 65536, "a 16-bit hash");
   constexpr int shift = 16 - std::countr_zero(buckets);
-  constexpr std::uint16_t kx = 0x9E37u, ky = 0x85EBu;  // odd multipliers
+  // Odd multipliers, unsigned: a uint16_t operand is promoted to int, and 65535 · 0x9E37 would
+  // overflow it; unsigned arithmetic wraps, and only the low 16 bits are kept.
+  constexpr unsigned kx = 0x9E37u, ky = 0x85EBu;
   std::array<std::uint16_t, N> own, right_or_left, up_or_down, diagonal;
   for (int i = 0; i < N; ++i) {
     const auto cx = static_cast<std::uint16_t>(tx[i] >> 1);
@@ -145,7 +147,8 @@ bool any_pair_closer_by_grid_of_finite(const PointCoordinates<S, N>& p, S min_se
 /// The same answer as any_pair_closer_by_all_pairs, in O(N) expected time: a spatial hash of
 /// the points (detail::any_pair_closer_by_grid_of_finite says how and why it is exact). Inputs
 /// for which its argument does not hold (a non-finite coordinate, min_separation² not a normal
-/// number) go to the all-pairs loop; min_separation² ≤ 0 or NaN is answered at once.
+/// number) go to the all-pairs loop; for finite points, min_separation² ≤ 0 or NaN is answered
+/// at once (false, as the all-pairs loop would).
 template <class S, int N>
 bool any_pair_closer_by_grid(const PointCoordinates<S, N>& p, S min_separation) noexcept {
   // Whether all coordinates are finite (x − x is NaN for ±∞ and NaN), and the largest.

@@ -167,9 +167,12 @@ template <class S, int N> bool grid_agrees_with_all_pairs(Outcomes& seen) {
                      RC_ASSERT((any_pair_closer<S, N>(p, sep)) == expected);
                      // check_features' entry: finite points and their extent, as it has them.
                      S extent = S(0);
-                     for (int i = 0; i < N; ++i) extent = std::max({extent, std::abs(p.xs[i]), std::abs(p.ys[i])});
-                     if (std::isfinite(extent))
-                       RC_ASSERT((detail::any_pair_closer_of_finite<S, N>(p, sep, extent)) == expected);
+                     bool finite = true;
+                     for (int i = 0; i < N; ++i) {
+                       finite = finite && std::isfinite(p.xs[i]) && std::isfinite(p.ys[i]);
+                       extent = std::max({extent, std::abs(p.xs[i]), std::abs(p.ys[i])});
+                     }
+                     if (finite) RC_ASSERT((detail::any_pair_closer_of_finite<S, N>(p, sep, extent)) == expected);
                    });
 }
 
