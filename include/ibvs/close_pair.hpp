@@ -79,9 +79,9 @@ bool any_pair_closer_by_grid_of_finite(const PointCoordinates<S, N>& p, S min_se
     return any_pair_closer_by_all_pairs<S, N>(p, min_separation);
 
   constexpr S half_range = sizeof(S) == sizeof(float) ? S(1 << 17) : S(1 << 28);
-  const auto [cell, per_cell] =
-      power_of_two_at_least<S>(std::max(S(2.5) * std::abs(min_separation), extent * (S(1) / half_range)));
-  (void)cell;
+  // 1/c, c = the cell side (the power of two itself is not needed).
+  const S per_cell =
+      power_of_two_at_least<S>(std::max(S(2.5) * std::abs(min_separation), extent * (S(1) / half_range)))[1];
 
   // t = ⌊2q⌋: the cell is t/2, and t's low bit is the half of the cell the point is in. 2q is
   // 2x/c + 2·(half_range + 1) (x/c is exact: c is a power of two), so its one rounding is q's,
