@@ -120,7 +120,8 @@ template <class S> class BlobDetector {
     tiles_.resize(static_cast<std::size_t>((max_width_ >> config_.tile_shift) + 2) *
                   static_cast<std::size_t>((max_height_ >> config_.tile_shift) + 2));
     tile_scratch_.resize(tiles_.size());
-    strip_.resize(3 * static_cast<std::size_t>((max_width_ >> 2) + 2));
+    strip_columns_.resize(3 * static_cast<std::size_t>(max_width_));
+    strip_means_.resize(static_cast<std::size_t>(max_width_));
     runs_a_.resize(static_cast<std::size_t>(max_width_ / 2 + 1));
     runs_b_.resize(runs_a_.size());
     row_runs_.resize(static_cast<std::size_t>(max_height_));
@@ -253,27 +254,11 @@ template <class S> class BlobDetector {
     }
   }
 
-  /// Σ p[0, n); with a compile-time Width, n = Width (a loop the compiler unrolls and vectorizes).
-  template <int Width = 0> static std::uint32_t row_sum(const std::uint8_t* p, int n = Width) {
-    if constexpr (Width > 0) n = Width;
+  /// Σ p[0, n).
+  static std::uint32_t row_sum(const std::uint8_t* p, int n) {
     std::uint32_t s = 0;
     for (int x = 0; x < n; ++x) s += p[x];
     return s;
-  }
-
-  struct BackgroundSide {
-    std::uint32_t sum, count;
-  };
-  /// Σ and count of the pixels of p[0, n) on the background side of `mean` (dark dots: ≥ mean).
-  template <int Width = 0>
-  static BackgroundSide background_side(const std::uint8_t* p, std::uint32_t mean, bool dark, int n = Width) {
-    if constexpr (Width > 0) n = Width;
-    std::uint32_t s = 0, c = 0;
-    for (int x = 0; x < n; ++x) {
-      const std::uint32_t v = p[x], keep = dark ? v >= mean : v <= mean;
-      s += keep * v, c += keep;
-    }
-    return {s, c};
   }
 
   /// Local mode: per tile the background level (the mean of the pixels on the background's side
@@ -281,40 +266,32 @@ template <class S> class BlobDetector {
   /// borrows its neighbours' background), then threshold = background ∓ max(min_contrast,
   /// local_contrast × headroom). Two reads of the region and a pass over the tiles.
   void local_thresholds(const GrayImageView& image, const Rect& roi, bool dark) {
-    const int sh = config_.tile_shift, T = 1 << sh;
+    const int sh = config_.tile_shift, T = 1 << sh, width = roi.width;
     tile_x0_ = roi.x, tile_y0_ = roi.y;
-    tile_nx_ = (roi.width + T - 1) >> sh, tile_ny_ = (roi.height + T - 1) >> sh;
-    // A strip of tiles at a time, row by row (the strip stays in cache for the second read);
-    // per tile and row the sums run over at most 2^8 pixels in 32-bit integers: the compiler
-    // vectorizes them. A tile's sums stay below 2^16 · 255.
-    std::uint32_t* sum = strip_.data();
-    std::uint32_t* side = sum + tile_nx_;
-    std::uint32_t* count = side + tile_nx_;
+    tile_nx_ = (width + T - 1) >> sh, tile_ny_ = (roi.height + T - 1) >> sh;
+    // A strip of tiles at a time, summed per column first (column_sums says why) and then per
+    // tile over its columns. The strip stays in cache for the second read.
+    std::uint16_t* col_sum = strip_columns_.data();
+    std::uint16_t* col_clamped = col_sum + width;
+    std::uint16_t* col_count = col_clamped + width;
+    std::uint8_t* col_mean = strip_means_.data();  // each column's tile mean
     for (int ty = 0; ty < tile_ny_; ++ty) {
-      const int y0 = roi.y + (ty << sh), y1 = std::min(y0 + T, roi.bottom());
-      std::fill(sum, sum + 3 * tile_nx_, 0u);
-      for (int y = y0; y < y1; ++y) {
-        const std::uint8_t* row = image.row(y) + roi.x;
-        for (int tx = 0; tx < tile_nx_; ++tx) {
-          const int x0 = tx << sh, x1 = std::min(x0 + T, roi.width);
-          sum[tx] += x1 - x0 == kBlock ? row_sum<kBlock>(row + x0) : row_sum(row + x0, x1 - x0);
-        }
-      }
+      const Rect strip{roi.x, roi.y + (ty << sh), width, std::min(T, roi.bottom() - (roi.y + (ty << sh)))};
+      column_sums(image, strip, col_sum);
       for (int tx = 0; tx < tile_nx_; ++tx) {
-        const int n = (std::min((tx + 1) << sh, roi.width) - (tx << sh)) * (y1 - y0);
-        sum[tx] /= std::uint32_t(n);  // now the tile's mean
+        const int x0 = tx << sh, x1 = std::min(x0 + T, width);
+        const auto mean =
+            static_cast<std::uint8_t>(column_total(col_sum, x0, x1) / std::uint32_t((x1 - x0) * strip.height));
+        std::fill(col_mean + x0, col_mean + x1, mean);
       }
-      for (int y = y0; y < y1; ++y) {
-        const std::uint8_t* row = image.row(y) + roi.x;
-        for (int tx = 0; tx < tile_nx_; ++tx) {
-          const int x0 = tx << sh, x1 = std::min(x0 + T, roi.width);
-          const BackgroundSide b = x1 - x0 == kBlock ? background_side<kBlock>(row + x0, sum[tx], dark)
-                                                     : background_side(row + x0, sum[tx], dark, x1 - x0);
-          side[tx] += b.sum, count[tx] += b.count;
-        }
+      dark ? background_side_sums<true>(image, strip, col_mean, col_clamped, col_count)
+           : background_side_sums<false>(image, strip, col_mean, col_clamped, col_count);
+      for (int tx = 0; tx < tile_nx_; ++tx) {
+        const int x0 = tx << sh, x1 = std::min(x0 + T, width);
+        const std::uint32_t n = std::uint32_t((x1 - x0) * strip.height), count = column_total(col_count, x0, x1);
+        const std::uint32_t side = column_total(col_clamped, x0, x1) - col_mean[x0] * (n - count);
+        tile_scratch_[static_cast<std::size_t>(ty * tile_nx_ + tx)] = int(count ? side / count : col_mean[x0]);
       }
-      for (int tx = 0; tx < tile_nx_; ++tx)
-        tile_scratch_[static_cast<std::size_t>(ty * tile_nx_ + tx)] = int(count[tx] ? side[tx] / count[tx] : sum[tx]);
     }
     for (int ty = 0; ty < tile_ny_; ++ty)
       for (int tx = 0; tx < tile_nx_; ++tx) {
@@ -328,6 +305,77 @@ template <class S> class BlobDetector {
         const int step = std::max(config_.min_contrast, int(config_.local_contrast * headroom));
         tiles_[static_cast<std::size_t>(ty * tile_nx_ + tx)] = dark ? bg - step : bg + step;
       }
+  }
+
+  /// Rows added to the column sums at once by local_thresholds().
+  static constexpr int kRowGroup = 8;
+
+  /// sum[x] = Σ over the strip's rows of pixel (strip.x + x, y), x in [0, strip.width). A strip
+  /// has at most 2^8 rows (tile_shift ≤ 8) of values ≤ 255, so a column's sum fits 16 bits: a row adds to the
+  /// sums with one widening vector add per 8 pixels (SSE2, NEON), kRowGroup rows at a time, so
+  /// that the sums are loaded and stored once per group.
+  static void column_sums(const GrayImageView& image, const Rect& strip, std::uint16_t* sum) {
+    std::fill(sum, sum + strip.width, std::uint16_t(0));
+    int y = strip.y;
+    for (; y + kRowGroup <= strip.bottom(); y += kRowGroup)
+      add_rows<kRowGroup>(image, strip.x, y, strip.width, sum);
+    for (; y < strip.bottom(); ++y) add_rows<1>(image, strip.x, y, strip.width, sum);
+  }
+
+  /// sum[x] += Σ of pixel (x0 + x, y + i) for i in [0, Rows), x in [0, n). The rows are only read:
+  /// `__restrict` spares the compiler its run-time overlap checks.
+  template <int Rows>
+  static void add_rows(const GrayImageView& image, int x0, int y, int n, std::uint16_t* __restrict sum) {
+    std::array<const std::uint8_t* __restrict, std::size_t(Rows)> r;
+    for (int i = 0; i < Rows; ++i) r[std::size_t(i)] = image.row(y + i) + x0;
+    for (int x = 0; x < n; ++x) {
+      std::uint16_t s = sum[x];  // 16-bit all through, so that it vectorizes in 16-bit lanes
+      for (int i = 0; i < Rows; ++i) s = static_cast<std::uint16_t>(s + r[std::size_t(i)][x]);
+      sum[x] = s;
+    }
+  }
+
+  /// clamped[x], count[x]: over the strip's rows, Σ of pixel v = (strip.x + x, y) clamped to the
+  /// background side of mean[x] (max(v, mean) for dark dots, min for light ones), and the count
+  /// of the pixels there (v ≥ mean, v ≤ mean); x in [0, strip.width). The sum of the pixels on
+  /// the background side is then clamped − mean · (rows − count): a clamp and a compare per 16
+  /// pixels instead of masking each sum. Grouped as column_sums().
+  template <bool Dark>
+  static void background_side_sums(const GrayImageView& image, const Rect& strip, const std::uint8_t* mean,
+                                   std::uint16_t* clamped, std::uint16_t* count) {
+    std::fill(clamped, clamped + strip.width, std::uint16_t(0));
+    std::fill(count, count + strip.width, std::uint16_t(0));
+    int y = strip.y;
+    for (; y + kRowGroup <= strip.bottom(); y += kRowGroup)
+      add_background_side<Dark, kRowGroup>(image, strip.x, y, strip.width, mean, clamped, count);
+    for (; y < strip.bottom(); ++y) add_background_side<Dark, 1>(image, strip.x, y, strip.width, mean, clamped, count);
+  }
+
+  /// clamped[x] += Σ and count[x] += count (see background_side_sums()) over pixels (x0 + x, y + i),
+  /// i in [0, Rows), x in [0, n).
+  template <bool Dark, int Rows>
+  static void add_background_side(const GrayImageView& image, int x0, int y, int n, const std::uint8_t* __restrict mean,
+                                  std::uint16_t* __restrict clamped, std::uint16_t* __restrict count) {
+    static_assert(Rows <= 255, "a group's count is 8-bit");
+    std::array<const std::uint8_t* __restrict, std::size_t(Rows)> r;
+    for (int i = 0; i < Rows; ++i) r[std::size_t(i)] = image.row(y + i) + x0;
+    for (int x = 0; x < n; ++x) {
+      std::uint16_t s = clamped[x];  // 16-bit all through, as in add_rows()
+      std::uint8_t c = 0;            // and the group's count in 8 bits
+      for (int i = 0; i < Rows; ++i) {
+        const std::uint8_t v = r[std::size_t(i)][x];
+        const std::uint8_t w = Dark ? std::max(v, mean[x]) : std::min(v, mean[x]);
+        s = static_cast<std::uint16_t>(s + w), c = static_cast<std::uint8_t>(c + (w == v));
+      }
+      clamped[x] = s, count[x] = static_cast<std::uint16_t>(count[x] + c);
+    }
+  }
+
+  /// Σ col[x0, x1).
+  static std::uint32_t column_total(const std::uint16_t* col, int x0, int x1) {
+    std::uint32_t s = 0;
+    for (int x = x0; x < x1; ++x) s += col[x];
+    return s;
   }
 
   int find(int i) {
@@ -866,7 +914,8 @@ template <class S> class BlobDetector {
   bool local_ = false;
   int tile_x0_ = 0, tile_y0_ = 0, tile_nx_ = 1, tile_ny_ = 1;
   std::vector<int> tiles_, tile_scratch_;
-  std::vector<std::uint32_t> strip_;  ///< local_thresholds(): per tile of a strip, Σv, then Σ and count of the background side
+  std::vector<std::uint16_t> strip_columns_;  ///< local_thresholds(): per column of a strip, Σv, Σ of v clamped to the background side, and the count there
+  std::vector<std::uint8_t> strip_means_;     ///< local_thresholds(): per column of a strip, its tile's mean
   int threshold_ = 128;
   int n_components_ = 0;
   Histogram histogram_{};
