@@ -100,6 +100,34 @@ TEST(ForegroundBits, BothFormsAreThePixelTestForEveryThresholdAndLevel) {
   }));
 }
 
+// The same for a threshold per pixel (the local mode's tiles): dark p[k] < t[k], light p[k] > t[k].
+template <bool Dark>
+void expect_threshold_bits_match(const std::array<std::uint8_t, 16>& p, const std::array<std::uint8_t, 16>& t) {
+  std::uint32_t want = 0;
+  for (std::size_t k = 0; k < 16; ++k) want |= std::uint32_t(Dark ? p[k] < t[k] : p[k] > t[k]) << k;
+  ASSERT_EQ(foreground_bits16_of_thresholds<Dark>(p.data(), t.data()), want);
+  ASSERT_EQ(foreground_bits16_of_thresholds_portable<Dark>(p.data(), t.data()), want);
+}
+
+TEST(ForegroundBits, BothFormsWithAThresholdPerPixelAreThePixelTest) {
+  for (int t = 0; t < 256; ++t)
+    for (int v = 0; v < 256; ++v) {
+      std::array<std::uint8_t, 16> p{}, ts{};
+      for (std::size_t k = 0; k < 16; ++k) {
+        p[k] = std::uint8_t(k % 2 ? v : 255 - v);
+        ts[k] = std::uint8_t(k % 4 < 2 ? t : 255 - t);  // every pairing of the two levels and two thresholds
+      }
+      expect_threshold_bits_match<true>(p, ts);
+      expect_threshold_bits_match<false>(p, ts);
+      if (HasFatalFailure()) return;
+    }
+  EXPECT_TRUE(rc::check([](std::array<std::uint8_t, 16> p, std::array<std::uint8_t, 16> ts) {
+    expect_threshold_bits_match<true>(p, ts);
+    expect_threshold_bits_match<false>(p, ts);
+    RC_ASSERT(!::testing::Test::HasFatalFailure());
+  }));
+}
+
 TEST(Otsu, SplitsTwoModesAndRefusesOne) {
   Histogram h{};
   h[40] = 300, h[45] = 100, h[200] = 500, h[210] = 50;

@@ -122,6 +122,7 @@ template <class S> class BlobDetector {
     tile_scratch_.resize(tiles_.size());
     strip_columns_.resize(3 * static_cast<std::size_t>(max_width_));
     strip_means_.resize(static_cast<std::size_t>(max_width_));
+    threshold_row_.resize(static_cast<std::size_t>(max_width_));
     runs_a_.resize(static_cast<std::size_t>(max_width_ / 2 + 1));
     runs_b_.resize(runs_a_.size());
     row_runs_.resize(static_cast<std::size_t>(max_height_));
@@ -240,17 +241,25 @@ template <class S> class BlobDetector {
   /// A mask row: a leading zero, the box widened by one column on each side, zeros up to a whole block and one more.
   std::size_t mask_stride() const { return static_cast<std::size_t>(max_width_) + 2 + kMaskBlock + 2; }
 
-  /// out[i] = 1 where pixel (x0 + i, y) is foreground, for i in [0, width).
+  /// out[i] = 1 where pixel (x0 + i, y) is foreground, for i in [0, width). In local mode a
+  /// tile's stretch of the row at a time, each with its one threshold (a vector compare).
   void foreground_mask(const GrayImageView& image, int y, int x0, int width, bool dark, std::uint8_t* out) const {
     const std::uint8_t* row = image.row(y) + x0;
-    if (local_) {
-      for (int i = 0; i < width; ++i) out[i] = is_foreground(row[i], x0 + i, y, dark);
-    } else if (dark) {
-      const int t = threshold_;
-      for (int i = 0; i < width; ++i) out[i] = int(row[i]) < t;
+    if (!local_) return foreground_mask(row, width, threshold_, dark, out);
+    for (int i = 0; i < width;) {
+      // threshold_at() clamps to the grid: the first and last tiles reach the region's edges.
+      const int tx = std::clamp((x0 + i - tile_x0_) >> config_.tile_shift, 0, tile_nx_ - 1);
+      const int end = tx == tile_nx_ - 1 ? width : std::min(width, tile_x0_ + ((tx + 1) << config_.tile_shift) - x0);
+      foreground_mask(row + i, end - i, threshold_at(x0 + i, y), dark, out + i);
+      i = end;
+    }
+  }
+  /// out[i] = 1 where row[i] is foreground for threshold t, for i in [0, n).
+  static void foreground_mask(const std::uint8_t* row, int n, int t, bool dark, std::uint8_t* out) {
+    if (dark) {
+      for (int i = 0; i < n; ++i) out[i] = int(row[i]) < t;
     } else {
-      const int t = threshold_;
-      for (int i = 0; i < width; ++i) out[i] = int(row[i]) > t;
+      for (int i = 0; i < n; ++i) out[i] = int(row[i]) > t;
     }
   }
 
@@ -305,6 +314,12 @@ template <class S> class BlobDetector {
         const int step = std::max(config_.min_contrast, int(config_.local_contrast * headroom));
         tiles_[static_cast<std::size_t>(ty * tile_nx_ + tx)] = dark ? bg - step : bg + step;
       }
+    // A dark dot's test v < t is v < min(t, 255) for t ≤ 255, a light dot's v > t is v > max(t, 0)
+    // for t ≥ 0: then the row scans can take every pixel's threshold as a byte. Always so unless
+    // min_contrast and local_contrast are both negative.
+    const auto [lo, hi] = std::minmax_element(tiles_.begin(), tiles_.begin() + tile_nx_ * tile_ny_);
+    tile_thresholds_fit_bytes_ = dark ? *hi <= 255 : *lo >= 0;
+    threshold_row_tile_ = -1;
   }
 
   /// Rows added to the column sums at once by local_thresholds().
@@ -531,10 +546,12 @@ template <class S> class BlobDetector {
     const int* tile_row;  ///< Local: this row's tile thresholds, the region's origin being the grid's
     int shift, x_origin, global;
     bool blocks;  ///< whole blocks of background may be skipped (Local: tiles at least kBlock wide)
-    /// With one threshold for the region, as a byte (dark: foreground ≤ it, light: > it), the
-    /// scans test 16 pixels at a time (foreground_bits16()), background and run ends alike.
+    /// With one threshold for the region, as a byte (dark: foreground ≤ it, light: > it), or
+    /// (Local) every pixel's threshold as a byte, the scans test 16 pixels at a time
+    /// (foreground_bits16(), foreground_bits16_of_thresholds()), background and run ends alike.
     bool bits16;
     std::uint8_t threshold_byte;
+    const std::uint8_t* threshold_bytes;  ///< Local, bits16: column x's threshold at [x − x_origin]
 
     int threshold_of(int at) const {
       if constexpr (Local) return tile_row[(at - x_origin) >> shift];
@@ -548,14 +565,18 @@ template <class S> class BlobDetector {
       return Dark ? std::max(t0, t1) : std::min(t0, t1);
     }
     /// Bit k of the result is set when pixel at + k is foreground (k < 16). Needs `bits16`.
-    std::uint32_t fg_bits(int at) const { return foreground_bits16<Dark>(row + at, threshold_byte); }
+    std::uint32_t fg_bits(int at) const {
+      if constexpr (Local) return foreground_bits16_of_thresholds<Dark>(row + at, threshold_bytes + (at - x_origin));
+      else return foreground_bits16<Dark>(row + at, threshold_byte);
+    }
     /// The first pixel in [x, end) whose foreground test is Want, or end.
     template <bool Want> int next_with(int x, int end) const {
       if (bits16) {
         const auto want = [&](int at) { return Want ? fg_bits(at) : ~fg_bits(at) & 0xFFFFu; };
         for (; x + 16 <= end; x += 16)
           if (const std::uint32_t w = want(x)) return x + std::countr_zero(w);
-        if (x < end && end >= 16) {  // the last pixels: the 16 that end at `end`, those before x shifted out
+        // The last pixels: the 16 that end at `end`, those before x shifted out (Local: within the grid).
+        if (x < end && end - 16 >= (Local ? x_origin : 0)) {
           const std::uint32_t w = want(end - 16) >> (x - (end - 16));
           return w ? x + std::countr_zero(w) : end;
         }
@@ -582,17 +603,24 @@ template <class S> class BlobDetector {
     int run_end(int x, int end) const { return next_with<false>(x, end); }
   };
 
-  template <bool Dark, bool Local> RowScan<Dark, Local> row_scan(const GrayImageView& image, int y) const {
-    const int* tile_row =
-        Local ? &tiles_[static_cast<std::size_t>(std::min((y - tile_y0_) >> config_.tile_shift, tile_ny_ - 1) * tile_nx_)]
-              : nullptr;
+  template <bool Dark, bool Local> RowScan<Dark, Local> row_scan(const GrayImageView& image, int y) {
+    const int tile_y = Local ? std::min((y - tile_y0_) >> config_.tile_shift, tile_ny_ - 1) : 0;
+    const int* tile_row = Local ? &tiles_[static_cast<std::size_t>(tile_y * tile_nx_)] : nullptr;
     // Dark: v < t ⇔ v ≤ t − 1 for t ≥ 1; light: v > t as a byte for t ≤ 254; otherwise no pixel is
     // foreground and the scalar test says so.
     const int t = threshold_;
-    const bool bits16 = !Local && (Dark ? t >= 1 : t <= 254);
+    const bool bits16 = Local ? tile_thresholds_fit_bytes_ : (Dark ? t >= 1 : t <= 254);
     const auto threshold_byte = static_cast<std::uint8_t>(std::clamp(Dark ? t - 1 : t, 0, 255));
+    if (Local && bits16 && tile_y != threshold_row_tile_) {
+      // Each column's threshold, for the rows of this tile row (built once per tile row).
+      const int T = 1 << config_.tile_shift;
+      std::uint8_t* bytes = threshold_row_.data();
+      for (int tx = 0, x0 = 0; tx < tile_nx_; ++tx, x0 += T)
+        std::fill(bytes + x0, bytes + std::min(x0 + T, max_width_), static_cast<std::uint8_t>(std::clamp(tile_row[tx], 0, 255)));
+      threshold_row_tile_ = tile_y;
+    }
     return {image.row(y), tile_row, config_.tile_shift, tile_x0_, t, !Local || config_.tile_shift >= 5, bits16,
-            threshold_byte};
+            threshold_byte, threshold_row_.data()};
   }
 
   /// refine()'s per-pixel weights and their column sums are computed in float whatever S; the
@@ -914,6 +942,9 @@ template <class S> class BlobDetector {
   bool local_ = false;
   int tile_x0_ = 0, tile_y0_ = 0, tile_nx_ = 1, tile_ny_ = 1;
   std::vector<int> tiles_, tile_scratch_;
+  bool tile_thresholds_fit_bytes_ = false;  ///< see local_thresholds()
+  std::vector<std::uint8_t> threshold_row_;  ///< row_scan(), Local: each column's threshold in tile row threshold_row_tile_
+  int threshold_row_tile_ = -1;
   std::vector<std::uint16_t> strip_columns_;  ///< local_thresholds(): per column of a strip, Σv, Σ of v clamped to the background side, and the count there
   std::vector<std::uint8_t> strip_means_;     ///< local_thresholds(): per column of a strip, its tile's mean
   int threshold_ = 128;
