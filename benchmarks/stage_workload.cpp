@@ -8,7 +8,8 @@
 //   step-desired-joint      IbvsLaw<S,4>::step(s), interaction L(s*, Z*) (eq 36/37), joint inverse
 //   step-current-joint      IbvsLaw<S,4>::step(s, Z), L(s, Z) each step, (L·V·J)⁺
 //   step-current-factored   IbvsLaw<S,4>::step(s, Z), L(s, Z) each step, J⁺·V⁻¹·L⁺ (eq 31/37)
-//   detect                  BlobDetector<S>::detect on a 640×480 frame with four dots
+//   detect                  BlobDetector<S>::detect on a 640×480 frame with four dots (Otsu threshold)
+//   detect-local            the same with the local (per-tile) threshold, the tracker's full-frame mode
 //   track                   DotTracker<S,4>::track on 640×480 frames (two alternating views)
 //   track-smooth            the same along a smooth path (the prediction holds: the tight first look)
 //   encode                  protocol::encode_wheel_command (12-byte frame, CRC-16)
@@ -97,11 +98,13 @@ int run_step(long k, InteractionModel model, Inversion inversion) {
   return failed == 0 ? 0 : 1;
 }
 
-int run_detect(long k) {
+int run_detect(long k, vision::ThresholdMode mode) {
   const WallScene scene;
   vision::GrayImage image;
   scene.render(image, 1.0, 0.05, 0.05);
-  vision::BlobDetector<S> detector;
+  vision::DetectorConfig config;
+  config.threshold_mode = mode;
+  vision::BlobDetector<S> detector(config);
   long failed = 0;
   for (long i = 0; i < k; ++i) {
     const vision::DetectionStatus st = detector.detect(image.view());
@@ -184,7 +187,8 @@ int main(int argc, char** argv) {
   if (stage == "step-desired-joint") rc = run_step(k, InteractionModel::desired, Inversion::joint);
   else if (stage == "step-current-joint") rc = run_step(k, InteractionModel::current, Inversion::joint);
   else if (stage == "step-current-factored") rc = run_step(k, InteractionModel::current, Inversion::factored);
-  else if (stage == "detect") rc = run_detect(k);
+  else if (stage == "detect") rc = run_detect(k, vision::ThresholdMode::otsu);
+  else if (stage == "detect-local") rc = run_detect(k, vision::ThresholdMode::local);
   else if (stage == "track") rc = run_track(k);
   else if (stage == "track-smooth") rc = run_track_smooth(k);
   else if (stage == "encode") rc = run_encode(k);
