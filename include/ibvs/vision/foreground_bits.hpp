@@ -116,8 +116,8 @@ template <bool Dark> std::uint32_t foreground_bits16_of_thresholds(const std::ui
   // Dark: v < t ⇔ max(v, t) ≠ v; light: v > t ⇔ min(v, t) ≠ v.
   const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
   const __m128i T = _mm_loadu_si128(reinterpret_cast<const __m128i*>(t));
-  const __m128i kept = Dark ? _mm_max_epu8(v, T) : _mm_min_epu8(v, T);
-  return ~static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(kept, v))) & 0xFFFFu;
+  const __m128i clamped = Dark ? _mm_max_epu8(v, T) : _mm_min_epu8(v, T);  // = v where v is background
+  return ~static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(clamped, v))) & 0xFFFFu;
 #elif defined(__ARM_NEON)
   return detail::neon_lane_bits(Dark ? vcltq_u8(vld1q_u8(p), vld1q_u8(t)) : vcgtq_u8(vld1q_u8(p), vld1q_u8(t)));
 #else
