@@ -547,8 +547,9 @@ template <class S> class BlobDetector {
     int shift, x_origin, global;
     bool blocks;  ///< whole blocks of background may be skipped (Local: tiles at least kBlock wide)
     /// With one threshold for the region, as a byte (dark: foreground ≤ it, light: > it), or
-    /// (Local) every pixel's threshold as a byte, the scans test 16 pixels at a time
-    /// (foreground_bits16(), foreground_bits16_of_thresholds()), background and run ends alike.
+    /// (Local) each pixel's own tile threshold as a byte (the detector's test: dark < it, light
+    /// > it), the scans test 16 pixels at a time (foreground_bits16(),
+    /// foreground_bits16_of_thresholds()), background and run ends alike.
     bool bits16;
     std::uint8_t threshold_byte;
     const std::uint8_t* threshold_bytes;  ///< Local, bits16: column x's threshold at [x − x_origin]
@@ -606,8 +607,8 @@ template <class S> class BlobDetector {
   template <bool Dark, bool Local> RowScan<Dark, Local> row_scan(const GrayImageView& image, int y) {
     const int tile_y = Local ? std::min((y - tile_y0_) >> config_.tile_shift, tile_ny_ - 1) : 0;
     const int* tile_row = Local ? &tiles_[static_cast<std::size_t>(tile_y * tile_nx_)] : nullptr;
-    // Dark: v < t ⇔ v ≤ t − 1 for t ≥ 1; light: v > t as a byte for t ≤ 254; otherwise no pixel is
-    // foreground and the scalar test says so.
+    // One threshold: dark v < t ⇔ v ≤ t − 1 for t ≥ 1; light v > t as a byte for t ≤ 254;
+    // otherwise no pixel is foreground and the scalar test says so. Tiles: see local_thresholds().
     const int t = threshold_;
     const bool bits16 = Local ? tile_thresholds_fit_bytes_ : (Dark ? t >= 1 : t <= 254);
     const auto threshold_byte = static_cast<std::uint8_t>(std::clamp(Dark ? t - 1 : t, 0, 255));
