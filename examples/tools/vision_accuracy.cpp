@@ -1,6 +1,7 @@
 // Accuracy report of the dot detector on rendered frames: RMS distance between the detected
 // centre and the true centroid of the dot's image, per radius and noise level. Built with ViSP
 // (IBVS_HAVE_VISP), it also runs vpDot2 on the very same frames, side by side.
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>

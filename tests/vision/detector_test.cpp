@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <ibvs/vision/blob_detector.hpp>
+#include <ibvs/vision/block_sums.hpp>
 #include <ibvs/vision/foreground_bits.hpp>
 #include <ibvs/vision/pgm.hpp>
 
@@ -126,6 +127,41 @@ TEST(ForegroundBits, BothFormsWithAThresholdPerPixelAreThePixelTest) {
     expect_threshold_bits_match<false>(p, ts);
     RC_ASSERT(!::testing::Test::HasFatalFailure());
   }));
+}
+
+// The local threshold's tile statistics: the SSE2 or NEON forms against the per-pixel ones, over
+// random blocks whose widths cross the 16-, 8- and 1-column paths and whose heights cross the
+// vector forms' row blocks (128 and 255 rows); then the largest tile at both extremes, where a
+// lane that overflowed would show.
+template <bool Dark>
+void expect_block_sums_match(const std::vector<std::uint8_t>& pixels, int stride, int width, int height,
+                             std::uint8_t level) {
+  const std::uint8_t* p = pixels.data();
+  ASSERT_EQ(block_sum(p, stride, width, height), block_sum_portable(p, stride, width, height));
+  const BackgroundSide side = background_side<Dark>(p, stride, width, height, level);
+  const BackgroundSide want = background_side_portable<Dark>(p, stride, width, height, level);
+  ASSERT_EQ(side.sum, want.sum) << "level " << int(level);
+  ASSERT_EQ(side.count, want.count) << "level " << int(level);
+}
+
+TEST(BlockSums, VectorFormsAreThePixelSums) {
+  EXPECT_TRUE(rc::check([] {
+    const int width = *rc::gen::inRange(0, 300), height = *rc::gen::inRange(0, 300);
+    const int stride = width + *rc::gen::inRange(0, 20);
+    const auto pixels = *rc::gen::container<std::vector<std::uint8_t>>(std::size_t(stride * height + 1),
+                                                                         rc::gen::arbitrary<std::uint8_t>());
+    const auto level = *rc::gen::arbitrary<std::uint8_t>();
+    expect_block_sums_match<true>(pixels, stride, width, height, level);
+    expect_block_sums_match<false>(pixels, stride, width, height, level);
+    RC_ASSERT(!::testing::Test::HasFatalFailure());
+  }));
+  for (const std::uint8_t v : {std::uint8_t(0), std::uint8_t(255)}) {
+    const std::vector<std::uint8_t> tile(256 * 256, v);  // tile_shift 8
+    EXPECT_EQ(block_sum(tile.data(), 256, 256, 256), 65536u * v);
+    EXPECT_EQ(background_side<true>(tile.data(), 256, 256, 256, v), (BackgroundSide{65536u * v, 65536u}));
+    EXPECT_EQ(background_side<false>(tile.data(), 256, 256, 256, v), (BackgroundSide{65536u * v, 65536u}));
+    EXPECT_EQ(background_side<true>(tile.data(), 256, 256, 256, std::uint8_t(255 - v)).count, v ? 65536u : 0u);
+  }
 }
 
 TEST(Otsu, SplitsTwoModesAndRefusesOne) {

@@ -24,7 +24,6 @@
 #pragma once
 
 #include <algorithm>
-#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -34,6 +33,7 @@
 #include <Eigen/LU>
 
 #include "ibvs/types.hpp"
+#include "ibvs/vision/block_sums.hpp"
 #include "ibvs/vision/foreground_bits.hpp"
 #include "ibvs/vision/gray_image.hpp"
 #include "ibvs/vision/threshold.hpp"
@@ -120,8 +120,6 @@ template <class S> class BlobDetector {
     tiles_.resize(static_cast<std::size_t>((max_width_ >> config_.tile_shift) + 2) *
                   static_cast<std::size_t>((max_height_ >> config_.tile_shift) + 2));
     tile_scratch_.resize(tiles_.size());
-    strip_columns_.resize(3 * static_cast<std::size_t>(max_width_));
-    strip_means_.resize(static_cast<std::size_t>(max_width_));
     threshold_row_.resize(static_cast<std::size_t>(max_width_));
     runs_a_.resize(static_cast<std::size_t>(max_width_ / 2 + 1));
     runs_b_.resize(runs_a_.size());
@@ -263,45 +261,24 @@ template <class S> class BlobDetector {
     }
   }
 
-  /// Σ p[0, n).
-  static std::uint32_t row_sum(const std::uint8_t* p, int n) {
-    std::uint32_t s = 0;
-    for (int x = 0; x < n; ++x) s += p[x];
-    return s;
-  }
-
   /// Local mode: per tile the background level (the mean of the pixels on the background's side
   /// of the tile mean), spread to the 3×3 neighbouring tiles (so a tile inside a large dot
   /// borrows its neighbours' background), then threshold = background ∓ max(min_contrast,
-  /// local_contrast × headroom). Two reads of the region and a pass over the tiles.
+  /// local_contrast × headroom). Each tile is read twice, the second time from cache
+  /// (block_sums.hpp), then a pass over the tiles.
   void local_thresholds(const GrayImageView& image, const Rect& roi, bool dark) {
-    const int sh = config_.tile_shift, T = 1 << sh, width = roi.width;
+    const int sh = config_.tile_shift, T = 1 << sh;
     tile_x0_ = roi.x, tile_y0_ = roi.y;
-    tile_nx_ = (width + T - 1) >> sh, tile_ny_ = (roi.height + T - 1) >> sh;
-    // A strip of tiles at a time, summed per column first (column_sums says why) and then per
-    // tile over its columns. The strip stays in cache for the second read.
-    std::uint16_t* col_sum = strip_columns_.data();
-    std::uint16_t* col_clamped = col_sum + width;
-    std::uint16_t* col_count = col_clamped + width;
-    std::uint8_t* col_mean = strip_means_.data();  // each column's tile mean
-    for (int ty = 0; ty < tile_ny_; ++ty) {
-      const Rect strip{roi.x, roi.y + (ty << sh), width, std::min(T, roi.bottom() - (roi.y + (ty << sh)))};
-      column_sums(image, strip, col_sum);
+    tile_nx_ = (roi.width + T - 1) >> sh, tile_ny_ = (roi.height + T - 1) >> sh;
+    for (int ty = 0; ty < tile_ny_; ++ty)
       for (int tx = 0; tx < tile_nx_; ++tx) {
-        const int x0 = tx << sh, x1 = std::min(x0 + T, width);
-        const auto mean =
-            static_cast<std::uint8_t>(column_total(col_sum, x0, x1) / std::uint32_t((x1 - x0) * strip.height));
-        std::fill(col_mean + x0, col_mean + x1, mean);
+        const int x0 = tx << sh, y0 = ty << sh, w = std::min(T, roi.width - x0), h = std::min(T, roi.height - y0);
+        const std::uint8_t* p = image.row(roi.y + y0) + roi.x + x0;
+        const auto mean = static_cast<std::uint8_t>(block_sum(p, image.stride(), w, h) / std::uint32_t(w * h));
+        const BackgroundSide side = dark ? background_side<true>(p, image.stride(), w, h, mean)
+                                         : background_side<false>(p, image.stride(), w, h, mean);
+        tile_scratch_[static_cast<std::size_t>(ty * tile_nx_ + tx)] = int(side.count ? side.sum / side.count : mean);
       }
-      dark ? background_side_sums<true>(image, strip, col_mean, col_clamped, col_count)
-           : background_side_sums<false>(image, strip, col_mean, col_clamped, col_count);
-      for (int tx = 0; tx < tile_nx_; ++tx) {
-        const int x0 = tx << sh, x1 = std::min(x0 + T, width);
-        const std::uint32_t n = std::uint32_t((x1 - x0) * strip.height), count = column_total(col_count, x0, x1);
-        const std::uint32_t side = column_total(col_clamped, x0, x1) - col_mean[x0] * (n - count);
-        tile_scratch_[static_cast<std::size_t>(ty * tile_nx_ + tx)] = int(count ? side / count : col_mean[x0]);
-      }
-    }
     for (int ty = 0; ty < tile_ny_; ++ty)
       for (int tx = 0; tx < tile_nx_; ++tx) {
         int bg = dark ? 0 : 255;
@@ -320,77 +297,6 @@ template <class S> class BlobDetector {
     const auto [lo, hi] = std::minmax_element(tiles_.begin(), tiles_.begin() + tile_nx_ * tile_ny_);
     tile_thresholds_fit_bytes_ = dark ? *hi <= 255 : *lo >= 0;
     threshold_row_tile_ = -1;
-  }
-
-  /// Rows added to the column sums at once by local_thresholds().
-  static constexpr int kRowGroup = 8;
-
-  /// sum[x] = Σ over the strip's rows of pixel (strip.x + x, y), x in [0, strip.width). A strip
-  /// has at most 2^8 rows (tile_shift ≤ 8) of values ≤ 255, so a column's sum fits 16 bits: a row adds to the
-  /// sums with one widening vector add per 8 pixels (SSE2, NEON), kRowGroup rows at a time, so
-  /// that the sums are loaded and stored once per group.
-  static void column_sums(const GrayImageView& image, const Rect& strip, std::uint16_t* sum) {
-    std::fill(sum, sum + strip.width, std::uint16_t(0));
-    int y = strip.y;
-    for (; y + kRowGroup <= strip.bottom(); y += kRowGroup)
-      add_rows<kRowGroup>(image, strip.x, y, strip.width, sum);
-    for (; y < strip.bottom(); ++y) add_rows<1>(image, strip.x, y, strip.width, sum);
-  }
-
-  /// sum[x] += Σ of pixel (x0 + x, y + i) for i in [0, Rows), x in [0, n). The rows are only read:
-  /// `__restrict` spares the compiler its run-time overlap checks.
-  template <int Rows>
-  static void add_rows(const GrayImageView& image, int x0, int y, int n, std::uint16_t* __restrict sum) {
-    std::array<const std::uint8_t* __restrict, std::size_t(Rows)> r;
-    for (int i = 0; i < Rows; ++i) r[std::size_t(i)] = image.row(y + i) + x0;
-    for (int x = 0; x < n; ++x) {
-      std::uint16_t s = sum[x];  // 16-bit all through, so that it vectorizes in 16-bit lanes
-      for (int i = 0; i < Rows; ++i) s = static_cast<std::uint16_t>(s + r[std::size_t(i)][x]);
-      sum[x] = s;
-    }
-  }
-
-  /// clamped[x], count[x]: over the strip's rows, Σ of pixel v = (strip.x + x, y) clamped to the
-  /// background side of mean[x] (max(v, mean) for dark dots, min for light ones), and the count
-  /// of the pixels there (v ≥ mean, v ≤ mean); x in [0, strip.width). The sum of the pixels on
-  /// the background side is then clamped − mean · (rows − count): a clamp and a compare per 16
-  /// pixels instead of masking each sum. Grouped as column_sums().
-  template <bool Dark>
-  static void background_side_sums(const GrayImageView& image, const Rect& strip, const std::uint8_t* mean,
-                                   std::uint16_t* clamped, std::uint16_t* count) {
-    std::fill(clamped, clamped + strip.width, std::uint16_t(0));
-    std::fill(count, count + strip.width, std::uint16_t(0));
-    int y = strip.y;
-    for (; y + kRowGroup <= strip.bottom(); y += kRowGroup)
-      add_background_side<Dark, kRowGroup>(image, strip.x, y, strip.width, mean, clamped, count);
-    for (; y < strip.bottom(); ++y) add_background_side<Dark, 1>(image, strip.x, y, strip.width, mean, clamped, count);
-  }
-
-  /// clamped[x] += Σ and count[x] += count (see background_side_sums()) over pixels (x0 + x, y + i),
-  /// i in [0, Rows), x in [0, n).
-  template <bool Dark, int Rows>
-  static void add_background_side(const GrayImageView& image, int x0, int y, int n, const std::uint8_t* __restrict mean,
-                                  std::uint16_t* __restrict clamped, std::uint16_t* __restrict count) {
-    static_assert(Rows <= 255, "a group's count is 8-bit");
-    std::array<const std::uint8_t* __restrict, std::size_t(Rows)> r;
-    for (int i = 0; i < Rows; ++i) r[std::size_t(i)] = image.row(y + i) + x0;
-    for (int x = 0; x < n; ++x) {
-      std::uint16_t s = clamped[x];  // 16-bit all through, as in add_rows()
-      std::uint8_t c = 0;            // and the group's count in 8 bits
-      for (int i = 0; i < Rows; ++i) {
-        const std::uint8_t v = r[std::size_t(i)][x];
-        const std::uint8_t w = Dark ? std::max(v, mean[x]) : std::min(v, mean[x]);
-        s = static_cast<std::uint16_t>(s + w), c = static_cast<std::uint8_t>(c + (w == v));
-      }
-      clamped[x] = s, count[x] = static_cast<std::uint16_t>(count[x] + c);
-    }
-  }
-
-  /// Σ col[x0, x1).
-  static std::uint32_t column_total(const std::uint16_t* col, int x0, int x1) {
-    std::uint32_t s = 0;
-    for (int x = x0; x < x1; ++x) s += col[x];
-    return s;
   }
 
   int find(int i) {
@@ -530,7 +436,7 @@ template <class S> class BlobDetector {
       if (x1 <= x0) continue;
       const std::int64_t n = x1 - x0;
       interior.n += n;
-      interior.v += row_sum(image.row(y) + x0, x1 - x0);
+      interior.v += block_sum(image.row(y) + x0, image.stride(), x1 - x0, 1);
       interior.x += n * (x0 - g.x) + sum_to(n - 1);  // Σ (x − g.x) over x0 .. x1 − 1
       interior.y += n * (y - g.y);
     }
@@ -946,8 +852,6 @@ template <class S> class BlobDetector {
   bool tile_thresholds_fit_bytes_ = false;  ///< see local_thresholds()
   std::vector<std::uint8_t> threshold_row_;  ///< row_scan(), Local: each column's threshold in tile row threshold_row_tile_
   int threshold_row_tile_ = -1;
-  std::vector<std::uint16_t> strip_columns_;  ///< local_thresholds(): per column of a strip, Σv, Σ of v clamped to the background side, and the count there
-  std::vector<std::uint8_t> strip_means_;     ///< local_thresholds(): per column of a strip, its tile's mean
   int threshold_ = 128;
   int n_components_ = 0;
   Histogram histogram_{};
