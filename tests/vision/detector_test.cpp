@@ -131,37 +131,42 @@ TEST(ForegroundBits, BothFormsWithAThresholdPerPixelAreThePixelTest) {
 
 // The local threshold's tile statistics: the SSE2 or NEON forms against the per-pixel ones, over
 // random blocks whose widths cross the 16-, 8- and 1-column paths and whose heights cross the
-// vector forms' row blocks (128 and 255 rows); then the largest tile at both extremes, where a
-// lane that overflowed would show.
+// vector forms' row blocks (128 and 255 rows), in a buffer that ends where the block does (so
+// that ASan sees a read past it); then uniform blocks of 0s and 255s at both extreme levels,
+// where a lane that overflowed would show.
 template <bool Dark>
-void expect_block_sums_match(const std::vector<std::uint8_t>& pixels, int stride, int width, int height,
-                             std::uint8_t level) {
-  const std::uint8_t* p = pixels.data();
-  ASSERT_EQ(block_sum(p, stride, width, height), block_sum_portable(p, stride, width, height));
-  const BackgroundSide side = background_side<Dark>(p, stride, width, height, level);
-  const BackgroundSide want = background_side_portable<Dark>(p, stride, width, height, level);
-  ASSERT_EQ(side.sum, want.sum) << "level " << int(level);
-  ASSERT_EQ(side.count, want.count) << "level " << int(level);
+bool block_sums_match(const std::uint8_t* p, int stride, int width, int height, std::uint8_t level) {
+  return block_sum(p, stride, width, height) == block_sum_portable(p, stride, width, height) &&
+         background_side<Dark>(p, stride, width, height, level) ==
+             background_side_portable<Dark>(p, stride, width, height, level);
 }
 
 TEST(BlockSums, VectorFormsAreThePixelSums) {
-  EXPECT_TRUE(rc::check([] {
+  const auto byte = rc::gen::map(rc::gen::inRange(0, 256), [](int v) { return std::uint8_t(v); });
+  EXPECT_TRUE(rc::check([&] {
     const int width = *rc::gen::inRange(0, 300), height = *rc::gen::inRange(0, 300);
     const int stride = width + *rc::gen::inRange(0, 20);
-    const auto pixels = *rc::gen::container<std::vector<std::uint8_t>>(std::size_t(stride * height + 1),
-                                                                         rc::gen::arbitrary<std::uint8_t>());
-    const auto level = *rc::gen::arbitrary<std::uint8_t>();
-    expect_block_sums_match<true>(pixels, stride, width, height, level);
-    expect_block_sums_match<false>(pixels, stride, width, height, level);
-    RC_ASSERT(!::testing::Test::HasFatalFailure());
+    const std::size_t size = height > 0 ? std::size_t(stride * (height - 1) + width) : 0;
+    const auto pixels = *rc::gen::container<std::vector<std::uint8_t>>(size, byte);
+    const std::uint8_t level = *byte;
+    const std::uint8_t* p = size > 0 ? pixels.data() : &level;  // never read when empty
+    RC_ASSERT(block_sums_match<true>(p, stride, width, height, level));
+    RC_ASSERT(block_sums_match<false>(p, stride, width, height, level));
   }));
-  for (const std::uint8_t v : {std::uint8_t(0), std::uint8_t(255)}) {
-    const std::vector<std::uint8_t> tile(256 * 256, v);  // tile_shift 8
-    EXPECT_EQ(block_sum(tile.data(), 256, 256, 256), 65536u * v);
-    EXPECT_EQ(background_side<true>(tile.data(), 256, 256, 256, v), (BackgroundSide{65536u * v, 65536u}));
-    EXPECT_EQ(background_side<false>(tile.data(), 256, 256, 256, v), (BackgroundSide{65536u * v, 65536u}));
-    EXPECT_EQ(background_side<true>(tile.data(), 256, 256, 256, std::uint8_t(255 - v)).count, v ? 65536u : 0u);
-  }
+  for (const int width : {8, 24, 256})
+    for (const int height : {129, 256, 511})
+      for (const std::uint8_t v : {std::uint8_t(0), std::uint8_t(255)}) {
+        const std::vector<std::uint8_t> block(std::size_t(width * height), v);
+        const auto n = std::uint32_t(width * height);
+        EXPECT_EQ(block_sum(block.data(), width, width, height), n * v) << width << "x" << height;
+        for (const std::uint8_t level : {std::uint8_t(0), std::uint8_t(255)}) {
+          const BackgroundSide all{n * v, n}, none{0, 0};
+          EXPECT_EQ(background_side<true>(block.data(), width, width, height, level), v >= level ? all : none)
+              << width << "x" << height << " of " << int(v) << ", level " << int(level);
+          EXPECT_EQ(background_side<false>(block.data(), width, width, height, level), v <= level ? all : none)
+              << width << "x" << height << " of " << int(v) << ", level " << int(level);
+        }
+      }
 }
 
 TEST(Otsu, SplitsTwoModesAndRefusesOne) {

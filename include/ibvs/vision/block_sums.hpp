@@ -55,18 +55,21 @@ namespace detail {
 #if defined(__SSE2__)
 inline __m128i load16(const std::uint8_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); }
 inline __m128i load8(const std::uint8_t* p) { return _mm_loadl_epi64(reinterpret_cast<const __m128i*>(p)); }
-/// The sum of the two 64-bit lanes, each below 2^32.
+/// The sum of the two 64-bit lanes, modulo 2^32 (background_side() relies on that: with its
+/// padding the totals can pass 2^32, the results it takes from them cannot).
 inline std::uint32_t lane_total(__m128i a) {
   return static_cast<std::uint32_t>(_mm_cvtsi128_si32(a)) +
          static_cast<std::uint32_t>(_mm_cvtsi128_si32(_mm_unpackhi_epi64(a, a)));
 }
 #elif defined(__ARM_NEON)
+/// The sum of the four 32-bit lanes, modulo 2^32 (as the SSE2 form).
 inline std::uint32_t lane_total(uint32x4_t a) {
   const uint32x2_t half = vadd_u32(vget_low_u32(a), vget_high_u32(a));
   return vget_lane_u32(vpadd_u32(half, half), 0);
 }
 /// Rows summed in 16-bit lanes before they are widened: a lane gains at most 2 · 255 a row.
 inline constexpr int kNeonRowBlock = 128;
+static_assert(kNeonRowBlock * 2 * 255 <= 0xFFFF && kNeonRowBlock <= 255, "16-bit sums, byte counts");
 #endif
 
 }  // namespace detail
@@ -120,10 +123,10 @@ inline std::uint32_t block_sum(const std::uint8_t* p, std::ptrdiff_t stride, int
 template <bool Dark>
 BackgroundSide background_side(const std::uint8_t* p, std::ptrdiff_t stride, int width, int height,
                                std::uint8_t level) {
-  BackgroundSide b;
   int x = 0, padding = 0;
 #if defined(__SSE2__)
   constexpr int kRowBlock = 255;  // a byte lane's count
+  static_assert(kRowBlock <= 255, "byte counts");
   const __m128i zero = _mm_setzero_si128(), m = _mm_set1_epi8(static_cast<char>(level));
   __m128i clamped = zero, count = zero;
   const auto add_columns = [&](auto load) {
@@ -171,7 +174,10 @@ BackgroundSide background_side(const std::uint8_t* p, std::ptrdiff_t stride, int
 #else
   const std::uint32_t total_count = 0, total_clamped = 0;
 #endif
+  // Modulo 2^32 all through: the padding's level and count off, then the level of every pixel
+  // off the side (clamped to it) off.
   const auto pad = static_cast<std::uint32_t>(padding);
+  BackgroundSide b;
   b.count = total_count - pad;
   b.sum = total_clamped - level * pad - level * (std::uint32_t(x) * std::uint32_t(height) - b.count);
   if (x == width) return b;
