@@ -4,6 +4,7 @@
 //
 // Names: step/<scalar>/N<points>/<interaction>/<inversion>/<extras>, construct/..., piece/....
 #include <string>
+#include <utility>
 
 #include <benchmark/benchmark.h>
 
@@ -212,10 +213,12 @@ template <class S, int N> void check_features_bench(benchmark::State& state) {
   allocations.report();
 }
 
-/// The coincident-point test of check_features alone, by the grid or by all pairs, on the same
-/// views with the default separation: where one becomes cheaper than the other
-/// (kCloserPairGridFrom, close_pair.hpp).
-template <class S, int N> void close_pair_bench(benchmark::State& state, bool grid) {
+/// The ways of testing for a close pair (close_pair.hpp).
+enum class PairTest { all_pairs, shifts, grid };
+
+/// The coincident-point test of check_features alone, by each way, on the same views with the
+/// default separation: where the grid becomes cheaper than all pairs (kCloserPairGridFrom).
+template <class S, int N> void close_pair_bench(benchmark::State& state, PairTest test) {
   const Scenario<S, N>& sc = scenario<S, N>();
   std::array<PointCoordinates<S, N>, kViews> points;
   for (int k = 0; k < kViews; ++k)
@@ -227,8 +230,9 @@ template <class S, int N> void close_pair_bench(benchmark::State& state, bool gr
   int k = 0;
   AllocationsPerStep allocations(state);
   for (auto _ : state) {
-    const bool closer = grid ? any_pair_closer_by_grid<S, N>(points[k], separation)
-                             : any_pair_closer_by_all_pairs<S, N>(points[k], separation);
+    const bool closer = test == PairTest::grid     ? any_pair_closer_by_grid<S, N>(points[k], separation)
+                        : test == PairTest::shifts ? any_pair_closer_by_shifts<S, N>(points[k], separation)
+                                                   : any_pair_closer_by_all_pairs<S, N>(points[k], separation);
     benchmark::DoNotOptimize(closer);
     k = (k + 1) % kViews;
   }
@@ -301,10 +305,10 @@ template <class S, int N> void register_sized_pieces() {
   const std::string p = prefix("piece", scalar_name<S>());
   const std::string rows = std::to_string(2 * N);
   benchmark::RegisterBenchmark((p + "/check_features/N" + std::to_string(N)).c_str(), check_features_bench<S, N>);
-  benchmark::RegisterBenchmark((p + "/check_features/any_pair_closer/N" + std::to_string(N) + "/grid").c_str(),
-                               close_pair_bench<S, N>, true);
-  benchmark::RegisterBenchmark((p + "/check_features/any_pair_closer/N" + std::to_string(N) + "/all_pairs").c_str(),
-                               close_pair_bench<S, N>, false);
+  for (const auto& [test, name] : {std::pair{PairTest::grid, "grid"}, std::pair{PairTest::shifts, "shifts"},
+                                    std::pair{PairTest::all_pairs, "all_pairs"}})
+    benchmark::RegisterBenchmark((p + "/check_features/any_pair_closer/N" + std::to_string(N) + "/" + name).c_str(),
+                                 close_pair_bench<S, N>, test);
   benchmark::RegisterBenchmark((p + "/stacked_interaction/N" + std::to_string(N)).c_str(), stacked_interaction_bench<S, N>);
   benchmark::RegisterBenchmark((p + "/pseudo_inverse/" + rows + "x6").c_str(), pseudo_inverse_bench<S, N>, PinvOf::interaction);
   benchmark::RegisterBenchmark((p + "/pseudo_inverse/" + rows + "x2").c_str(), pseudo_inverse_bench<S, N>, PinvOf::task);

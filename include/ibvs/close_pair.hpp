@@ -1,6 +1,7 @@
 // Whether two of N image points are closer than a distance: the coincident-point test of
-// check_features (feature_check.hpp). All pairs for few points, a spatial hash (O(N) expected)
-// for many; both give the same answer for every input, the all-pairs loop's.
+// check_features (feature_check.hpp). All pairs for few points, tested a vector of pairs at a
+// time (SSE2, NEON for float), a spatial hash (O(N) expected) for many; every form gives the same
+// answer for every input, the plain all-pairs loop's.
 #pragma once
 
 #include <algorithm>
@@ -10,8 +11,15 @@
 #include <cstdint>
 #include <limits>
 #include <type_traits>
+#include <utility>
 
 #include <Eigen/Core>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#elif defined(__ARM_NEON)
+#include <arm_neon.h>
+#endif
 
 namespace ibvs {
 
@@ -34,6 +42,139 @@ bool any_pair_closer_by_all_pairs(const PointCoordinates<S, N>& p, S min_separat
       closer |= dx * dx + dy * dy < min_d2;
     }
   return closer;
+}
+
+namespace detail {
+
+/// 128-bit vectors of S for any_pair_closer_by_shifts: SSE2 (float and double) or NEON (float;
+/// ARMv7 NEON has no double lanes). Undefined where there is none: the plain loop is used.
+template <class S> struct PairLanes;
+
+#if defined(__SSE2__)
+template <> struct PairLanes<double> {
+  using V = __m128d;
+  using Mask = __m128d;
+  static constexpr int size = 2;
+  /// SSE2 keeps subnormals (unless the program sets flush-to-zero, for its scalar code too): any limit.
+  static constexpr double smallest_limit = -std::numeric_limits<double>::infinity();
+  static V load(const double* p) { return _mm_loadu_pd(p); }
+  static V broadcast(double v) { return _mm_set1_pd(v); }
+  /// Lanes r… of a, then the first lanes of b: (a_1, b_0) for r = 1.
+  template <int r> static V rotate(V a, V b) {
+    static_assert(r == 1);
+    return _mm_shuffle_pd(a, b, 1);
+  }
+  /// All bits set in the lanes where (ax − bx)² + (ay − by)² < limit.
+  static Mask closer(V ax, V ay, V bx, V by, V limit) {
+    const V dx = _mm_sub_pd(ax, bx), dy = _mm_sub_pd(ay, by);
+    return _mm_cmplt_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)), limit);
+  }
+  static Mask none() { return _mm_setzero_pd(); }
+  static Mask either(Mask a, Mask b) { return _mm_or_pd(a, b); }
+  static bool any(Mask m) { return _mm_movemask_pd(m) != 0; }
+};
+
+template <> struct PairLanes<float> {
+  using V = __m128;
+  using Mask = __m128;
+  static constexpr int size = 4;
+  /// SSE2 keeps subnormals (unless the program sets flush-to-zero, for its scalar code too): any limit.
+  static constexpr float smallest_limit = -std::numeric_limits<float>::infinity();
+  static V load(const float* p) { return _mm_loadu_ps(p); }
+  static V broadcast(float v) { return _mm_set1_ps(v); }
+  template <int r> static V rotate(V a, V b) {
+    static_assert(r >= 1 && r <= 3);
+    if constexpr (r == 2) return _mm_shuffle_ps(a, b, _MM_SHUFFLE(1, 0, 3, 2));  // a2 a3 b0 b1
+    const V edge = _mm_shuffle_ps(a, b, _MM_SHUFFLE(0, 0, 3, 3));                // a3 a3 b0 b0
+    if constexpr (r == 1) return _mm_shuffle_ps(a, edge, _MM_SHUFFLE(2, 0, 2, 1));  // a1 a2 a3 b0
+    else return _mm_shuffle_ps(edge, b, _MM_SHUFFLE(2, 1, 2, 0));                   // a3 b0 b1 b2
+  }
+  static Mask closer(V ax, V ay, V bx, V by, V limit) {
+    const V dx = _mm_sub_ps(ax, bx), dy = _mm_sub_ps(ay, by);
+    return _mm_cmplt_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), limit);
+  }
+  static Mask none() { return _mm_setzero_ps(); }
+  static Mask either(Mask a, Mask b) { return _mm_or_ps(a, b); }
+  static bool any(Mask m) { return _mm_movemask_ps(m) != 0; }
+};
+#elif defined(__ARM_NEON)
+template <> struct PairLanes<float> {
+  using V = float32x4_t;
+  using Mask = uint32x4_t;
+  static constexpr int size = 4;
+  /// Below it a flushed subnormal (a product, a difference) could decide d² < min_d2: with
+  /// min_d2 ≥ 2^−100 the flushed part is under half an ulp of any d² near it, and smaller d²
+  /// compare true either way.
+  static constexpr float smallest_limit = 0x1p-100f;
+  static V load(const float* p) { return vld1q_f32(p); }
+  static V broadcast(float v) { return vdupq_n_f32(v); }
+  template <int r> static V rotate(V a, V b) { return vextq_f32(a, b, r); }
+  static Mask closer(V ax, V ay, V bx, V by, V limit) {
+    const V dx = vsubq_f32(ax, bx), dy = vsubq_f32(ay, by);
+    return vcltq_f32(vaddq_f32(vmulq_f32(dx, dx), vmulq_f32(dy, dy)), limit);
+  }
+  static Mask none() { return vdupq_n_u32(0); }
+  static Mask either(Mask a, Mask b) { return vorrq_u32(a, b); }
+  static bool any(Mask m) {  // one NEON-to-core transfer, which stalls the Cortex-A8: the last step
+    const uint32x2_t half = vorr_u32(vget_low_u32(m), vget_high_u32(m));
+    return vget_lane_u32(vpmax_u32(half, half), 0) != 0;
+  }
+};
+#endif
+
+/// Whether PairLanes<S> exists and N points fill whole vectors of it.
+template <class S, int N>
+constexpr bool pairs_in_lanes = [] {
+  if constexpr (requires { PairLanes<S>::size; }) return N >= 2 && N % PairLanes<S>::size == 0;
+  else return false;
+}();
+
+}  // namespace detail
+
+/// The all-pairs test a vector of pairs at a time, where PairLanes has vectors of S and N fills
+/// them (the plain loop otherwise): point i against point i + k (mod N) for every i at once, for
+/// k = 1 … N/2 (for k = N/2 only the first N/2 points, or all when N/2 points are not whole
+/// vectors: a pair met twice changes nothing). The shifted points are the coordinate vectors
+/// rotated across lanes, in registers. Each pair's d² is computed by the plain loop's operations
+/// (the sign of dx, dy aside), so the verdict is the same for every input, non-finite ones
+/// included (a NaN d² compares false in both). NEON flushes subnormals to zero, which can move a
+/// d² across a min_separation² below 2^−100 (PairLanes::smallest_limit); those go to the plain loop.
+template <class S, int N>
+bool any_pair_closer_by_shifts(const PointCoordinates<S, N>& p, S min_separation) noexcept {
+  const S min_d2 = min_separation * min_separation;
+  if constexpr (detail::pairs_in_lanes<S, N>) {
+    using Lanes = detail::PairLanes<S>;
+    if (!(min_d2 < Lanes::smallest_limit)) {
+      constexpr int W = Lanes::size, R = N / W;
+      typename Lanes::V x[R], y[R];
+      for (int j = 0; j < R; ++j) {
+        x[j] = Lanes::load(&p.xs[W * j]);
+        y[j] = Lanes::load(&p.ys[W * j]);
+      }
+      const typename Lanes::V limit = Lanes::broadcast(min_d2);
+      typename Lanes::Mask closer = Lanes::none();
+      // Registers [0, registers) against the points k further on: k = q·W + r lanes.
+      const auto shift = [&]<int k>(std::integral_constant<int, k>, int registers) {
+        constexpr int q = k / W, r = k % W;
+        for (int j = 0; j < registers; ++j) {
+          const int b = (j + q) % R, c = (b + 1) % R;
+          if constexpr (r == 0) {
+            closer = Lanes::either(closer, Lanes::closer(x[j], y[j], x[b], y[b], limit));
+          } else {
+            const typename Lanes::V bx = Lanes::template rotate<r>(x[b], x[c]);
+            const typename Lanes::V by = Lanes::template rotate<r>(y[b], y[c]);
+            closer = Lanes::either(closer, Lanes::closer(x[j], y[j], bx, by, limit));
+          }
+        }
+      };
+      [&]<int... k>(std::integer_sequence<int, k...>) {
+        (shift(std::integral_constant<int, k + 1>{}, R), ...);
+      }(std::make_integer_sequence<int, N / 2 - 1>{});
+      shift(std::integral_constant<int, N / 2>{}, (N / 2) % W == 0 ? R / 2 : R);
+      return Lanes::any(closer);
+    }
+  }
+  return any_pair_closer_by_all_pairs<S, N>(p, min_separation);
 }
 
 namespace detail {
@@ -159,16 +300,17 @@ bool any_pair_closer_by_grid(const PointCoordinates<S, N>& p, S min_separation) 
   return detail::any_pair_closer_by_grid_of_finite<S, N>(p, min_separation, extent);
 }
 
-/// The N from which any_pair_closer uses the grid: below it all pairs are cheaper (measured in
-/// ibvs_bench_core, docs/performance.md).
-inline constexpr int kCloserPairGridFrom = 16;
+/// The N from which any_pair_closer uses the grid: below it all pairs, a vector of them at a time
+/// (any_pair_closer_by_shifts), are cheaper; four float lanes against two double ones move the
+/// cross-over (measured on x86-64 in ibvs_bench_core, docs/performance.md).
+template <class S> inline constexpr int kCloserPairGridFrom = sizeof(S) == sizeof(float) ? 32 : 16;
 
 /// Any two of the points closer than min_separation (d² < min_separation²): all pairs below
-/// kCloserPairGridFrom points, the grid from there on. Same answer either way.
+/// kCloserPairGridFrom<S> points, the grid from there on. Same answer either way.
 template <class S, int N>
 bool any_pair_closer(const PointCoordinates<S, N>& p, S min_separation) noexcept {
-  if constexpr (N >= kCloserPairGridFrom) return any_pair_closer_by_grid<S, N>(p, min_separation);
-  else return any_pair_closer_by_all_pairs<S, N>(p, min_separation);
+  if constexpr (N >= kCloserPairGridFrom<S>) return any_pair_closer_by_grid<S, N>(p, min_separation);
+  else return any_pair_closer_by_shifts<S, N>(p, min_separation);
 }
 
 namespace detail {
@@ -177,8 +319,8 @@ namespace detail {
 /// check_features has them: the grid skips the finiteness and extent passes it would repeat.
 template <class S, int N>
 bool any_pair_closer_of_finite(const PointCoordinates<S, N>& p, S min_separation, S extent) noexcept {
-  if constexpr (N >= kCloserPairGridFrom) return any_pair_closer_by_grid_of_finite<S, N>(p, min_separation, extent);
-  else return any_pair_closer_by_all_pairs<S, N>(p, min_separation);
+  if constexpr (N >= kCloserPairGridFrom<S>) return any_pair_closer_by_grid_of_finite<S, N>(p, min_separation, extent);
+  else return any_pair_closer_by_shifts<S, N>(p, min_separation);
 }
 
 }  // namespace detail

@@ -3,6 +3,7 @@
 // cell borders, extreme separations), check_features gives the verdicts of the straightforward
 // implementation it replaced, and neither allocates.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -192,6 +193,46 @@ TYPED_TEST(FeatureCheck, GridGivesTheAllPairsAnswer) {
   for (const Outcomes& o : {o2, o4, o8, o16, o32, o64}) {
     EXPECT_GT(o.closer, 0);
     EXPECT_GT(o.apart, 0);
+  }
+}
+
+/// The vector form (any_pair_closer_by_shifts) against the plain loop, for every lane layout: N
+/// whole vectors or not, N/2 whole vectors or not (N = 6, 12), too few points for a vector (2, 3).
+/// Besides draw_points' sets, a coordinate may be made non-finite or subnormal (NEON flushes
+/// subnormals; the verdict must not move).
+template <class S, int N> bool shifts_agree_with_all_pairs(Outcomes& seen) {
+  return rc::check(std::string("shifts = all pairs, N = ") + std::to_string(N) + (sizeof(S) == 4 ? " float" : " double"),
+                   [&seen] {
+                     const S sep = draw_separation<S>();
+                     PointCoordinates<S, N> p = draw_points<S, N>(sep);
+                     const int i = *rc::gen::inRange(0, N);
+                     switch (*rc::gen::inRange(0, 8)) {
+                       case 0: p.xs[i] = std::numeric_limits<S>::quiet_NaN(); break;
+                       case 1: p.ys[i] = -std::numeric_limits<S>::infinity(); break;
+                       case 2: p.xs[i] = std::numeric_limits<S>::denorm_min() * S(*rc::gen::inRange(-9, 10)); break;
+                       default: break;
+                     }
+                     const bool expected = any_pair_closer_by_all_pairs<S, N>(p, sep);
+                     (expected ? seen.closer : seen.apart) += 1;
+                     RC_ASSERT((any_pair_closer_by_shifts<S, N>(p, sep)) == expected);
+                   });
+}
+
+TYPED_TEST(FeatureCheck, ShiftsGiveTheAllPairsAnswer) {
+  using S = TypeParam;
+  std::array<Outcomes, 9> o;
+  EXPECT_TRUE((shifts_agree_with_all_pairs<S, 2>(o[0])));
+  EXPECT_TRUE((shifts_agree_with_all_pairs<S, 3>(o[1])));
+  EXPECT_TRUE((shifts_agree_with_all_pairs<S, 4>(o[2])));
+  EXPECT_TRUE((shifts_agree_with_all_pairs<S, 6>(o[3])));
+  EXPECT_TRUE((shifts_agree_with_all_pairs<S, 8>(o[4])));
+  EXPECT_TRUE((shifts_agree_with_all_pairs<S, 12>(o[5])));
+  EXPECT_TRUE((shifts_agree_with_all_pairs<S, 16>(o[6])));
+  EXPECT_TRUE((shifts_agree_with_all_pairs<S, 32>(o[7])));
+  EXPECT_TRUE((shifts_agree_with_all_pairs<S, 64>(o[8])));
+  for (const Outcomes& each : o) {
+    EXPECT_GT(each.closer, 0);
+    EXPECT_GT(each.apart, 0);
   }
 }
 
