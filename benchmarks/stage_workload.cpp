@@ -4,7 +4,8 @@
 // Not a benchmark (it times nothing); it exists to count instructions for the board estimate in
 // docs/bbb.md. Everything runs in LoopScalar, which is float on the BeagleBone Black.
 //
-// Stages:
+// Stages (kStages below, the one list of them: `ibvs_stage_workload --list` prints it for
+// scripts/bbb-estimate and scripts/test):
 //   step-desired-joint      IbvsLaw<S,4>::step(s), interaction L(s*, Z*) (eq 36/37), joint inverse
 //   step-current-joint      IbvsLaw<S,4>::step(s, Z), L(s, Z) each step, (L·V·J)⁺
 //   step-current-factored   IbvsLaw<S,4>::step(s, Z), L(s, Z) each step, J⁺·V⁻¹·L⁺ (eq 31/37)
@@ -169,11 +170,55 @@ int run_encode(long k) {
   return failed == 0 ? 0 : 1;
 }
 
+/// A stage: its name on the command line, the K that scripts/bbb-estimate counts it with (runs
+/// enough that the difference of two counts is many of them, few enough that qemu's log of
+/// executed blocks stays short), its row label in the estimate, and what it runs.
+struct Stage {
+  const char* name;
+  long estimate_k;
+  const char* label;
+  int (*run)(long k);
+};
+
+constexpr Stage kStages[] = {
+    {"step-desired-joint", 200, "control step, desired L(s*, Z*), joint (float)",
+     [](long k) { return run_step(k, InteractionModel::desired, Inversion::joint); }},
+    {"step-current-joint", 200, "control step, current L(s, Z), joint (float)",
+     [](long k) { return run_step(k, InteractionModel::current, Inversion::joint); }},
+    {"step-current-factored", 200, "control step, current L(s, Z), factored (float)",
+     [](long k) { return run_step(k, InteractionModel::current, Inversion::factored); }},
+    {"encode", 1000, "protocol encode, one wheel command", run_encode},
+    {"track", 20, "tracking 4 dots, 640×480 (float)", run_track},
+    {"track-smooth", 24, "tracking 4 dots along a smooth path, 640×480 (float)", run_track_smooth},  // 4 cycles
+    {"detect", 4, "dot detection, 640×480, whole frame, Otsu threshold (float)",
+     [](long k) { return run_detect(k, vision::ThresholdMode::otsu); }},
+    {"detect-local", 4, "dot detection, 640×480, whole frame, local threshold (float)",
+     [](long k) { return run_detect(k, vision::ThresholdMode::local); }},
+};
+static_assert(24 % kSmoothCycle == 0, "track-smooth's K visits each step of its cycle equally");
+
+void usage(const char* program) {
+  std::fprintf(stderr, "usage: %s STAGE K   runs STAGE K times (see the header of stage_workload.cpp)\n", program);
+  std::fprintf(stderr, "       %s --list    one line per stage: name, K for scripts/bbb-estimate, label (tabs)\n",
+               program);
+  std::fprintf(stderr, "stages:");
+  for (const Stage& s : kStages) std::fprintf(stderr, " %s", s.name);
+  std::fprintf(stderr, " none\n");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc == 2 && std::strcmp(argv[1], "--list") == 0) {
+    for (const Stage& s : kStages) std::printf("%s\t%ld\t%s\n", s.name, s.estimate_k, s.label);
+    return 0;
+  }
+  if (argc == 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0)) {
+    usage(argv[0]);
+    return 0;
+  }
   if (argc != 3) {
-    std::fprintf(stderr, "usage: %s STAGE K   (see the header of stage_workload.cpp)\n", argv[0]);
+    usage(argv[0]);
     return 2;
   }
   const std::string stage = argv[1];
@@ -183,17 +228,14 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "K must be a count >= 0\n");
     return 2;
   }
-  int rc = 2;
-  if (stage == "step-desired-joint") rc = run_step(k, InteractionModel::desired, Inversion::joint);
-  else if (stage == "step-current-joint") rc = run_step(k, InteractionModel::current, Inversion::joint);
-  else if (stage == "step-current-factored") rc = run_step(k, InteractionModel::current, Inversion::factored);
-  else if (stage == "detect") rc = run_detect(k, vision::ThresholdMode::otsu);
-  else if (stage == "detect-local") rc = run_detect(k, vision::ThresholdMode::local);
-  else if (stage == "track") rc = run_track(k);
-  else if (stage == "track-smooth") rc = run_track_smooth(k);
-  else if (stage == "encode") rc = run_encode(k);
-  else if (stage == "none") rc = 0;
-  else std::fprintf(stderr, "unknown stage %s\n", stage.c_str());
-  if (rc == 1) std::fprintf(stderr, "%s: a run of the stage failed\n", stage.c_str());
-  return rc;
+  if (stage == "none") return 0;
+  for (const Stage& s : kStages) {
+    if (stage != s.name) continue;
+    const int rc = s.run(k);
+    if (rc == 1) std::fprintf(stderr, "%s: a run of the stage failed\n", s.name);
+    return rc;
+  }
+  std::fprintf(stderr, "unknown stage %s\n", stage.c_str());
+  usage(argv[0]);
+  return 2;
 }

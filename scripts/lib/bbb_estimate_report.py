@@ -32,16 +32,15 @@ VFP_CYCLES = {
     "cvt.f32": (5, 9), "cvt.f64": (5, 9),
     "copy.f32": (4, 4), "copy.f64": (4, 4),
 }
-LABELS = {
-    "step-desired-joint": "control step, desired L(s*, Z*), joint (float)",
-    "step-current-joint": "control step, current L(s, Z), joint (float)",
-    "step-current-factored": "control step, current L(s, Z), factored (float)",
-    "detect": "dot detection, 640×480, whole frame, Otsu threshold (float)",
-    "detect-local": "dot detection, 640×480, whole frame, local threshold (float)",
-    "track": "tracking 4 dots, 640×480 (float)",
-    "track-smooth": "tracking 4 dots along a smooth path, 640×480 (float)",
-    "encode": "protocol encode, one wheel command",
-}
+
+
+def labels(out):
+    """Each stage's row label, from stages.tsv (`ibvs_stage_workload --list`: name, K, label)."""
+    path = os.path.join(out, "stages.tsv")
+    if not os.path.exists(path):
+        return {}
+    with open(path, encoding="utf-8") as f:
+        return {name: label for name, _, label in (line.rstrip("\n").split("\t", 2) for line in f if line.strip())}
 
 
 def per_run(entry):
@@ -63,6 +62,7 @@ def fmt_time(s):
 def main():
     out = sys.argv[1]
     counts = json.load(open(os.path.join(out, "counts.json")))
+    label = labels(out)
     print("| stage | instructions per run | scalar VFP arithmetic | VFP→core transfers | "
           "estimated time on the board | share of 33.3 ms |")
     print("|---|---:|---:|---:|---:|---:|")
@@ -73,7 +73,7 @@ def main():
         lo = CPI_LOW * ordinary + TO_CORE_LOW * to_core + sum(n * VFP_CYCLES[k][0] for k, n in vfp.items())
         hi = CPI_HIGH * ordinary + TO_CORE_HIGH * to_core + sum(n * VFP_CYCLES[k][1] for k, n in vfp.items())
         t_lo, t_hi = lo / CPU_HZ, hi / CPU_HZ
-        print(f"| {LABELS.get(stage, stage)} | {total:,.0f} | {n_vfp:,.0f} | {to_core:,.0f} | "
+        print(f"| {label.get(stage, stage)} | {total:,.0f} | {n_vfp:,.0f} | {to_core:,.0f} | "
               f"{fmt_time(t_lo)} – {fmt_time(t_hi)} | {100 * t_lo / FRAME_S:.3g} – {100 * t_hi / FRAME_S:.3g} % |")
     print()
     print("Scalar VFP instructions per run, by kind:")
