@@ -1,7 +1,7 @@
 // Whether two of N image points are closer than a distance: the coincident-point test of
 // check_features (feature_check.hpp). All pairs for few points, tested a vector of pairs at a
-// time (SSE2, NEON for float), a spatial hash (O(N) expected) for many; every form gives the same
-// answer for every input, the plain all-pairs loop's.
+// time (SSE2, 32-bit ARM NEON for float), a spatial hash (O(N) expected) for many; every form
+// gives the same answer for every input, the plain all-pairs loop's.
 #pragma once
 
 #include <algorithm>
@@ -46,10 +46,14 @@ bool any_pair_closer_by_all_pairs(const PointCoordinates<S, N>& p, S min_separat
 
 namespace detail {
 
-/// 128-bit vectors of S for any_pair_closer_by_shifts: SSE2 (float and double) or NEON (float;
-/// ARMv7 NEON has no double lanes). Undefined where there is none: the plain loop is used.
+/// 128-bit vectors of S for any_pair_closer_by_shifts: SSE2 (float and double) or 32-bit ARM's
+/// NEON (float; it has no double lanes). Undefined where there is none: the plain loop is used.
+/// None either where the compiler may fuse a multiply and an add (x86 FMA, ARM VFPv4 and AArch64:
+/// GCC and clang contract by default): the plain loop's d² could then be rounded once where the
+/// vector form rounds twice, or the other way, and the verdicts would differ.
 template <class S> struct PairLanes;
 
+#if !defined(__FMA__) && !defined(__ARM_FEATURE_FMA)
 #if defined(__SSE2__)
 template <> struct PairLanes<double> {
   using V = __m128d;
@@ -97,7 +101,7 @@ template <> struct PairLanes<float> {
   static Mask either(Mask a, Mask b) { return _mm_or_ps(a, b); }
   static bool any(Mask m) { return _mm_movemask_ps(m) != 0; }
 };
-#elif defined(__ARM_NEON)
+#elif defined(__ARM_NEON) && !defined(__aarch64__)
 template <> struct PairLanes<float> {
   using V = float32x4_t;
   using Mask = uint32x4_t;
@@ -121,6 +125,7 @@ template <> struct PairLanes<float> {
   }
 };
 #endif
+#endif  // no fused multiply-add
 
 /// Whether PairLanes<S> exists and N points fill whole vectors of it.
 template <class S, int N>
@@ -136,9 +141,10 @@ constexpr bool pairs_in_lanes = [] {
 /// k = 1 … N/2 (for k = N/2 only the first N/2 points, or all when N/2 points are not whole
 /// vectors: a pair met twice changes nothing). The shifted points are the coordinate vectors
 /// rotated across lanes, in registers. Each pair's d² is computed by the plain loop's operations
-/// (the sign of dx, dy aside), so the verdict is the same for every input, non-finite ones
-/// included (a NaN d² compares false in both). NEON flushes subnormals to zero, which can move a
-/// d² across a min_separation² below 2^−100 (PairLanes::smallest_limit); those go to the plain loop.
+/// (the sign of dx, dy aside: exact in the default rounding to nearest), so the verdict is the
+/// same for every input, non-finite ones included (a NaN d² compares false in both). 32-bit
+/// NEON flushes subnormals to zero, which can move a d² across a min_separation² below 2^−100
+/// (PairLanes::smallest_limit); those go to the plain loop.
 template <class S, int N>
 bool any_pair_closer_by_shifts(const PointCoordinates<S, N>& p, S min_separation) noexcept {
   const S min_d2 = min_separation * min_separation;

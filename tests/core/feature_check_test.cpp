@@ -236,6 +236,49 @@ TYPED_TEST(FeatureCheck, ShiftsGiveTheAllPairsAnswer) {
   }
 }
 
+/// Every pair on its own: N points far apart but for one pair 0.5 apart, for every pair. The
+/// vector form finds each (a lane left out, a wrong rotation or a shift skipped misses some) and,
+/// with a separation below 0.5, none (a point compared with itself would be d² = 0).
+template <class S, int N> void expect_every_pair_found() {
+  for (int i = 0; i < N; ++i)
+    for (int j = i + 1; j < N; ++j) {
+      PointCoordinates<S, N> p;
+      for (int k = 0; k < N; ++k) {
+        p.xs[k] = S(100 * k);
+        p.ys[k] = S(-37 * k);
+      }
+      p.xs[j] = p.xs[i];
+      p.ys[j] = p.ys[i] + S(0.5);
+      EXPECT_TRUE((any_pair_closer_by_shifts<S, N>(p, S(1)))) << "N = " << N << ", pair " << i << ", " << j;
+      EXPECT_FALSE((any_pair_closer_by_shifts<S, N>(p, S(0.4)))) << "N = " << N << ", pair " << i << ", " << j;
+    }
+}
+
+TYPED_TEST(FeatureCheck, ShiftsFindEveryPairAndNoPointItself) {
+  using S = TypeParam;
+  expect_every_pair_found<S, 2>();
+  expect_every_pair_found<S, 3>();
+  expect_every_pair_found<S, 4>();
+  expect_every_pair_found<S, 6>();
+  expect_every_pair_found<S, 8>();
+  expect_every_pair_found<S, 12>();
+  expect_every_pair_found<S, 16>();
+  expect_every_pair_found<S, 20>();
+  expect_every_pair_found<S, 32>();
+  expect_every_pair_found<S, 64>();
+}
+
+// A pair whose d² is within a flushed subnormal of a separation² of ~2^−104 (found by a review's
+// differential under qemu-arm): 32-bit NEON would call it closer without the plain loop below
+// 2^−100 (PairLanes<float>::smallest_limit); SSE2 computes it as the plain loop does.
+TEST(FeatureCheckFloat, ShiftsKeepTheVerdictWhereNeonWouldFlushASubnormal) {
+  const PointCoordinates<float, 4> p{{0x1.042d96p-52f, 0x1.dd3d98p-69f, 1.0f, -1.0f},
+                                     {0x1.67e93ep-64f, -0x1.6e9784p-66f, 1.0f, 1.0f}};
+  const float separation = 0x1.042caap-52f;
+  ASSERT_FALSE((any_pair_closer_by_all_pairs<float, 4>(p, separation)));
+  EXPECT_FALSE((any_pair_closer_by_shifts<float, 4>(p, separation)));
+}
+
 /// Two points at exactly d² = min_d2 are apart, one ulp closer they are one point; the rest of
 /// the N points far away. Placed at every border offset of the grid's cell.
 template <class S, int N> void expect_boundary_pair_verdicts() {
