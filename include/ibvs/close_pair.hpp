@@ -50,10 +50,11 @@ namespace detail {
 /// NEON (float; it has no double lanes). Undefined where there is none: the plain loop is used.
 /// None either where the compiler may fuse a multiply and an add (x86 FMA, ARM VFPv4 and AArch64:
 /// GCC and clang contract by default): the plain loop's d² could then be rounded once where the
-/// vector form rounds twice, or the other way, and the verdicts would differ.
+/// vector form rounds twice, or the other way, and the verdicts would differ. Nor where scalar
+/// arithmetic is wider than its type (FLT_EVAL_METHOD ≠ 0: 32-bit x86 on the x87).
 template <class S> struct PairLanes;
 
-#if !defined(__FMA__) && !defined(__ARM_FEATURE_FMA)
+#if !defined(__FMA__) && !defined(__ARM_FEATURE_FMA) && (!defined(__FLT_EVAL_METHOD__) || __FLT_EVAL_METHOD__ == 0)
 #if defined(__SSE2__)
 template <> struct PairLanes<double> {
   using V = __m128d;
@@ -125,7 +126,7 @@ template <> struct PairLanes<float> {
   }
 };
 #endif
-#endif  // no fused multiply-add
+#endif  // no fused multiply-add, no wider scalar arithmetic
 
 /// Whether PairLanes<S> exists and N points fill whole vectors of it.
 template <class S, int N>
