@@ -189,13 +189,12 @@ constexpr Stage kStages[] = {
      [](long k) { return run_step(k, InteractionModel::current, Inversion::factored); }},
     {"encode", 1000, "protocol encode, one wheel command", run_encode},
     {"track", 20, "tracking 4 dots, 640×480 (float)", run_track},
-    {"track-smooth", 24, "tracking 4 dots along a smooth path, 640×480 (float)", run_track_smooth},  // 4 cycles
+    {"track-smooth", 4 * kSmoothCycle, "tracking 4 dots along a smooth path, 640×480 (float)", run_track_smooth},
     {"detect", 4, "dot detection, 640×480, whole frame, Otsu threshold (float)",
      [](long k) { return run_detect(k, vision::ThresholdMode::otsu); }},
     {"detect-local", 4, "dot detection, 640×480, whole frame, local threshold (float)",
      [](long k) { return run_detect(k, vision::ThresholdMode::local); }},
 };
-static_assert(24 % kSmoothCycle == 0, "track-smooth's K visits each step of its cycle equally");
 
 void usage(const char* program) {
   std::fprintf(stderr, "usage: %s STAGE K   runs STAGE K times (see the header of stage_workload.cpp)\n", program);
