@@ -28,6 +28,7 @@
 #include <Eigen/Geometry>
 
 #include "ibvs/hal/protocol.hpp"
+#include "ibvs/loop/loop_scalar.hpp"
 #include "ibvs/ibvs.hpp"
 #include "ibvs/sim/dot_renderer.hpp"
 #include "ibvs/vision/blob_detector.hpp"

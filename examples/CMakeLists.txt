@@ -7,7 +7,7 @@ add_executable(ibvs_quickstart quickstart.cpp)
 target_link_libraries(ibvs_quickstart PRIVATE ibvs::ibvs ibvs_warnings)
 
 # Larger programs live in their own folders.
-foreach(program paper_sim servo tools)
+foreach(program paper_sim tools)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${program}/CMakeLists.txt)
     add_subdirectory(${program})
   endif()

@@ -15,20 +15,22 @@ target_compile_options(ibvs_test_support PUBLIC
 target_link_libraries(ibvs_test_support PUBLIC ibvs::ibvs ibvs_warnings GTest::gtest GTest::gtest_main rapidcheck)
 
 # ibvs_add_test_binary(name sources...): a GoogleTest binary whose tests ctest lists one by one,
-# labelled with its area (the folder's name: core, sim, vision, hal) so that `ctest -L core` works.
+# labelled with its area (the folder's name: core, sim, vision, hal; or IBVS_TEST_AREA) so that `ctest -L core` works.
 # The per-test timeout only catches a hang. Under an emulator (the bbb preset runs every test in
 # qemu-arm) tests run 10-30 times slower: the closed-loop vision tests took 230-270 s each under
 # qemu-arm on the shared 2-core build machine, too close to the native 300 s.
-if(CMAKE_CROSSCOMPILING_EMULATOR)
-  set(IBVS_TEST_TIMEOUT 1200)
-else()
-  set(IBVS_TEST_TIMEOUT 300)
-endif()
-
 function(ibvs_add_test_binary name)
+  if(CMAKE_CROSSCOMPILING_EMULATOR)
+    set(IBVS_TEST_TIMEOUT 1200)
+  else()
+    set(IBVS_TEST_TIMEOUT 300)
+  endif()
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE ibvs_test_support)
   get_filename_component(area ${CMAKE_CURRENT_SOURCE_DIR} NAME)
+  if(DEFINED IBVS_TEST_AREA)
+    set(area ${IBVS_TEST_AREA})
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${IBVS_TEST_TIMEOUT} LABELS ${area})
 endfunction()
 

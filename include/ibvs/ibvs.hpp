@@ -1,6 +1,7 @@
 // The core of ibvs: everything a control loop needs, with no hardware and no OS dependency.
 #pragma once
 
+#include "ibvs/angle.hpp"
 #include "ibvs/camera.hpp"
 #include "ibvs/close_pair.hpp"
 #include "ibvs/feature_check.hpp"

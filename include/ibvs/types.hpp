@@ -33,12 +33,4 @@ template <class S> using RobotJacobian = Eigen::Matrix<S, 6, 2>;
 /// A 2×2N map from a feature error to wheel speeds: the precomputed law of desired mode.
 template <class S, int N> using ControlGain = Eigen::Matrix<S, 2, 2 * N>;
 
-/// The scalar the example programs run the control loop in: float on 32-bit ARM, where NEON
-/// vectorizes float only (the BeagleBone Black's Cortex-A8), double elsewhere.
-#if defined(__arm__)
-using LoopScalar = float;
-#else
-using LoopScalar = double;
-#endif
-
 }  // namespace ibvs

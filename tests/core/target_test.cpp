@@ -3,6 +3,7 @@
 #include <type_traits>
 
 #include <ibvs/ibvs.hpp>
+#include <ibvs/loop/loop_scalar.hpp>
 
 #include "scenario.hpp"
 #include "test_support.hpp"

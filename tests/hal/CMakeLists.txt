@@ -1,17 +1,11 @@
-# Hardware layer: protocol, serial over a real pseudo-terminal, V4L2 error paths, the simulated
-# motor controller, ibvs_servo's configuration, and the whole simulated pipeline of ibvs_servo.
+# Hardware layer and the loop: protocol, serial over a real pseudo-terminal, V4L2 error paths,
+# the simulated motor controller, one servo period.
 ibvs_add_test_binary(ibvs_hal_tests
   protocol_test.cpp
   serial_test.cpp
   v4l2_test.cpp
-  servo_config_test.cpp
   servo_step_test.cpp
-  servo_pipeline_test.cpp
 )
-# ibvs_servo's configuration and command line live with the program (examples/servo).
-target_include_directories(ibvs_hal_tests PRIVATE ${PROJECT_SOURCE_DIR}/examples/servo)
-target_compile_definitions(ibvs_hal_tests PRIVATE
-  IBVS_SERVO_EXAMPLE_CONFIG="${PROJECT_SOURCE_DIR}/examples/servo/robot.ini")
 
 # libFuzzer target for the protocol decoder: clang only, opt-in (scripts/fuzz turns it on).
 option(IBVS_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)

@@ -16,7 +16,7 @@
 #include <unistd.h>
 
 #include <ibvs/hal/protocol_wheel_driver.hpp>
-#include <ibvs/hal/simulated_motor_controller.hpp>
+#include <ibvs/sim/simulated_motor_controller.hpp>
 #include <ibvs/hal/wheel_driver.hpp>
 #include <ibvs/linux/pseudo_terminal.hpp>
 #include <ibvs/linux/uart.hpp>
@@ -185,8 +185,8 @@ TYPED_TEST_SUITE(OverPty, Scalars);
 TYPED_TEST(OverPty, CommandsReachTheSimulatedMotorController) {
   using S = TypeParam;
   hal::ProtocolWheelDriver<S, UartPort> driver(this->uart);
-  hal::MotorControllerConfig<S> config;
-  hal::SimulatedMotorController<S, FdPort> mcu(this->pty.master(), config);
+  sim::MotorControllerConfig<S> config;
+  sim::SimulatedMotorController<S, FdPort> mcu(this->pty.master(), config);
 
   ASSERT_EQ(driver.send(WheelSpeeds<S>(S(2.5), S(-1.25))), IoStatus::ok);
   ASSERT_EQ(mcu.wait_for_command(0ns, kPatience), IoStatus::ok);
@@ -224,9 +224,9 @@ TYPED_TEST(OverPty, CommandsReachTheSimulatedMotorController) {
 TYPED_TEST(OverPty, TelemetryComesBackWithMeasuredSpeedsAndFlags) {
   using S = TypeParam;
   hal::ProtocolWheelDriver<S, UartPort> driver(this->uart);
-  hal::MotorControllerConfig<S> config;
+  sim::MotorControllerConfig<S> config;
   config.telemetry_period = 50ms;
-  hal::SimulatedMotorController<S, FdPort> mcu(this->pty.master(), config);
+  sim::SimulatedMotorController<S, FdPort> mcu(this->pty.master(), config);
   ASSERT_EQ(driver.send(WheelSpeeds<S>(S(3), S(1))), IoStatus::ok);
   ASSERT_EQ(mcu.wait_for_command(0ns, kPatience), IoStatus::ok);
   ASSERT_EQ(mcu.step(60ms), IoStatus::ok);  // due: sends one frame
@@ -249,8 +249,8 @@ TYPED_TEST(OverPty, TelemetryComesBackWithMeasuredSpeedsAndFlags) {
 TYPED_TEST(OverPty, TheWatchdogStopsTheWheelsWhenCommandsStop) {
   using S = TypeParam;
   hal::ProtocolWheelDriver<S, UartPort> driver(this->uart);
-  hal::MotorControllerConfig<S> config;  // 200 ms watchdog, τ = 50 ms
-  hal::SimulatedMotorController<S, FdPort> mcu(this->pty.master(), config);
+  sim::MotorControllerConfig<S> config;  // 200 ms watchdog, τ = 50 ms
+  sim::SimulatedMotorController<S, FdPort> mcu(this->pty.master(), config);
   const WheelSpeeds<S> command(S(4), S(2));
 
   // Commands every 100 ms (simulated time) for 2 s keep the wheels turning.
@@ -282,8 +282,8 @@ TYPED_TEST(OverPty, TheWatchdogStopsTheWheelsWhenCommandsStop) {
 
 TYPED_TEST(OverPty, TheWatchdogIsNotFedByDamagedFrames) {
   using S = TypeParam;
-  hal::MotorControllerConfig<S> config;
-  hal::SimulatedMotorController<S, FdPort> mcu(this->pty.master(), config);
+  sim::MotorControllerConfig<S> config;
+  sim::SimulatedMotorController<S, FdPort> mcu(this->pty.master(), config);
   p::FrameBytes good{};
   ASSERT_EQ(p::encode_wheel_command<S>(0, WheelSpeeds<S>(S(1), S(1)), good), p::FrameCheck::ok);
   ASSERT_EQ(this->uart.write(good, kPatience).status, IoStatus::ok);
@@ -316,8 +316,8 @@ TYPED_TEST(OverPty, KillingTheMotorControllerFailsTheNextSend) {
 
 TYPED_TEST(OverPty, TheMotorControllerSeesTheServoSideGo) {
   using S = TypeParam;
-  hal::MotorControllerConfig<S> config;
-  hal::SimulatedMotorController<S, FdPort> mcu(this->pty.master(), config);
+  sim::MotorControllerConfig<S> config;
+  sim::SimulatedMotorController<S, FdPort> mcu(this->pty.master(), config);
   this->pty.release_slave();
   this->uart.close();
   EXPECT_EQ(mcu.step(10ms, 100ms), IoStatus::disconnected);
@@ -326,9 +326,9 @@ TYPED_TEST(OverPty, TheMotorControllerSeesTheServoSideGo) {
 TYPED_TEST(OverPty, SendingAndReceivingAllocateNothing) {
   using S = TypeParam;
   hal::ProtocolWheelDriver<S, UartPort> driver(this->uart);
-  hal::MotorControllerConfig<S> config;
+  sim::MotorControllerConfig<S> config;
   config.telemetry_period = 10ms;
-  hal::SimulatedMotorController<S, FdPort> mcu(this->pty.master(), config);
+  sim::SimulatedMotorController<S, FdPort> mcu(this->pty.master(), config);
   std::size_t allocations = 0;
   int accepted = 0;
   {
@@ -355,11 +355,11 @@ TYPED_TEST(MotorController, WheelsFollowAFirstOrderLagAndTheRobotTheExactArc) {
   using S = TypeParam;
   MemoryLink link;
   hal::ProtocolWheelDriver<S, MemoryPort> driver(link.a);
-  hal::MotorControllerConfig<S> config;
+  sim::MotorControllerConfig<S> config;
   config.robot = {S(0.035), S(0.24)};
   config.wheel_time_constant = S(0.08);
   const Pose2<S> start{S(0.5), S(-0.2), S(0.3)};
-  hal::SimulatedMotorController<S, MemoryPort> mcu(link.b, config, start);
+  sim::SimulatedMotorController<S, MemoryPort> mcu(link.b, config, start);
 
   const S w = S(5);  // both wheels: straight ahead
   ASSERT_EQ(driver.send(WheelSpeeds<S>(w, w)), IoStatus::ok);
@@ -376,7 +376,7 @@ TYPED_TEST(MotorController, WheelsFollowAFirstOrderLagAndTheRobotTheExactArc) {
   EXPECT_NEAR(double(mcu.pose().theta), 0.3, tol);
 
   // Opposite wheels: the robot turns on the spot by (r/L)(ω_r − ω_l)·∫(lag) (eq 8).
-  hal::SimulatedMotorController<S, MemoryPort> spin(link.b, config, start);
+  sim::SimulatedMotorController<S, MemoryPort> spin(link.b, config, start);
   ASSERT_EQ(driver.send(WheelSpeeds<S>(S(2), S(-2))), IoStatus::ok);
   ASSERT_EQ(spin.step(0ns), IoStatus::ok);
   spin.advance(150ms);
@@ -390,9 +390,9 @@ TYPED_TEST(MotorController, RefusesCommandsBeyondItsMotorsAndCountsSequenceGaps)
   using S = TypeParam;
   MemoryLink link;
   hal::ProtocolWheelDriver<S, MemoryPort> driver(link.a);
-  hal::MotorControllerConfig<S> config;
+  sim::MotorControllerConfig<S> config;
   config.max_abs_speed = 10000;  // 10 rad/s motors
-  hal::SimulatedMotorController<S, MemoryPort> mcu(link.b, config);
+  sim::SimulatedMotorController<S, MemoryPort> mcu(link.b, config);
   ASSERT_EQ(driver.send(WheelSpeeds<S>(S(9), S(-9))), IoStatus::ok);
   ASSERT_EQ(mcu.step(0ns), IoStatus::ok);
   EXPECT_NEAR(double(mcu.target()(0)), 9.0, 1e-6);
@@ -411,9 +411,9 @@ TYPED_TEST(MotorController, WatchdogExpiryInsideAStepStopsTheWheelsFromThatInsta
   using S = TypeParam;
   MemoryLink link;
   hal::ProtocolWheelDriver<S, MemoryPort> driver(link.a);
-  hal::MotorControllerConfig<S> config;
+  sim::MotorControllerConfig<S> config;
   config.wheel_time_constant = S(0);  // no lag: the wheels jump to their target
-  hal::SimulatedMotorController<S, MemoryPort> mcu(link.b, config);
+  sim::SimulatedMotorController<S, MemoryPort> mcu(link.b, config);
   ASSERT_EQ(driver.send(WheelSpeeds<S>(S(10), S(10))), IoStatus::ok);
   ASSERT_EQ(mcu.step(0ns), IoStatus::ok);
   mcu.advance(1s);  // one long step: the robot drove 200 ms at 10 rad/s, then stood
@@ -421,7 +421,7 @@ TYPED_TEST(MotorController, WatchdogExpiryInsideAStepStopsTheWheelsFromThatInsta
   EXPECT_NEAR(double(mcu.pose().x), 0.03 * 10.0 * 0.2, 1e-5);
   EXPECT_EQ(mcu.wheel_speeds(), WheelSpeeds<S>::Zero());
   // Without any command the watchdog also trips 200 ms after start.
-  hal::SimulatedMotorController<S, MemoryPort> idle(link.b, config);
+  sim::SimulatedMotorController<S, MemoryPort> idle(link.b, config);
   idle.advance(200ms);
   EXPECT_FALSE(idle.watchdog_tripped());
   idle.advance(201ms);

@@ -11,8 +11,8 @@
 
 #include <ibvs/camera.hpp>
 #include <ibvs/hal/protocol_wheel_driver.hpp>
-#include <ibvs/hal/servo_step.hpp>
-#include <ibvs/hal/simulated_motor_controller.hpp>
+#include <ibvs/loop/servo_step.hpp>
+#include <ibvs/sim/simulated_motor_controller.hpp>
 
 #include "allocation_counter.hpp"
 #include "memory_port.hpp"
@@ -23,16 +23,16 @@ namespace {
 
 using namespace std::chrono_literals;
 using hal::IoStatus;
-using hal::StepOutcome;
+using loop::StepOutcome;
 
 /// Gives frames or fails as scripted; frame.sequence is the step number.
 struct ScriptedCamera {
   std::vector<IoStatus> script;
   std::array<std::uint8_t, 16> pixels{};
   std::uint32_t step = 0;
-  IoStatus next_frame(std::chrono::nanoseconds, hal::GrayFrame& frame) {
+  IoStatus next_frame(std::chrono::nanoseconds, hal::CameraFrame& frame) {
     const IoStatus s = step < script.size() ? script[step] : IoStatus::timeout;
-    frame = {pixels.data(), 4, 4, 4, std::chrono::milliseconds(33) * step, step};
+    frame = {vision::GrayImageView(pixels.data(), 4, 4), std::chrono::milliseconds(33) * step, step};
     ++step;
     return s;
   }
@@ -42,7 +42,7 @@ struct ScriptedCamera {
 template <class S> struct ScriptedDots {
   std::vector<Features<S, 4>> features;
   std::vector<bool> visible;
-  bool operator()(const hal::GrayFrame& frame, Features<S, 4>& s) {
+  bool operator()(const hal::CameraFrame& frame, Features<S, 4>& s) {
     if (frame.sequence >= visible.size() || !visible[frame.sequence]) return false;
     s = features[frame.sequence];
     return true;
@@ -50,12 +50,12 @@ template <class S> struct ScriptedDots {
 };
 
 static_assert(hal::FrameSource<ScriptedCamera>);
-static_assert(hal::FeatureExtractor<ScriptedDots<float>, float, 4>);
-static_assert(!hal::FeatureExtractor<ScriptedDots<float>, double, 4>);
-static_assert(hal::ServoLaw<IbvsLaw<double, 4>>);
-static_assert(hal::WheelDriver<hal::NoWheelsf>);
+static_assert(loop::FeatureExtractor<ScriptedDots<float>, float, 4>);
+static_assert(!loop::FeatureExtractor<ScriptedDots<float>, double, 4>);
+static_assert(loop::ServoLaw<IbvsLaw<double, 4>>);
+static_assert(hal::WheelDriver<loop::NoWheelsf>);
 static_assert(std::is_same_v<hal::ProtocolWheelDriverd<MemoryPort>, hal::ProtocolWheelDriver<double, MemoryPort>>);
-static_assert(std::is_same_v<hal::SimulatedMotorControllerf<MemoryPort>::Config, hal::MotorControllerConfigf>);
+static_assert(std::is_same_v<sim::SimulatedMotorControllerf<MemoryPort>::Config, sim::MotorControllerConfigf>);
 
 template <class S> struct Setup {
   Intrinsics<S> camera{S(600), S(600), S(320), S(240)};
@@ -86,8 +86,8 @@ TYPED_TEST(ServoStep, StopsInTheSamePeriodWhenDotsCameraOrLawFail) {
   ASSERT_EQ(setup.law.configuration_problem(), Status::ok);
   MemoryLink link;
   hal::ProtocolWheelDriver<S, MemoryPort> driver(link.a);
-  hal::MotorControllerConfig<S> mcu_config;
-  hal::SimulatedMotorController<S, MemoryPort> mcu(link.b, mcu_config);
+  sim::MotorControllerConfig<S> mcu_config;
+  sim::SimulatedMotorController<S, MemoryPort> mcu(link.b, mcu_config);
 
   Features<S, 4> nan = setup.seen();
   nan(3) = std::numeric_limits<S>::quiet_NaN();
@@ -95,13 +95,13 @@ TYPED_TEST(ServoStep, StopsInTheSamePeriodWhenDotsCameraOrLawFail) {
   ScriptedDots<S> dots{{setup.seen(), setup.seen(), setup.seen(), setup.seen(), nan, setup.seen()},
                        {true, false, true, true, true, true}};
   auto period = [&](int k) {
-    const auto r = hal::servo_step(camera, dots, setup.law, driver, 100ms);
+    const auto r = loop::servo_step(camera, dots, setup.law, driver, 100ms);
     EXPECT_EQ(mcu.step(k * 33ms), IoStatus::ok);
     return r;
   };
 
   auto r = period(0);
-  ASSERT_EQ(r.outcome, StepOutcome::driving) << hal::to_string(r.outcome);
+  ASSERT_EQ(r.outcome, StepOutcome::driving) << loop::to_string(r.outcome);
   EXPECT_TRUE(r.command.ok());
   EXPECT_GT(r.command.wheels.norm(), S(0));
   EXPECT_FALSE(mcu.stopped());
@@ -148,13 +148,13 @@ TYPED_TEST(ServoStep, ADryRunDrivesNothingAndAllocatesNothing) {
     dots.features.push_back(setup.seen());
     dots.visible.push_back(k % 7 != 6);
   }
-  hal::NoWheels<S> wheels;
+  loop::NoWheels<S> wheels;
   std::size_t allocations = 0;
   int driving = 0;
   {
     AllocationCounter counter;
     for (int k = 0; k < 100; ++k)
-      driving += hal::servo_step(camera, dots, setup.law, wheels, 10ms).outcome == StepOutcome::driving ? 1 : 0;
+      driving += loop::servo_step(camera, dots, setup.law, wheels, 10ms).outcome == StepOutcome::driving ? 1 : 0;
     allocations = counter.count();
   }
   EXPECT_EQ(allocations, 0u);

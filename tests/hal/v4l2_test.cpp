@@ -23,27 +23,27 @@ using linux_hal::V4l2Camera;
 
 static_assert(hal::FrameSource<V4l2Camera>);
 
-/// Any type with next_frame(timeout, GrayFrame&) → IoStatus is a frame source: here, one still
+/// Any type with next_frame(timeout, CameraFrame&) → IoStatus is a frame source: here, one still
 /// image, then silence.
 struct StillImage {
   std::array<std::uint8_t, 12> pixels{};
   bool given = false;
-  IoStatus next_frame(std::chrono::nanoseconds, hal::GrayFrame& frame) {
+  IoStatus next_frame(std::chrono::nanoseconds, hal::CameraFrame& frame) {
     if (given) return IoStatus::timeout;
     given = true;
-    frame = {pixels.data(), 4, 3, 4, std::chrono::nanoseconds(5), 1};
+    frame = {vision::GrayImageView(pixels.data(), 4, 3), std::chrono::nanoseconds(5), 1};
     return IoStatus::ok;
   }
 };
 struct NotASource {
-  bool next_frame(hal::GrayFrame&) { return true; }
+  bool next_frame(hal::CameraFrame&) { return true; }
 };
 static_assert(hal::FrameSource<StillImage>);
 static_assert(!hal::FrameSource<NotASource>);
 
 template <hal::FrameSource Source> int frames_until_silence(Source& source) {
   int n = 0;
-  hal::GrayFrame frame;
+  hal::CameraFrame frame;
   while (source.next_frame(std::chrono::milliseconds(1), frame) == IoStatus::ok) ++n;
   return n;
 }
@@ -51,10 +51,10 @@ template <hal::FrameSource Source> int frames_until_silence(Source& source) {
 TEST(FrameSource, AnyTypeWithTheCallPlugsIn) {
   StillImage still;
   still.pixels[5] = 77;
-  hal::GrayFrame frame;
+  hal::CameraFrame frame;
   ASSERT_EQ(still.next_frame(0ms, frame), IoStatus::ok);
-  EXPECT_EQ(frame.at(1, 1), 77);
-  EXPECT_FALSE(frame.empty());
+  EXPECT_EQ(frame.image.at(1, 1), 77);
+  EXPECT_TRUE(frame.image.valid());
   StillImage fresh;
   EXPECT_EQ(frames_until_silence(fresh), 1);
 }
@@ -92,9 +92,9 @@ TEST(V4l2Camera, ASizeOfZeroIsRefusedBeforeTouchingTheDevice) {
 
 TEST(V4l2Camera, AClosedCameraGivesNoFrame) {
   V4l2Camera camera;
-  hal::GrayFrame frame;
+  hal::CameraFrame frame;
   EXPECT_EQ(camera.next_frame(10ms, frame), IoStatus::not_open);
-  EXPECT_TRUE(frame.empty());
+  EXPECT_FALSE(frame.image.valid());
   camera.stop();  // harmless when nothing is open
   camera.stop();
 }

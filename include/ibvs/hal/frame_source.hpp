@@ -4,7 +4,7 @@
 #include <chrono>
 #include <concepts>
 
-#include "ibvs/hal/gray_frame.hpp"
+#include "ibvs/hal/camera_frame.hpp"
 #include "ibvs/hal/io_status.hpp"
 
 namespace ibvs::hal {
@@ -14,7 +14,7 @@ namespace ibvs::hal {
 /// loop must stop the robot (timeout: the camera went silent; disconnected: it was unplugged).
 /// Implementations: linux::V4l2Camera, and the simulator's camera.
 template <class F>
-concept FrameSource = requires(F& source, std::chrono::nanoseconds timeout, GrayFrame& frame) {
+concept FrameSource = requires(F& source, std::chrono::nanoseconds timeout, CameraFrame& frame) {
   { source.next_frame(timeout, frame) } -> std::same_as<IoStatus>;
 };
 

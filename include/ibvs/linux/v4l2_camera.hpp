@@ -22,7 +22,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "ibvs/hal/gray_frame.hpp"
+#include "ibvs/hal/camera_frame.hpp"
 #include "ibvs/hal/io_status.hpp"
 #include "ibvs/linux/fd.hpp"
 
@@ -165,7 +165,7 @@ class V4l2Camera {
 
   /// Gives the buffer of the previous frame back to the driver, then waits at most `timeout`
   /// for the next one. Allocates nothing.
-  IoStatus next_frame(std::chrono::nanoseconds timeout, hal::GrayFrame& frame) {
+  IoStatus next_frame(std::chrono::nanoseconds timeout, hal::CameraFrame& frame) {
     if (!streaming_) return IoStatus::not_open;
     if (held_ >= 0) {
       v4l2_buffer buf{};
@@ -196,14 +196,10 @@ class V4l2Camera {
       const std::uint8_t* pixels = buffers_[buf.index].data;
       if (pixel_format_ == V4L2_PIX_FMT_YUYV) {
         yuyv_to_gray(pixels, std::ptrdiff_t(stride_), width_, height_, gray_.data());
-        frame.data = gray_.data();
-        frame.stride = width_;
+        frame.image = vision::GrayImageView(gray_.data(), width_, height_);
       } else {
-        frame.data = pixels;
-        frame.stride = std::ptrdiff_t(stride_);
+        frame.image = vision::GrayImageView(pixels, width_, height_, std::ptrdiff_t(stride_));
       }
-      frame.width = width_;
-      frame.height = height_;
       frame.timestamp = std::chrono::seconds(buf.timestamp.tv_sec) + std::chrono::microseconds(buf.timestamp.tv_usec);
       frame.sequence = buf.sequence;
       return IoStatus::ok;

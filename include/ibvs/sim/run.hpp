@@ -6,17 +6,10 @@
 #include <numbers>
 #include <vector>
 
+#include "ibvs/angle.hpp"
 #include "ibvs/sim/simulation.hpp"
 
 namespace ibvs::sim {
-
-/// θ wrapped to (−π, π].
-template <class S> S wrap_angle(S a) {
-  const S two_pi = S(2) * std::numbers::pi_v<S>;
-  a = std::fmod(a + std::numbers::pi_v<S>, two_pi);
-  if (a < S(0)) a += two_pi;
-  return a - std::numbers::pi_v<S>;
-}
 
 /// The pose error expressed in the goal's frame: along (forward), lateral (left) and heading.
 template <class S> struct PoseError {

@@ -20,7 +20,7 @@
 #include <Eigen/Core>
 
 #include "ibvs/camera.hpp"
-#include "ibvs/hal/gray_frame.hpp"
+#include "ibvs/hal/camera_frame.hpp"
 #include "ibvs/hal/io_status.hpp"
 #include "ibvs/kinematics.hpp"
 #include "ibvs/sim/dot_renderer.hpp"
@@ -69,7 +69,7 @@ class SimulatedCamera {
         image_(options.width, options.height), renderer_(options.render, options.seed), drops_(options.seed ^ 0x9e3779b9u) {}
 
   /// The next frame that is not dropped, if it comes within `timeout` of the last one.
-  hal::IoStatus next_frame(ns timeout, hal::GrayFrame& frame) {
+  hal::IoStatus next_frame(ns timeout, hal::CameraFrame& frame) {
     ns waited{0};
     for (;;) {
       ++index_;
@@ -90,8 +90,7 @@ class SimulatedCamera {
     const RenderStatus r = renderer_.render(image_.mutable_view(), K_, camera_pose_in_world(pose, mount_),
                                             target_.normal, discs, truth_);
     if (r != RenderStatus::ok) return hal::IoStatus::invalid_argument;
-    const vision::GrayImageView v = image_.view();
-    frame = {v.data(), v.width(), v.height(), v.stride(), t, std::uint32_t(index_)};
+    frame = {image_.view(), t, std::uint32_t(index_)};
     last_pose_ = pose;
     return hal::IoStatus::ok;
   }

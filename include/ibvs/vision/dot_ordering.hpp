@@ -11,6 +11,7 @@
 #include <complex>
 #include <cstddef>
 
+#include "ibvs/angle.hpp"
 #include "ibvs/types.hpp"
 
 namespace ibvs::vision {
@@ -90,12 +91,6 @@ std::array<int, N> order_by_angle(const std::array<Vec2<S>, N>& points, const st
   std::array<int, N> ip{}, id{};
   angles(points, ap, ip);
   angles(desired, ad, id);
-  const auto wrap = [](S x) {
-    const S two_pi = S(2 * M_PI);
-    x = std::fmod(x + S(M_PI), two_pi);
-    if (x < 0) x += two_pi;
-    return x - S(M_PI);
-  };
   std::size_t best_shift = 0;
   S best_cost = S(1e30);
   for (std::size_t k = 0; k < N; ++k) {
@@ -103,15 +98,19 @@ std::array<int, N> order_by_angle(const std::array<Vec2<S>, N>& points, const st
     S sx = 0, sy = 0;
     for (std::size_t j = 0; j < N; ++j) {
       const S d = ap[std::size_t(ip[(j + k) % N])] - ad[std::size_t(id[j])];
-      sx += std::cos(d), sy += std::sin(d);
+      sx += std::cos(d);
+      sy += std::sin(d);
     }
     const S rot = std::atan2(sy, sx);
     S cost = S(N) * rot * rot;
     for (std::size_t j = 0; j < N; ++j) {
-      const S d = wrap(ap[std::size_t(ip[(j + k) % N])] - ad[std::size_t(id[j])] - rot);
+      const S d = wrap_angle<S>(ap[std::size_t(ip[(j + k) % N])] - ad[std::size_t(id[j])] - rot);
       cost += d * d;
     }
-    if (cost < best_cost) best_cost = cost, best_shift = k;
+    if (cost < best_cost) {
+      best_cost = cost;
+      best_shift = k;
+    }
   }
   std::array<int, N> order{};
   for (std::size_t j = 0; j < N; ++j) order[std::size_t(id[j])] = ip[(j + best_shift) % N];

@@ -1,4 +1,4 @@
-// The vision module's dot tracker as the servo loop's feature extractor (hal::FeatureExtractor):
+// The vision module's dot tracker as the servo loop's feature extractor (loop::FeatureExtractor):
 // frame → tracked dot centres [pixel] → normalized features s (eq 20-21, 45). Until the dots are
 // found it detects them in the whole frame and orders them like the desired features; once
 // tracked, a frame in which any dot is lost gives no features (the loop stops the robot), and when
@@ -9,12 +9,12 @@
 #include <cstddef>
 
 #include "ibvs/camera.hpp"
-#include "ibvs/hal/gray_frame.hpp"
+#include "ibvs/hal/camera_frame.hpp"
 #include "ibvs/types.hpp"
 #include "ibvs/vision/dot_tracker.hpp"
 #include "ibvs/vision/gray_image.hpp"
 
-namespace ibvs::hal {
+namespace ibvs::loop {
 
 template <class S, int N> class TrackedFeatures {
   static constexpr std::size_t M = static_cast<std::size_t>(N);
@@ -29,8 +29,8 @@ template <class S, int N> class TrackedFeatures {
   }
 
   /// True with `s` filled when all N dots were measured in `frame`. Allocates nothing.
-  bool operator()(const GrayFrame& frame, Features<S, N>& s) {
-    const vision::GrayImageView image(frame.data, frame.width, frame.height, frame.stride);
+  bool operator()(const hal::CameraFrame& frame, Features<S, N>& s) {
+    const vision::GrayImageView& image = frame.image;
     if (!tracker_.initialised() || lost_frames_ >= reacquire_after_) {
       last_init_ = tracker_.initialise(image, desired_);
       if (last_init_ != vision::InitStatus::ok) {
@@ -69,4 +69,4 @@ template <class S, int N> class TrackedFeatures {
 template <int N> using TrackedFeaturesf = TrackedFeatures<float, N>;
 template <int N> using TrackedFeaturesd = TrackedFeatures<double, N>;
 
-}  // namespace ibvs::hal
+}  // namespace ibvs::loop

@@ -20,8 +20,9 @@
 #include <sys/mman.h>
 
 #include <ibvs/hal/protocol_wheel_driver.hpp>
-#include <ibvs/hal/servo_step.hpp>
-#include <ibvs/hal/tracked_features.hpp>
+#include <ibvs/loop/loop_scalar.hpp>
+#include <ibvs/loop/servo_step.hpp>
+#include <ibvs/loop/tracked_features.hpp>
 #include <ibvs/ibvs_law.hpp>
 #include <ibvs/linux/uart.hpp>
 #include <ibvs/linux/v4l2_camera.hpp>
@@ -90,10 +91,10 @@ Features<S, kDots> canonical_order(const ServoConfig& c) {
 /// --teach: the first frame in which four dots are found becomes the target, written into the
 /// configuration file in place.
 template <class Source> int teach(Source& camera, const ServoConfig& c, const std::string& config_path) {
-  hal::TrackedFeatures<S, kDots> dots(c.intrinsics.cast<S>(), canonical_order(c), c.width, c.height);
+  loop::TrackedFeatures<S, kDots> dots(c.intrinsics.cast<S>(), canonical_order(c), c.width, c.height);
   const auto timeout = nanoseconds_from_seconds(c.camera_timeout);
   for (int attempt = 0; attempt < 60; ++attempt) {  // about two seconds: auto exposure settles
-    hal::GrayFrame frame;
+    hal::CameraFrame frame;
     const IoStatus s = camera.next_frame(timeout, frame);
     if (s == IoStatus::disconnected) return fail("camera", s, "");
     if (s != IoStatus::ok) continue;
@@ -150,7 +151,7 @@ int servo(Source& camera, Driver& wheels, const ServoConfig& c, const CliOptions
                         c.target_depths.cast<S>(), c.law_options().cast<S>());
   const Intrinsics<S> K = c.intrinsics.cast<S>();
   const Features<S, kDots> s_star = K.normalized_features<kDots>(c.target_pixels.cast<S>());
-  hal::TrackedFeatures<S, kDots> dots(K, c.target_pixels.cast<S>(), c.width, c.height);
+  loop::TrackedFeatures<S, kDots> dots(K, c.target_pixels.cast<S>(), c.width, c.height);
 
   LoopOptions lo;
   lo.camera_timeout = nanoseconds_from_seconds(c.camera_timeout);
@@ -167,11 +168,11 @@ int servo(Source& camera, Driver& wheels, const ServoConfig& c, const CliOptions
   }
   double next_status = 0;
   long frames_at_status = 0;
-  auto observe = [&](const hal::StepReport<S, kDots>& r, const LoopTick& t) {
+  auto observe = [&](const loop::StepReport<S, kDots>& r, const LoopTick& t) {
     const Features<S, kDots> px = dots.pixels();
     if (log) {
       std::fprintf(log, "%.4f,%u,%s,%s,%s,%s,%.4f,%s,%.5f,%.5f,%d", t.time, unsigned(r.frame.sequence),
-                   hal::to_string(r.outcome), hal::to_string(r.camera), hal::to_string(r.link),
+                   loop::to_string(r.outcome), hal::to_string(r.camera), hal::to_string(r.link),
                    ibvs::to_string(r.law_status), t.rms_px, ibvs::to_string(t.convergence), double(r.command.wheels(0)),
                    double(r.command.wheels(1)), int(r.command.limited));
       for (int i = 0; i < 2 * kDots; ++i) std::fprintf(log, ",%.3f", double(px(i)));
@@ -188,7 +189,7 @@ int servo(Source& camera, Driver& wheels, const ServoConfig& c, const CliOptions
     ++frames_at_status;
     if (!o.quiet && t.time >= next_status) {
       std::printf("[%7.1f s] %-14s rms %7.2f px  %-10s  wheels %+6.2f %+6.2f rad/s  %ld periods\n", t.time,
-                  hal::to_string(r.outcome), t.rms_px, ibvs::to_string(t.convergence), double(r.command.wheels(0)),
+                  loop::to_string(r.outcome), t.rms_px, ibvs::to_string(t.convergence), double(r.command.wheels(0)),
                   double(r.command.wheels(1)), frames_at_status);
       std::fflush(stdout);
       frames_at_status = 0;
@@ -235,9 +236,9 @@ int servo(Source& camera, Driver& wheels, const ServoConfig& c, const CliOptions
 /// a dry run follows it.
 template <class Source>
 int with_wheels(Source& camera, const ServoConfig& c, const CliOptions& o, std::FILE* log, SimulatedMotorLink* link,
-                const TruthColumns& truth, hal::NoWheels<S>* none = nullptr) {
+                const TruthColumns& truth, loop::NoWheels<S>* none = nullptr) {
   if (o.dry_run) {
-    hal::NoWheels<S> own;
+    loop::NoWheels<S> own;
     return servo(camera, none ? *none : own, c, o, log, truth);
   }
   const std::string path = link ? link->device() : o.serial;
@@ -273,7 +274,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "ibvs_servo: no [target] dots in %s: give them, or --teach them\n", o.config.c_str());
     return exit_usage;
   }
-  if (!c.has_target) {  // built-in defaults: the example robot's target (examples/servo/robot.ini)
+  if (!c.has_target) {  // built-in defaults: the example robot's target (apps/ibvs_servo/robot.ini)
     c.target_pixels << 260, 180, 380, 180, 380, 300, 260, 300;
     c.has_target = !o.teach;
   }
@@ -338,7 +339,7 @@ int main(int argc, char** argv) {
     return exit_usage;
   }
   const sim::SimulatedCameraOptions co = simulated_camera_options(c, o.sim_drop_frames);
-  auto run_sim = [&](auto& camera, SimulatedMotorLink* link, hal::NoWheels<S>* none) {
+  auto run_sim = [&](auto& camera, SimulatedMotorLink* link, loop::NoWheels<S>* none) {
     if (o.sim_hide_dot != 0)
       camera.hide_dot(o.sim_hide_dot - 1, nanoseconds_from_seconds(o.sim_hide_at));
     const TruthColumns truth{link, [&camera] { return camera.last_pose(); }};
@@ -356,9 +357,9 @@ int main(int argc, char** argv) {
     return run_sim(camera, &link, nullptr);
   }
   // --dry-run: nothing is sent; the simulated robot turns its wheels exactly as commanded.
-  hal::NoWheels<S> none;
-  CommandFollowingRobot<hal::NoWheels<S>> robot(c.robot, c.sim_start, none);
-  sim::SimulatedCamera<kDots, PoseOf<CommandFollowingRobot<hal::NoWheels<S>>>> camera(c.intrinsics, c.mount(), *target,
+  loop::NoWheels<S> none;
+  CommandFollowingRobot<loop::NoWheels<S>> robot(c.robot, c.sim_start, none);
+  sim::SimulatedCamera<kDots, PoseOf<CommandFollowingRobot<loop::NoWheels<S>>>> camera(c.intrinsics, c.mount(), *target,
                                                                                      co, {&robot});
   return run_sim(camera, nullptr, &none);
 }

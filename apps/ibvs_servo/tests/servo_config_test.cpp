@@ -1,4 +1,4 @@
-// ibvs_servo's configuration file and command line (examples/servo): the example file reads as
+// ibvs_servo's configuration file and command line (apps/ibvs_servo): the example file reads as
 // documented, every value written reads back the same, mistakes are errors with line numbers.
 #include <string>
 #include <vector>

@@ -1,7 +1,7 @@
 // One period of the servo loop, generic over the hardware concepts: frame → features → law →
 // wheels. It holds the loop's safety rules in one place: a silent camera, lost dots or a law
 // that refuses all send the stop frame in the same period, and a failing link is reported so
-// the program can exit. Any FrameSource, feature extractor, law and WheelDriver plug in.
+// the program can exit. Any hal::FrameSource, feature extractor, law and hal::WheelDriver plug in.
 #pragma once
 
 #include <chrono>
@@ -10,18 +10,18 @@
 #include <utility>
 
 #include "ibvs/hal/frame_source.hpp"
-#include "ibvs/hal/gray_frame.hpp"
+#include "ibvs/hal/camera_frame.hpp"
 #include "ibvs/hal/io_status.hpp"
 #include "ibvs/hal/wheel_driver.hpp"
 #include "ibvs/ibvs_law.hpp"
 #include "ibvs/types.hpp"
 
-namespace ibvs::hal {
+namespace ibvs::loop {
 
 /// Turns a frame into N points' normalized coordinates (eq 20-21), or says they are not all
 /// there (returns false). The vision module's tracker, wrapped, is one.
 template <class E, class S, int N>
-concept FeatureExtractor = requires(E& extract, const GrayFrame& frame, Features<S, N>& s) {
+concept FeatureExtractor = requires(E& extract, const hal::CameraFrame& frame, Features<S, N>& s) {
   { extract(frame, s) } -> std::same_as<bool>;
 };
 
@@ -53,17 +53,17 @@ constexpr const char* to_string(StepOutcome o) {
 
 template <class S, int N> struct StepReport {
   StepOutcome outcome = StepOutcome::camera_stopped;
-  IoStatus camera = IoStatus::ok;  ///< what next_frame() said
-  IoStatus link = IoStatus::ok;    ///< what send() or stop() said
+  hal::IoStatus camera = hal::IoStatus::ok;  ///< what next_frame() said
+  hal::IoStatus link = hal::IoStatus::ok;    ///< what send() or stop() said
   Status law_status = Status::ok;  ///< the law's status (ok unless it ran and refused)
   Command<S> command{};            ///< what the law computed (zero unless driving)
   Features<S, N> features = Features<S, N>::Zero();  ///< valid unless camera_stopped / dots_lost
-  GrayFrame frame{};                ///< the frame used (valid until the source's next call)
+  hal::CameraFrame frame{};                ///< the frame used (valid until the source's next call)
 };
 
 /// One period. Allocates nothing beyond what the four parts do.
 template <class Source, class Extract, class Law, class Driver>
-  requires FrameSource<Source> && ServoLaw<Law> && WheelDriver<Driver> &&
+  requires hal::FrameSource<Source> && ServoLaw<Law> && hal::WheelDriver<Driver> &&
            std::same_as<typename Law::Scalar, typename Driver::Scalar> &&
            FeatureExtractor<Extract, typename Law::Scalar, Law::points>
 StepReport<typename Law::Scalar, Law::points> servo_step(Source& source, Extract& extract, Law& law, Driver& driver,
@@ -72,39 +72,39 @@ StepReport<typename Law::Scalar, Law::points> servo_step(Source& source, Extract
   auto stop_because = [&](StepOutcome why) {
     if constexpr (requires { law.reset(); }) law.reset();  // the next good step starts from rest
     r.link = driver.stop();
-    r.outcome = r.link == IoStatus::ok ? why : StepOutcome::link_failed;
+    r.outcome = r.link == hal::IoStatus::ok ? why : StepOutcome::link_failed;
     return r;
   };
   r.camera = source.next_frame(camera_timeout, r.frame);
-  if (r.camera != IoStatus::ok) return stop_because(StepOutcome::camera_stopped);
+  if (r.camera != hal::IoStatus::ok) return stop_because(StepOutcome::camera_stopped);
   if (!extract(std::as_const(r.frame), r.features)) return stop_because(StepOutcome::dots_lost);
   r.command = law.step(r.features);
   r.law_status = r.command.status;
   if (!r.command.ok()) return stop_because(StepOutcome::law_stopped);
   r.link = driver.send(r.command.wheels);
-  r.outcome = r.link == IoStatus::ok ? StepOutcome::driving : StepOutcome::link_failed;
+  r.outcome = r.link == hal::IoStatus::ok ? StepOutcome::driving : StepOutcome::link_failed;
   return r;
 }
 
-/// A WheelDriver that drives nothing: `ibvs_servo --dry-run`. Remembers the last command.
+/// A hal::WheelDriver that drives nothing: `ibvs_servo --dry-run`. Remembers the last command.
 template <class S> struct NoWheels {
   using Scalar = S;
   WheelSpeeds<S> last = WheelSpeeds<S>::Zero();
   long sends = 0;
   long stops = 0;
-  IoStatus send(const WheelSpeeds<S>& w) {
+  hal::IoStatus send(const WheelSpeeds<S>& w) {
     last = w;
     ++sends;
-    return IoStatus::ok;
+    return hal::IoStatus::ok;
   }
-  IoStatus stop() {
+  hal::IoStatus stop() {
     last.setZero();
     ++stops;
-    return IoStatus::ok;
+    return hal::IoStatus::ok;
   }
 };
 
 using NoWheelsf = NoWheels<float>;
 using NoWheelsd = NoWheels<double>;
 
-}  // namespace ibvs::hal
+}  // namespace ibvs::loop

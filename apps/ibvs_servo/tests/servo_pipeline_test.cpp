@@ -12,7 +12,7 @@
 #include <string>
 
 #include <ibvs/hal/protocol_wheel_driver.hpp>
-#include <ibvs/hal/tracked_features.hpp>
+#include <ibvs/loop/tracked_features.hpp>
 #include <ibvs/linux/uart.hpp>
 #include <ibvs/sim/camera_sensor.hpp>
 
@@ -27,11 +27,11 @@ namespace {
 
 using namespace std::chrono_literals;
 using hal::IoStatus;
-using hal::StepOutcome;
+using loop::StepOutcome;
 using servo::kDots;
 using servo::LoopEnd;
 
-/// The example robot (examples/servo/robot.ini) with a half-size camera: 320×240 at half the
+/// The example robot (apps/ibvs_servo/robot.ini) with a half-size camera: 320×240 at half the
 /// focal length sees the same field of view, and renders four times faster, which is what makes
 /// these tests affordable under qemu. Its target: the 0.2 m square 1 m ahead.
 servo::ServoConfig small_camera_config() {
@@ -55,7 +55,7 @@ template <class S> struct Pipeline {
   Intrinsics<S> K;
   Features<S, kDots> s_star;
   std::optional<IbvsLaw<S, kDots>> law;
-  std::optional<hal::TrackedFeatures<S, kDots>> dots;
+  std::optional<loop::TrackedFeatures<S, kDots>> dots;
   std::atomic<bool> stop{false};
 
   explicit Pipeline(double drop_probability = 0, servo::ServoConfig c = small_camera_config()) : config(c) {
@@ -79,7 +79,7 @@ template <class S> struct Pipeline {
     return servo::run_servo(*camera, *dots, *law, *wheels, K, s_star, o, stop, observe);
   }
   servo::LoopSummary run(const servo::LoopOptions& o) {
-    return run(o, [](const hal::StepReport<S, kDots>&, const servo::LoopTick&) {});
+    return run(o, [](const loop::StepReport<S, kDots>&, const servo::LoopTick&) {});
   }
 };
 
@@ -157,7 +157,7 @@ TYPED_TEST(ServoPipeline, AHiddenDotStopsTheWheelsInTheSameFrame) {
   p.camera->hide_dot(1, 2s);
   std::optional<double> first_hidden, first_lost, stop_seen;
   long driving_after = 0;
-  auto observe = [&](const hal::StepReport<S, kDots>& r, const servo::LoopTick& t) {
+  auto observe = [&](const loop::StepReport<S, kDots>& r, const servo::LoopTick& t) {
     ASSERT_EQ(r.camera, IoStatus::ok);
     if (r.frame.timestamp < 2s) {
       EXPECT_EQ(r.outcome, StepOutcome::driving) << "t = " << t.time;
@@ -187,7 +187,7 @@ TYPED_TEST(ServoPipeline, TheWatchdogStopsTheWheelsWhenCommandsStop) {
   // Drive for a second, then the servo side goes silent without a stop (a hung process).
   long steps = 0;
   for (; steps < p.config.fps; ++steps) {
-    const auto r = hal::servo_step(*p.camera, *p.dots, *p.law, *p.wheels, 100ms);
+    const auto r = loop::servo_step(*p.camera, *p.dots, *p.law, *p.wheels, 100ms);
     ASSERT_EQ(r.outcome, StepOutcome::driving);
   }
   const auto& mc = p.link.controller();

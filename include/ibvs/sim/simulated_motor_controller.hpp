@@ -18,19 +18,20 @@
 #include "ibvs/hal/protocol.hpp"
 #include "ibvs/hal/serial_port.hpp"
 #include "ibvs/kinematics.hpp"
+#include "ibvs/sim/wheel_motors.hpp"
 
-namespace ibvs::hal {
+namespace ibvs::sim {
 
 template <class S> struct MotorControllerConfig {
   DiffDrive<S> robot{S(0.03), S(0.2)};  ///< true wheel radius and separation [m]
   S wheel_time_constant = S(0.05);      ///< τ of the PD-regulated wheels' first-order lag [s]; 0: none
   std::chrono::nanoseconds watchdog = std::chrono::milliseconds(200);  ///< stop after this long without a valid frame
-  std::int16_t max_abs_speed = protocol::max_raw_speed;  ///< the motors' limit [mrad/s]; faster commands are refused
+  std::int16_t max_abs_speed = hal::protocol::max_raw_speed;  ///< the motors' limit [mrad/s]; faster commands are refused
   std::chrono::nanoseconds telemetry_period{0};           ///< 0: no telemetry
   std::chrono::nanoseconds max_substep = std::chrono::milliseconds(1);  ///< odometry step
 };
 
-template <class S, SerialPort Port> class SimulatedMotorController {
+template <class S, hal::SerialPort Port> class SimulatedMotorController {
  public:
   using Scalar = S;
   using Config = MotorControllerConfig<S>;
@@ -38,14 +39,16 @@ template <class S, SerialPort Port> class SimulatedMotorController {
 
   /// Starts at rest at `pose`, at simulated time `start`; the watchdog counts from `start`.
   SimulatedMotorController(Port& port, const Config& config, const Pose2<S>& pose = {}, ns start = ns(0))
-      : port_(&port), config_(config), decoder_(config.max_abs_speed), pose_(pose), time_(start),
+      : port_(&port), config_(config), decoder_(config.max_abs_speed), pose_(pose),
+        motors_({config.wheel_time_constant, hal::protocol::from_counts<S>(config.max_abs_speed)}),
+        time_(start),
         last_valid_(start), last_telemetry_(start) {}
 
   /// advance(now), then receive(now, wait), then telemetry when due. Returns the link's state.
-  IoStatus step(ns now, ns wait = ns(0)) {
+  hal::IoStatus step(ns now, ns wait = ns(0)) {
     advance(now);
-    const IoStatus s = receive(now, wait);
-    if (s != IoStatus::ok) return s;
+    const hal::IoStatus s = receive(now, wait);
+    if (s != hal::IoStatus::ok) return s;
     return send_telemetry_if_due(now);
   }
 
@@ -66,53 +69,53 @@ template <class S, SerialPort Port> class SimulatedMotorController {
 
   /// Reads what the port has (waiting at most `wait` for the first byte) and applies every valid
   /// command as of `now`. ok unless the link failed (timeout = no bytes is ok).
-  IoStatus receive(ns now, ns wait = ns(0)) {
+  hal::IoStatus receive(ns now, ns wait = ns(0)) {
     ns budget = wait;
     for (int reads = 0; reads < 64; ++reads) {  // bounded even when flooded
       std::array<std::uint8_t, 64> chunk{};
-      const IoResult r = port_->read(chunk, budget);
-      if (r.status == IoStatus::timeout) return IoStatus::ok;
-      if (r.status != IoStatus::ok) return r.status;
+      const hal::IoResult r = port_->read(chunk, budget);
+      if (r.status == hal::IoStatus::timeout) return hal::IoStatus::ok;
+      if (r.status != hal::IoStatus::ok) return r.status;
       for (std::size_t i = 0; i < r.bytes; ++i) consume(chunk[i], now);
       budget = ns(0);
     }
-    return IoStatus::ok;
+    return hal::IoStatus::ok;
   }
 
   /// Waits (wall clock, at most `timeout`) until at least one more valid frame was accepted.
-  IoStatus wait_for_command(ns now, ns timeout) {
+  hal::IoStatus wait_for_command(ns now, ns timeout) {
     const std::uint32_t before = decoder_.stats().frames;
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     while (decoder_.stats().frames == before) {
       const auto left = std::chrono::duration_cast<ns>(deadline - std::chrono::steady_clock::now());
-      if (left <= ns(0)) return IoStatus::timeout;
+      if (left <= ns(0)) return hal::IoStatus::timeout;
       std::array<std::uint8_t, 1> one{};
-      const IoResult r = port_->read(one, left);
-      if (r.status == IoStatus::timeout) return IoStatus::timeout;
-      if (r.status != IoStatus::ok) return r.status;
+      const hal::IoResult r = port_->read(one, left);
+      if (r.status == hal::IoStatus::timeout) return hal::IoStatus::timeout;
+      if (r.status != hal::IoStatus::ok) return r.status;
       consume(one[0], now);
     }
-    return IoStatus::ok;
+    return hal::IoStatus::ok;
   }
 
   /// Writes a telemetry frame now (zero write timeout: a full line drops it).
-  IoStatus send_telemetry(ns now) {
+  hal::IoStatus send_telemetry(ns now) {
     last_telemetry_ = now;
     std::int16_t r = 0, l = 0;
-    protocol::to_counts(wheels_(0), r);
-    protocol::to_counts(wheels_(1), l);
+    hal::protocol::to_counts(motors_.speed()(0), r);
+    hal::protocol::to_counts(motors_.speed()(1), l);
     std::uint8_t flags = 0;
-    if (stopped_) flags |= protocol::flag::stopped;
-    if (watchdog_tripped_) flags |= protocol::flag::watchdog_tripped;
-    protocol::FrameBytes bytes{};
-    protocol::encode({protocol::FrameType::telemetry, last_sequence_, flags, r, l}, bytes);
-    const IoResult w = port_->write(std::span<const std::uint8_t>(bytes), ns(0));
-    return w.status == IoStatus::timeout ? IoStatus::ok : w.status;
+    if (stopped_) flags |= hal::protocol::flag::stopped;
+    if (watchdog_tripped_) flags |= hal::protocol::flag::watchdog_tripped;
+    hal::protocol::FrameBytes bytes{};
+    hal::protocol::encode({hal::protocol::FrameType::telemetry, last_sequence_, flags, r, l}, bytes);
+    const hal::IoResult w = port_->write(std::span<const std::uint8_t>(bytes), ns(0));
+    return w.status == hal::IoStatus::timeout ? hal::IoStatus::ok : w.status;
   }
 
   const Pose2<S>& pose() const { return pose_; }
   /// Measured (ω_r, ω_l) [rad/s].
-  const WheelSpeeds<S>& wheel_speeds() const { return wheels_; }
+  const WheelSpeeds<S>& wheel_speeds() const { return motors_.speed(); }
   /// What the wheels aim at: the last command, or zero after a stop or the watchdog.
   const WheelSpeeds<S>& target() const { return target_; }
   bool watchdog_tripped() const { return watchdog_tripped_; }
@@ -120,53 +123,46 @@ template <class S, SerialPort Port> class SimulatedMotorController {
   std::uint8_t last_sequence() const { return last_sequence_; }
   /// Accepted commands whose sequence number was not the previous one + 1.
   std::uint32_t sequence_gaps() const { return gaps_; }
-  const protocol::DecoderStats& decoder_stats() const { return decoder_.stats(); }
+  const hal::protocol::DecoderStats& decoder_stats() const { return decoder_.stats(); }
   ns time() const { return time_; }
 
  private:
   void consume(std::uint8_t byte, ns now) {
-    protocol::Frame f;
-    if (!decoder_.push(byte, f) || f.type != protocol::FrameType::wheel_command) return;
+    hal::protocol::Frame f;
+    if (!decoder_.push(byte, f) || f.type != hal::protocol::FrameType::wheel_command) return;
     if (have_sequence_ && f.sequence != std::uint8_t(last_sequence_ + 1)) ++gaps_;
     have_sequence_ = true;
     last_sequence_ = f.sequence;
     last_valid_ = std::max(now, time_);
     watchdog_tripped_ = false;
-    stopped_ = (f.flags & protocol::flag::stop) != 0;
-    target_ = WheelSpeeds<S>(protocol::from_counts<S>(f.right), protocol::from_counts<S>(f.left));
+    stopped_ = (f.flags & hal::protocol::flag::stop) != 0;
+    target_ = WheelSpeeds<S>(hal::protocol::from_counts<S>(f.right), hal::protocol::from_counts<S>(f.left));
   }
 
-  /// Holds the target for `span`: each wheel follows ω̇ = (target − ω)/τ exactly; the pose moves
-  /// by odometry_step with each substep's mean wheel speeds (the integral of the lag, exact).
+  /// Holds the target for `span` in substeps: the wheels follow it with their first-order lag
+  /// (WheelMotors), and the pose moves by odometry_step with each substep's mean wheel speeds.
   void integrate(ns span) {
     const ns step = config_.max_substep > ns(0) ? config_.max_substep : span;
     while (span > ns(0)) {
       const ns h = std::min(step, span);
       const S dt = S(std::chrono::duration<double>(h).count());
-      const S tau = config_.wheel_time_constant;
-      WheelSpeeds<S> mean = target_, next = target_;
-      if (tau > S(0)) {
-        const S decay = std::exp(-dt / tau);
-        next = target_ + (wheels_ - target_) * decay;
-        mean = target_ + (wheels_ - target_) * (tau * (S(1) - decay) / dt);
-      }
+      const WheelSpeeds<S> mean = motors_.advance(target_, dt);
       const Vec2<S> u = config_.robot.unicycle_from_wheels(mean);  // (v, ω), eq 5 and 8
       pose_ = odometry_step(pose_, u(0), u(1), dt);
-      wheels_ = next;
       span -= h;
     }
   }
 
-  IoStatus send_telemetry_if_due(ns now) {
-    if (config_.telemetry_period <= ns(0) || now - last_telemetry_ < config_.telemetry_period) return IoStatus::ok;
+  hal::IoStatus send_telemetry_if_due(ns now) {
+    if (config_.telemetry_period <= ns(0) || now - last_telemetry_ < config_.telemetry_period) return hal::IoStatus::ok;
     return send_telemetry(now);
   }
 
   Port* port_;
   Config config_;
-  protocol::Decoder decoder_;
+  hal::protocol::Decoder decoder_;
   Pose2<S> pose_;
-  WheelSpeeds<S> wheels_ = WheelSpeeds<S>::Zero();
+  WheelMotors<S> motors_;
   WheelSpeeds<S> target_ = WheelSpeeds<S>::Zero();
   ns time_;
   ns last_valid_;
@@ -183,4 +179,4 @@ using MotorControllerConfigd = MotorControllerConfig<double>;
 template <class Port> using SimulatedMotorControllerf = SimulatedMotorController<float, Port>;
 template <class Port> using SimulatedMotorControllerd = SimulatedMotorController<double, Port>;
 
-}  // namespace ibvs::hal
+}  // namespace ibvs::sim

@@ -11,7 +11,7 @@
 #include <optional>
 #include <string>
 
-#include <ibvs/hal/simulated_motor_controller.hpp>
+#include <ibvs/sim/simulated_motor_controller.hpp>
 #include <ibvs/kinematics.hpp>
 #include <ibvs/linux/pseudo_terminal.hpp>
 #include <ibvs/sim/simulated_camera.hpp>
@@ -62,10 +62,10 @@ class SimulatedMotorLink {
   hal::IoStatus open(const ServoConfig& c) {
     const hal::IoStatus s = pty_.open();
     if (s != hal::IoStatus::ok) return s;
-    hal::MotorControllerConfigd mc;
+    sim::MotorControllerConfigd mc;
     mc.robot = c.robot;
     mc.wheel_time_constant = c.sim_wheel_lag;
-    controller_ = std::make_unique<hal::SimulatedMotorControllerd<linux_hal::FdPort>>(pty_.master(), mc, c.sim_start);
+    controller_ = std::make_unique<sim::SimulatedMotorControllerd<linux_hal::FdPort>>(pty_.master(), mc, c.sim_start);
     return hal::IoStatus::ok;
   }
 
@@ -92,11 +92,11 @@ class SimulatedMotorLink {
     return controller_->pose();
   }
 
-  const hal::SimulatedMotorControllerd<linux_hal::FdPort>& controller() const { return *controller_; }
+  const sim::SimulatedMotorControllerd<linux_hal::FdPort>& controller() const { return *controller_; }
 
  private:
   linux_hal::PseudoTerminal pty_;
-  std::unique_ptr<hal::SimulatedMotorControllerd<linux_hal::FdPort>> controller_;
+  std::unique_ptr<sim::SimulatedMotorControllerd<linux_hal::FdPort>> controller_;
   std::optional<ns> kill_at_;
   bool alive_ = true;
 };

@@ -1,3 +1,15 @@
+# The program on the robot: camera → dot tracker → law → wheel limits → UART, every period.
+if(IBVS_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+if(NOT IBVS_BUILD_EXAMPLES)
+  return()
+endif()
+
+# Statically linked programs run on any BeagleBone Black image whatever its glibc.
+if(IBVS_STATIC_PROGRAMS)
+  add_link_options(-static)
+endif()
 add_executable(ibvs_servo main.cpp)
 target_link_libraries(ibvs_servo PRIVATE ibvs::ibvs ibvs_warnings)
 if(IBVS_INSTALL)

@@ -1,5 +1,5 @@
 // ibvs_servo's configuration file: robot, camera intrinsics, camera mount, law, target and link,
-// in a small INI dialect (documented in examples/servo/robot.ini). Parsing happens once at
+// in a small INI dialect (documented in apps/ibvs_servo/robot.ini). Parsing happens once at
 // start-up, so it may allocate; it never throws for bad input: every problem is an error with
 // its line number, and an unknown section or key is an error (a typo must not silently fall
 // back to a default).

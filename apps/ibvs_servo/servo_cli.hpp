@@ -42,7 +42,7 @@ inline constexpr const char* usage_text =
     "  --camera PATH|sim    camera: a V4L2 capture device (/dev/video0) or the simulator (default sim)\n"
     "  --serial PATH|sim    motor controller link: a UART (/dev/ttyS1) or the simulated controller\n"
     "                       on a pseudo-terminal (default sim)\n"
-    "  --config FILE        robot, camera, mount, law and target (see examples/servo/robot.ini)\n"
+    "  --config FILE        robot, camera, mount, law and target (see apps/ibvs_servo/robot.ini)\n"
     "  --teach              capture the dots seen now as the target and write them to --config\n"
     "  --dry-run            run the loop but send nothing on the serial link\n"
     "  --log FILE           write a CSV log of every step\n"

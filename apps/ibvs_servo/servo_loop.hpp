@@ -1,4 +1,4 @@
-// ibvs_servo's loop: hal::servo_step period after period, with the rules of when to end. It
+// ibvs_servo's loop: loop::servo_step period after period, with the rules of when to end. It
 // watches the image error with the Lyapunov monitor (eq 38-39) and ends on a stop request
 // (SIGINT/SIGTERM), a failed serial link, an unplugged camera, the goal reached (if asked) or the
 // run's duration. Every way out commands the wheels to stop first, except a dead link, where
@@ -12,7 +12,7 @@
 #include <limits>
 
 #include <ibvs/camera.hpp>
-#include <ibvs/hal/servo_step.hpp>
+#include <ibvs/loop/servo_step.hpp>
 #include <ibvs/monitor.hpp>
 
 namespace ibvs::servo {
@@ -104,20 +104,20 @@ LoopSummary run_servo(Source& source, Extract& extract, Law& law, Driver& driver
       sum.end = LoopEnd::stop_request;
       break;
     }
-    const hal::StepReport<S, N> r = hal::servo_step(source, extract, law, driver, options.camera_timeout);
+    const loop::StepReport<S, N> r = loop::servo_step(source, extract, law, driver, options.camera_timeout);
     LoopTick tick;
     tick.time = now();
     ++sum.periods;
     sum.camera = r.camera;
     sum.link = r.link;
     switch (r.outcome) {
-      case hal::StepOutcome::driving: ++sum.driving; break;
-      case hal::StepOutcome::camera_stopped: ++sum.camera_stopped; break;
-      case hal::StepOutcome::dots_lost: ++sum.dots_lost; break;
-      case hal::StepOutcome::law_stopped: ++sum.law_stopped; break;
-      case hal::StepOutcome::link_failed: break;
+      case loop::StepOutcome::driving: ++sum.driving; break;
+      case loop::StepOutcome::camera_stopped: ++sum.camera_stopped; break;
+      case loop::StepOutcome::dots_lost: ++sum.dots_lost; break;
+      case loop::StepOutcome::law_stopped: ++sum.law_stopped; break;
+      case loop::StepOutcome::link_failed: break;
     }
-    const bool have_dots = r.outcome == hal::StepOutcome::driving || r.outcome == hal::StepOutcome::law_stopped;
+    const bool have_dots = r.outcome == loop::StepOutcome::driving || r.outcome == loop::StepOutcome::law_stopped;
     if (have_dots) {
       const auto e = (r.features - s_star).template cast<double>();
       monitor.update(e.squaredNorm(), tick.time - last_time);
@@ -138,7 +138,7 @@ LoopSummary run_servo(Source& source, Extract& extract, Law& law, Driver& driver
     sum.time = tick.time;
     observer(r, tick);
 
-    if (r.outcome == hal::StepOutcome::link_failed) {
+    if (r.outcome == loop::StepOutcome::link_failed) {
       sum.end = LoopEnd::link_failed;
       return sum;  // nothing more can be sent
     }

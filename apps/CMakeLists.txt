@@ -1,0 +1,2 @@
+# The programs a robot runs.
+add_subdirectory(ibvs_servo)

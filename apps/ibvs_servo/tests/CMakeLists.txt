@@ -1,0 +1,10 @@
+# ibvs_servo's configuration file and command line, and its whole simulated pipeline.
+include(GoogleTest)  # for gtest_discover_tests in this directory
+set(IBVS_TEST_AREA app)
+ibvs_add_test_binary(ibvs_servo_tests
+  servo_config_test.cpp
+  servo_pipeline_test.cpp
+)
+target_include_directories(ibvs_servo_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_compile_definitions(ibvs_servo_tests PRIVATE
+  IBVS_SERVO_EXAMPLE_CONFIG="${CMAKE_CURRENT_SOURCE_DIR}/../robot.ini")
