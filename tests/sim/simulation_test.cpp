@@ -116,7 +116,11 @@ TYPED_TEST(Sim, StraightBehindConvergesExponentially) {
   for (const auto& rec : r.log) {
     if (rec.limited || rec.error_norm > S(0.05) * e0 || rec.error_norm < S(1e-3) * e0) continue;
     const double t = double(rec.t), y = std::log(double(rec.error_norm));
-    st += t, sy += y, stt += t * t, sty += t * y, ++n;
+    st += t;
+    sy += y;
+    stt += t * t;
+    sty += t * y;
+    ++n;
   }
   ASSERT_GT(n, 30);
   const double slope = (n * sty - st * sy) / (n * stt - st * st);

@@ -16,7 +16,9 @@ Eigen::Vector2d coverage_centroid(const vision::GrayImage& img, double bg) {
   for (int y = 0; y < img.height(); ++y)
     for (int x = 0; x < img.width(); ++x) {
       const double w = bg - img.at(x, y);
-      sw += w, sx += w * x, sy += w * y;
+      sw += w;
+      sx += w * x;
+      sy += w * y;
     }
   return {sx / sw, sy / sw};
 }

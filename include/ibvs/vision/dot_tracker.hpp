@@ -229,7 +229,11 @@ template <class S, int N> class DotTracker {
         const Similarity<S> sim = fit_similarity(previous, current(), others);
         if (!sim.valid) continue;
         const S e = (sim.apply(previous[j]) - dots_[j].centre).norm();
-        if (e > worst_error) worst_error = e, worst = j, scale = sim.scale;
+        if (e > worst_error) {
+          worst_error = e;
+          worst = j;
+          scale = sim.scale;
+        }
       }
       if (worst == M || worst_error <= config_.shape_tolerance * std::max(scale, S(1))) break;
       found[worst] = false;
@@ -332,7 +336,10 @@ template <class S, int N> class DotTracker {
         if (found[j] && (dots_[j].centre - b.centre).norm() < S(1)) claimed = true;
       if (claimed) continue;
       const S dist = (b.centre - predicted).norm();
-      if (dist <= best_distance) best_distance = dist, best = &b;
+      if (dist <= best_distance) {
+        best_distance = dist;
+        best = &b;
+      }
     }
     return best;
   }
