@@ -25,6 +25,6 @@ ensure_packages() {
 # The build tools and libraries every build of this project needs.
 IBVS_BUILD_PACKAGES=(cmake ninja-build g++ libeigen3-dev)
 # What the tests add.
-IBVS_TEST_PACKAGES=(libgtest-dev libgmock-dev librapidcheck-dev libbenchmark-dev gnuplot-nox clang)
+IBVS_TEST_PACKAGES=(libgtest-dev libgmock-dev librapidcheck-dev libbenchmark-dev gnuplot-nox clang clang-format)
 # The BeagleBone Black cross build and its test run under qemu (multiarch armhf libraries).
 IBVS_BBB_PACKAGES=(g++-arm-linux-gnueabihf qemu-user libgtest-dev:armhf librapidcheck-dev:armhf libbenchmark-dev:armhf)
