@@ -20,6 +20,7 @@
 
 #include "ibvs/ibvs.hpp"
 #include "ibvs/sim/dot_renderer.hpp"
+#include "ibvs/sim/simulated_camera.hpp"
 #include "ibvs/vision/dot_tracker.hpp"
 #include "ibvs/vision/gray_image.hpp"
 
@@ -60,11 +61,13 @@ inline DotFrames render_dot_frames(int width, int height, double focal, int coun
   const std::array<sim::Disc<double>, 4> discs{{{{1.1, 0.1, 0.3}, 0.02}, {{1.1, -0.1, 0.3}, 0.02},
                                                 {{1.1, -0.1, 0.1}, 0.02}, {{1.1, 0.1, 0.1}, 0.02}}};
   sim::DotRenderOptions<double> o;
-  o.background = 205, o.dot = 35, o.noise_sigma = 2.0, o.blur_sigma = 0.4;
+  o.background = 205;
+  o.dot = 35;
+  o.noise_sigma = 2.0;
+  o.blur_sigma = 0.4;
   sim::DotRenderer<double> renderer(o, 5);
   const auto camera_at = [&](double x, double y, double theta) {
-    const Eigen::Matrix3d Rz = Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    return sim::CameraPose<double>{Rz * f.mount.rotation, Eigen::Vector3d(x, y, 0) + Rz * f.mount.translation};
+    return sim::camera_pose_in_world(Pose2<double>{x, y, theta}, f.mount);
   };
   vision::GrayImage scratch(width, height);
   renderer.render(scratch.mutable_view(), f.K, camera_at(0, 0, 0), Eigen::Vector3d::UnitX(), discs, f.goal_truth);

@@ -1,6 +1,7 @@
 // Accuracy report of the dot detector on rendered frames: RMS distance between the detected
 // centre and the true centroid of the dot's image, per radius and noise level. Built with ViSP
 // (IBVS_HAVE_VISP), it also runs vpDot2 on the very same frames, side by side.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -11,10 +12,9 @@
 
 #include <chrono>
 
+#include <ibvs/sim/dot_scene.hpp>
 #include <ibvs/vision/blob_detector.hpp>
 #include <ibvs/vision/dot_tracker.hpp>
-
-#include "dot_scene.hpp"
 
 #ifdef IBVS_HAVE_VISP
 #include "visp_dot2.hpp"
@@ -22,10 +22,36 @@
 
 namespace {
 
+/// A random single-dot scene: tilt uniform in [0, tilt_deg], random azimuth, roll, sub-pixel
+/// principal point, a look-away of up to ±3 px, background 150-230 and contrast 80-200.
+ibvs::sim::DotSceneParams random_dot_params(std::mt19937& rng, double radius_px, double tilt_deg,
+                                            double noise_sigma, double blur_sigma) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const double f = 600;  // the scene's focal length [pixel]
+  ibvs::sim::DotSceneParams p;
+  p.radius_px = radius_px;
+  p.tilt = tilt_deg * M_PI / 180 * unit(rng);
+  p.azimuth = 2 * M_PI * unit(rng);
+  p.roll = 2 * M_PI * unit(rng);
+  p.du = unit(rng) - 0.5;
+  p.dv = unit(rng) - 0.5;
+  p.look_y = (unit(rng) - 0.5) * 6 / f;  // y first: the draw order the published tables used
+  p.look_x = (unit(rng) - 0.5) * 6 / f;
+  p.background = 150 + 80 * unit(rng);
+  p.dot = std::max(0.0, p.background - (80 + 120 * unit(rng)));
+  p.noise_sigma = noise_sigma;
+  p.blur_sigma = blur_sigma;
+  p.seed = static_cast<std::uint32_t>(rng());
+  return p;
+}
+
 struct Rms {
   double sum = 0;
   int n = 0, failures = 0;
-  void add(double e2) { sum += e2, ++n; }
+  void add(double e2) {
+    sum += e2;
+    ++n;
+  }
   double value() const { return n ? std::sqrt(sum / n) : NAN; }
 };
 
@@ -127,7 +153,8 @@ int main(int argc, char** argv) {
       config.refine_margin = 2 + int(std::ceil(2 * blur));
       ibvs::vision::BlobDetector<double> detector(config, 256);
       for (int t = 0; t < trials; ++t) {
-        const ibvs::tools::DotScene scene = ibvs::tools::random_dot_scene(rng, radius, tilt, sigma, blur);
+        const ibvs::sim::DotScene scene =
+            ibvs::sim::render_dot_scene(random_dot_params(rng, radius, tilt, sigma, blur));
         const Eigen::Vector2d truth = scene.truth.image_centroid;
         bias.add((scene.truth.projected_centre - truth).squaredNorm());
         if (detector.detect(scene.image.view()) == ibvs::vision::DetectionStatus::ok && detector.blobs().size() == 1) {

@@ -11,6 +11,7 @@
 #include <Eigen/Geometry>
 
 #include <ibvs/sim/dot_renderer.hpp>
+#include <ibvs/sim/dot_scene.hpp>
 #include <ibvs/vision/gray_image.hpp>
 
 #include "test_support.hpp"
@@ -52,37 +53,25 @@ inline rc::Gen<std::vector<DotSceneParams>> dot_scene_batch(std::size_t n, doubl
   return rc::gen::noShrink(rc::gen::container<std::vector<DotSceneParams>>(n, dot_scene_params(rmin, rmax, max_tilt_deg)));
 }
 
-struct DotScene {
-  vision::GrayImage image;
-  sim::DotTruth<double> truth;
-};
+using sim::DotScene;
 
-/// A disc of 2 cm on the plane z = 0, camera at the depth giving radius_px with f = 600 px.
+/// The scene of `p` rendered by sim::render_dot_scene.
 inline DotScene render_dot_scene(const DotSceneParams& p, double noise_sigma, double blur_sigma = 0,
                                  double gradient = 0) {
-  const double f = 600, R = 0.02, Z = f * R / p.radius_px;
-  const int size = int(2 * std::ceil(p.radius_px * 1.6)) + 24;
-  const Intrinsics<double> K{f, f, size / 2.0 + p.du, size / 2.0 + p.dv};
-  const Eigen::Vector3d P = Z * Eigen::Vector3d(std::sin(p.tilt) * std::cos(p.azimuth),
-                                                std::sin(p.tilt) * std::sin(p.azimuth), std::cos(p.tilt));
-  const Eigen::Vector3d z = (-P).normalized();
-  const Eigen::Vector3d helper = std::abs(z.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-  const Eigen::Vector3d x = Eigen::AngleAxisd(p.roll, z) * z.cross(helper).normalized();
-  Eigen::Matrix3d Rm;
-  Rm << x, z.cross(x), z;
-  sim::DotRenderOptions<double> o;
-  o.background = p.background;
-  o.dot = p.background - p.contrast;
-  o.noise_sigma = noise_sigma;
-  o.blur_sigma = blur_sigma;
-  o.gradient_u = gradient;
-  o.gradient_v = -0.5 * gradient;
-  sim::DotRenderer<double> renderer(o, p.seed);
-  DotScene scene;
-  scene.image.resize(size, size);
-  const sim::Disc<double> disc{Eigen::Vector3d::Zero(), R};
-  renderer.render(scene.image.mutable_view(), K, {Rm, P}, Eigen::Vector3d::UnitZ(), {&disc, 1}, {&scene.truth, 1});
-  return scene;
+  sim::DotSceneParams q;
+  q.radius_px = p.radius_px;
+  q.tilt = p.tilt;
+  q.azimuth = p.azimuth;
+  q.roll = p.roll;
+  q.du = p.du;
+  q.dv = p.dv;
+  q.background = p.background;
+  q.dot = p.background - p.contrast;
+  q.noise_sigma = noise_sigma;
+  q.blur_sigma = blur_sigma;
+  q.gradient = gradient;
+  q.seed = p.seed;
+  return sim::render_dot_scene(q);
 }
 
 /// Four discs (radius 2.5 cm) at the corners of a 0.3 m square on the wall x = 2 m of a world
