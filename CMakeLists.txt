@@ -53,6 +53,10 @@ if(IBVS_INSTALL)
   install(FILES LICENSE DESTINATION "${CMAKE_INSTALL_DATADIR}/doc/ibvs")
 endif()
 
+# What the tests and the benchmarks share: the heap counter.
+if(PROJECT_IS_TOP_LEVEL AND (IBVS_BUILD_TESTS OR IBVS_BUILD_BENCHMARKS))
+  add_subdirectory(support)
+endif()
 if(IBVS_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

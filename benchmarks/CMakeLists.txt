@@ -10,10 +10,10 @@
 # initializer); bench_main.cpp supplies main(), which exits 1 if a benchmark reported an error.
 find_package(benchmark REQUIRED)
 
-# main() and the heap counter (operator new and, with glibc, the malloc family of the whole binary:
-# the "allocs_per_step" counter). An OBJECT library, so the replacements are always linked.
-add_library(ibvs_bench_support OBJECT heap_counter.cpp bench_main.cpp)
-target_link_libraries(ibvs_bench_support PUBLIC ibvs::ibvs ibvs_warnings benchmark::benchmark)
+# main(), and the heap counter of support/ behind the "allocs_per_step" counter.
+add_library(ibvs_bench_support OBJECT bench_main.cpp)
+target_link_libraries(ibvs_bench_support PUBLIC ibvs::ibvs ibvs_warnings benchmark::benchmark
+                                                ibvs_heap_counter)
 target_include_directories(ibvs_bench_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_custom_target(ibvs_benchmarks)
@@ -21,7 +21,7 @@ set(IBVS_BENCHMARK_TARGETS "")
 
 function(ibvs_add_benchmark name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE ibvs_bench_support)
+  target_link_libraries(${name} PRIVATE ibvs_bench_support ibvs_heap_counter)
   add_dependencies(ibvs_benchmarks ${name})
   set(IBVS_BENCHMARK_TARGETS ${IBVS_BENCHMARK_TARGETS} ${name} PARENT_SCOPE)
 endfunction()

@@ -14,9 +14,9 @@ namespace ibvs::bench {
 /// as the counter "allocs_per_step". Construct right before the loop, call report() right after.
 class AllocationsPerStep {
  public:
-  explicit AllocationsPerStep(benchmark::State& state) : state_(state), start_(heap_allocations()) {}
+  explicit AllocationsPerStep(benchmark::State& state) : state_(state), start_(support::heap_allocations()) {}
   void report() {
-    const auto n = heap_allocations() - start_;
+    const auto n = support::heap_allocations() - start_;
     state_.counters["allocs_per_step"] =
         benchmark::Counter(static_cast<double>(n), benchmark::Counter::kAvgIterations);
   }

@@ -12,7 +12,8 @@ target_include_directories(ibvs_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/
 target_compile_options(ibvs_test_support PUBLIC
   "SHELL:-include ${CMAKE_CURRENT_SOURCE_DIR}/support/eigen_checked.hpp"
   "SHELL:-include ${CMAKE_CURRENT_SOURCE_DIR}/support/svd_instances.hpp")
-target_link_libraries(ibvs_test_support PUBLIC ibvs::ibvs ibvs_warnings GTest::gtest GTest::gtest_main rapidcheck)
+target_link_libraries(ibvs_test_support PUBLIC ibvs::ibvs ibvs_warnings GTest::gtest GTest::gtest_main rapidcheck
+                                         PRIVATE ibvs_heap_counter)
 
 # ibvs_add_test_binary(name sources...): a GoogleTest binary whose tests ctest lists one by one,
 # labelled with its area (the folder's name: core, sim, vision, hal; or IBVS_TEST_AREA) so that `ctest -L core` works.

@@ -4,33 +4,24 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <new>
 
 #include <Eigen/Core>
 
+#include "heap_counter.hpp"
+
 namespace {
-std::atomic<std::size_t> g_allocations{0};
 std::atomic<int> g_counters{0};
-
-void* counted_allocation(std::size_t size) {
-  if (g_counters.load(std::memory_order_relaxed) > 0) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
+std::atomic<std::size_t> g_eigen_forbidden{0};  ///< Eigen allocations the heap counter missed
+std::uint64_t g_start = 0;
 }  // namespace
-
-void* operator new(std::size_t size) { return counted_allocation(size); }
-void* operator new[](std::size_t size) { return counted_allocation(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace ibvs::test {
 
+// Where the heap counter does not see the malloc family (under AddressSanitizer), Eigen's
+// allocations are counted here instead, from Eigen's "heap allocation is forbidden" assertion.
 void eigen_assert_failed(const char* condition, const char* file, int line) {
   if (g_counters.load() > 0 && std::strstr(condition, "heap allocation is forbidden") != nullptr) {
-    g_allocations.fetch_add(1);
+    if (!support::counts_malloc()) g_eigen_forbidden.fetch_add(1);
     return;
   }
   std::fprintf(stderr, "%s:%d: eigen_assert failed: %s\n", file, line, condition);
@@ -38,7 +29,10 @@ void eigen_assert_failed(const char* condition, const char* file, int line) {
 }
 
 AllocationCounter::AllocationCounter() {
-  if (g_counters.fetch_add(1) == 0) g_allocations.store(0);
+  if (g_counters.fetch_add(1) == 0) {
+    g_start = support::heap_allocations();
+    g_eigen_forbidden.store(0);
+  }
   Eigen::internal::set_is_malloc_allowed(false);
 }
 
@@ -46,6 +40,8 @@ AllocationCounter::~AllocationCounter() {
   if (g_counters.fetch_sub(1) == 1) Eigen::internal::set_is_malloc_allowed(true);
 }
 
-std::size_t AllocationCounter::count() const { return g_allocations.load(); }
+std::size_t AllocationCounter::count() const {
+  return std::size_t(support::heap_allocations() - g_start) + g_eigen_forbidden.load();
+}
 
 }  // namespace ibvs::test

@@ -1,4 +1,4 @@
-// Counts heap allocations, through global operator new and through Eigen's allocator, while an
+// Counts heap allocations (support/heap_counter.hpp, and Eigen's allocator) while an
 // AllocationCounter is alive.
 #pragma once
 

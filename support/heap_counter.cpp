@@ -16,7 +16,16 @@ inline void count_one() {
 
 }  // namespace
 
-#if defined(__GLIBC__)
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define IBVS_HEAP_COUNTER_ASAN 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__)
+#define IBVS_HEAP_COUNTER_ASAN 1
+#endif
+
+#if defined(__GLIBC__) && !defined(IBVS_HEAP_COUNTER_ASAN)
 // glibc exports its allocator under these names, so the public names can be taken over here
 // and forwarded without dlsym. Every caller in the process, shared libraries included, binds
 // to the executable's definitions.
@@ -111,7 +120,7 @@ void operator delete[](void* p, std::align_val_t) noexcept { raw_free(p); }
 void operator delete(void* p, std::size_t, std::align_val_t) noexcept { raw_free(p); }
 void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { raw_free(p); }
 
-namespace ibvs::bench {
+namespace ibvs::support {
 std::uint64_t heap_allocations() { return g_allocations.load(std::memory_order_relaxed); }
 bool counts_malloc() { return kCountsMalloc; }
-}  // namespace ibvs::bench
+}  // namespace ibvs::support
