@@ -3,3 +3,4 @@
 add_library(ibvs_heap_counter OBJECT heap_counter.cpp)
 target_include_directories(ibvs_heap_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ibvs_heap_counter PRIVATE ibvs_warnings)
+target_compile_features(ibvs_heap_counter PRIVATE cxx_std_20)
