@@ -27,10 +27,6 @@ function(ibvs_add_benchmark name)
 endfunction()
 
 ibvs_add_benchmark(ibvs_bench_core core_bench.cpp)
-# N = 8, 16, 32 besides N = 4: the growth targets, measured by scripts/bench (release preset).
-# The dev and bbb presets, which only build and smoke-run the benchmarks, leave them out.
-option(IBVS_BENCH_GROWTH "Benchmark the control step for N = 8, 16, 32 too" ON)
-target_compile_definitions(ibvs_bench_core PRIVATE IBVS_BENCH_GROWTH=$<BOOL:${IBVS_BENCH_GROWTH}>)
 
 # Dot detection, tracking and the frame-to-wheel-command step on rendered frames.
 ibvs_add_benchmark(ibvs_bench_vision vision_bench.cpp)

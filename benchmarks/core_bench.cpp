@@ -4,7 +4,6 @@
 //
 // Names: step/<scalar>/N<points>/<interaction>/<inversion>/<extras>, construct/..., piece/....
 #include <string>
-#include <utility>
 
 #include <benchmark/benchmark.h>
 
@@ -46,7 +45,8 @@ void step(benchmark::State& state, InteractionModel model, Inversion inversion, 
   }
   LyapunovMonitor<S> monitor;
   int k = 0;
-  long not_ok = 0, limited = 0;
+  long not_ok = 0;
+  long limited = 0;
   AllocationsPerStep allocations(state);
   for (auto _ : state) {
     const Features<S, N>& s = sc.views[k];
@@ -213,32 +213,6 @@ template <class S, int N> void check_features_bench(benchmark::State& state) {
   allocations.report();
 }
 
-/// The ways of testing for a close pair (close_pair.hpp).
-enum class PairTest { all_pairs, shifts, grid };
-
-/// The coincident-point test of check_features alone, by each way, on the same views with the
-/// default separation: where the grid becomes cheaper than all pairs (kCloserPairGridFrom).
-template <class S, int N> void close_pair_bench(benchmark::State& state, PairTest test) {
-  const Scenario<S, N>& sc = scenario<S, N>();
-  std::array<PointCoordinates<S, N>, kViews> points;
-  for (int k = 0; k < kViews; ++k)
-    for (int i = 0; i < N; ++i) {
-      points[k].xs[i] = sc.views[k](2 * i);
-      points[k].ys[i] = sc.views[k](2 * i + 1);
-    }
-  const S separation = FeatureCheckOptions<S>{}.min_separation;
-  int k = 0;
-  AllocationsPerStep allocations(state);
-  for (auto _ : state) {
-    const bool closer = test == PairTest::grid     ? any_pair_closer_by_grid<S, N>(points[k], separation)
-                        : test == PairTest::shifts ? any_pair_closer_by_shifts<S, N>(points[k], separation)
-                                                   : any_pair_closer_by_all_pairs<S, N>(points[k], separation);
-    benchmark::DoNotOptimize(closer);
-    k = (k + 1) % kViews;
-  }
-  allocations.report();
-}
-
 template <class S> void limits_bench(benchmark::State& state) {
   const WheelLimits<S> limits = bench_limits<S>();
   std::array<WheelSpeeds<S>, kViews> wanted;
@@ -305,10 +279,6 @@ template <class S, int N> void register_sized_pieces() {
   const std::string p = prefix("piece", scalar_name<S>());
   const std::string rows = std::to_string(2 * N);
   benchmark::RegisterBenchmark((p + "/check_features/N" + std::to_string(N)).c_str(), check_features_bench<S, N>);
-  for (const auto& [test, name] : {std::pair{PairTest::grid, "grid"}, std::pair{PairTest::shifts, "shifts"},
-                                    std::pair{PairTest::all_pairs, "all_pairs"}})
-    benchmark::RegisterBenchmark((p + "/check_features/any_pair_closer/N" + std::to_string(N) + "/" + name).c_str(),
-                                 close_pair_bench<S, N>, test);
   benchmark::RegisterBenchmark((p + "/stacked_interaction/N" + std::to_string(N)).c_str(), stacked_interaction_bench<S, N>);
   benchmark::RegisterBenchmark((p + "/pseudo_inverse/" + rows + "x6").c_str(), pseudo_inverse_bench<S, N>, PinvOf::interaction);
   benchmark::RegisterBenchmark((p + "/pseudo_inverse/" + rows + "x2").c_str(), pseudo_inverse_bench<S, N>, PinvOf::task);
@@ -324,14 +294,6 @@ template <class S, int N> void register_sized_pieces() {
 template <class S> void register_scalar() {
   register_steps<S, 4>(true);
   register_sized_pieces<S, 4>();
-#if IBVS_BENCH_GROWTH  // how the cost grows with N; most of this file's compile time
-  register_steps<S, 8>(false);
-  register_steps<S, 16>(false);
-  register_steps<S, 32>(false);
-  register_sized_pieces<S, 8>();
-  register_sized_pieces<S, 16>();
-  register_sized_pieces<S, 32>();
-#endif
   const std::string p = prefix("piece", scalar_name<S>());
   benchmark::RegisterBenchmark((p + "/point_interaction").c_str(), point_interaction_bench<S>);
   benchmark::RegisterBenchmark((p + "/velocity_twist").c_str(), twist_bench<S>, TwistKind::forward);

@@ -1,9 +1,8 @@
 #!/usr/bin/env python3
 """Turns the Google Benchmark JSON files of scripts/bench into the Markdown tables of
 docs/performance.md: ibvs vs ViSP with the ratios and the issue's targets, the control step in
-every mode, the cost growth in N, and the pieces. Exits 1 if a benchmark reported an error."""
+every mode, and the pieces. Exits 1 if a benchmark reported an error."""
 import json
-import math
 import pathlib
 import sys
 
@@ -177,26 +176,6 @@ for m in models:
                 if a is not None:
                     worst = a if worst is None else max(worst, a)
         emit(f"| {m} | {inv} | " + " | ".join(cells) + f" | {fmt_allocs(worst)} |")
-
-# --- cost growth in N ----------------------------------------------------------------------
-sizes = (4, 8, 16, 32)
-emit("\n### Cost growth in N (plain step) [ns]\n")
-emit("Target: no faster than linear, i.e. t(N)/t(4) ≤ N/4 (≤ 8 at N = 32). The exponent is the "
-     "log-log slope between N = 4 and N = 32 (1 = linear, 2 = quadratic).\n")
-emit("| scalar | interaction | inversion | " + " | ".join(f"N={n}" for n in sizes) +
-     " | t(32)/t(4) | exponent | met |")
-emit("|---|---|---|" + "---:|" * (len(sizes) + 2) + "---|")
-for s in ("float", "double"):
-    for m in models:
-        for inv in inversions:
-            t = [ns(f"step/{s}/N{n}/{m}/{inv}/plain") for n in sizes]
-            g = ratio(t[-1], t[0])
-            worst = max((ratio(t[i], t[0]) / (sizes[i] / 4) for i in range(1, len(sizes))
-                         if t[i] is not None and t[0]), default=None)
-            exponent = math.log(g) / math.log(8) if g else None
-            met = "—" if worst is None else "yes" if worst <= 1.0 else f"NO ({worst:.1f}× over linear)"
-            emit(f"| {s} | {m} | {inv} | " + " | ".join(fmt_ns(x) for x in t) +
-                 f" | {'—' if g is None else f'{g:.1f}'} | {'—' if exponent is None else f'{exponent:.2f}'} | {met} |")
 
 # --- pieces --------------------------------------------------------------------------------
 emit("\n### Building the law and each piece alone [ns]\n")

@@ -2,10 +2,11 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
-#include "ibvs/close_pair.hpp"
+#include <Eigen/Core>
 
 #include "ibvs/status.hpp"
 #include "ibvs/types.hpp"
@@ -13,14 +14,36 @@
 namespace ibvs {
 
 template <class S> struct FeatureCheckOptions {
-  S max_coordinate = S(10);           ///< |x|, |y| above this is no camera's image (±84° field of view)
-  S min_separation = S(1e-4);         ///< two points closer than this (normalized) are one point
-  S collinearity_tolerance = S(1e-3); ///< minor/major spread of the points under this is a line
+  S max_coordinate = S(10);            ///< |x|, |y| above this is no camera's image (±84° view)
+  S min_separation = S(1e-4);          ///< two points closer than this (normalized) are one point
+  S collinearity_tolerance = S(1e-3);  ///< minor/major spread of the points under this is a line
 
   template <class T> FeatureCheckOptions<T> cast() const {
     return {T(max_coordinate), T(min_separation), T(collinearity_tolerance)};
   }
 };
+
+/// N points as two coordinate arrays, x_i = xs[i], y_i = ys[i].
+template <class S, int N> struct PointCoordinates {
+  std::array<S, N> xs;
+  std::array<S, N> ys;
+};
+
+/// Any i < j with (x_i − x_j)² + (y_i − y_j)² < min_separation², over all N(N−1)/2 pairs. No
+/// early exit: a branch-free loop that the compiler unrolls for small N.
+template <class S, int N>
+bool any_pair_closer(const PointCoordinates<S, N>& p, S min_separation) noexcept {
+  const S min_d2 = min_separation * min_separation;
+  bool closer = false;
+  for (int i = 0; i < N; ++i) {
+    for (int j = i + 1; j < N; ++j) {
+      const S dx = p.xs[i] - p.xs[j];
+      const S dy = p.ys[i] - p.ys[j];
+      closer |= dx * dx + dy * dy < min_d2;
+    }
+  }
+  return closer;
+}
 
 /// Finite depths in front of the camera.
 template <class S, int N> Status check_depths(const Depths<S, N>& Z) {
@@ -73,17 +96,17 @@ Status check_features(const Features<S, N>& s, const FeatureCheckOptions<S>& opt
   // s − s is 0 for finite s and NaN for ±∞ or NaN: its sum is the finiteness test, vectorized
   // (allFinite() is not).
   if (!((s - s).sum() == S(0))) return Status::non_finite_input;
-  const S extent = s.cwiseAbs().maxCoeff();
-  if (!(extent <= options.max_coordinate)) return Status::feature_out_of_range;
+  if (!(s.cwiseAbs().maxCoeff() <= options.max_coordinate)) return Status::feature_out_of_range;
   PointCoordinates<S, N> p;
   for (int i = 0; i < N; ++i) {
     p.xs[i] = s[2 * i];
     p.ys[i] = s[2 * i + 1];
   }
-  if (detail::any_pair_closer_of_finite<S, N>(p, options.min_separation, extent))
-    return Status::coincident_points;
+  if (any_pair_closer<S, N>(p, options.min_separation)) return Status::coincident_points;
   if constexpr (N >= 3) {
-    if (points_are_collinear<S, N>(p, options.collinearity_tolerance)) return Status::collinear_points;
+    if (points_are_collinear<S, N>(p, options.collinearity_tolerance)) {
+      return Status::collinear_points;
+    }
   }
   return Status::ok;
 }

@@ -2,7 +2,6 @@
 #pragma once
 
 #include "ibvs/camera.hpp"
-#include "ibvs/close_pair.hpp"
 #include "ibvs/feature_check.hpp"
 #include "ibvs/gain.hpp"
 #include "ibvs/ibvs_law.hpp"

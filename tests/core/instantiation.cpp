@@ -43,9 +43,6 @@
   template ibvs::Status ibvs::check_depths<S, N>(const ibvs::Depths<S, N>&);                           \
   template struct ibvs::PointCoordinates<S, N>;                                                        \
   template bool ibvs::any_pair_closer<S, N>(const ibvs::PointCoordinates<S, N>&, S) noexcept;          \
-  template bool ibvs::any_pair_closer_by_grid<S, N>(const ibvs::PointCoordinates<S, N>&, S) noexcept;  \
-  template bool ibvs::any_pair_closer_by_all_pairs<S, N>(const ibvs::PointCoordinates<S, N>&, S) noexcept; \
-  template bool ibvs::any_pair_closer_by_shifts<S, N>(const ibvs::PointCoordinates<S, N>&, S) noexcept;  \
   template bool ibvs::points_are_collinear<S, N>(const ibvs::PointCoordinates<S, N>&, S) noexcept;     \
   template ibvs::Features<S, N> ibvs::Intrinsics<S>::normalized_features<N>(const ibvs::Features<S, N>&) const;
 
