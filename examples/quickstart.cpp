@@ -15,13 +15,12 @@ int main() {
   // Where the four dots should be seen, in pixels (a 0.2 m square seen from 1 m), and how far.
   ibvs::Features<S, 4> desired_pixels;
   desired_pixels << 260, 180, 380, 180, 380, 300, 260, 300;
-  const ibvs::Depths<S, 4> desired_depths = ibvs::Depths<S, 4>::Constant(1.0);
+  const S desired_depth = 1.0;  // [m]
 
   ibvs::LawOptions<S> options;
   options.gain = ibvs::Gain<S>::constant(0.5);
   options.limits.max_speed = 10.0;  // rad/s per wheel
-  ibvs::IbvsLaw<S, 4> law(robot, mount, camera.normalized_features<4>(desired_pixels), desired_depths,
-                          options);
+  auto law = ibvs::law_from_pixels(robot, mount, camera, desired_pixels, desired_depth, options);
   if (law.configuration_problem() != ibvs::Status::ok) {
     std::fprintf(stderr, "law not usable: %s\n", ibvs::to_string(law.configuration_problem()));
     return 1;
@@ -30,10 +29,11 @@ int main() {
   // One image: the dots are smaller and to the left, so the target is farther and to the left.
   ibvs::Features<S, 4> seen_pixels;
   seen_pixels << 250, 195, 340, 195, 340, 285, 250, 285;
-  const ibvs::Command<S> command = law.step(camera.normalized_features<4>(seen_pixels));
+  const ibvs::Command<S> command = law.step(camera.normalized_features(seen_pixels));
 
   std::printf("status      %s\n", ibvs::to_string(command.status));
-  std::printf("right wheel %+.3f rad/s\nleft wheel  %+.3f rad/s\n", command.wheels(0), command.wheels(1));
+  std::printf("right wheel %+.3f rad/s\n", command.right());
+  std::printf("left wheel  %+.3f rad/s\n", command.left());
   const ibvs::Vec2<S> u = robot.unicycle_from_wheels(command.wheels);
   std::printf("robot       v = %+.3f m/s, omega = %+.3f rad/s (positive: turn left)\n", u(0), u(1));
   return command.ok() ? 0 : 1;

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <optional>
+#include <type_traits>
 
 #include "ibvs/types.hpp"
 
@@ -31,10 +32,20 @@ template <class S> struct Intrinsics {
   /// Normalized (x_m, y_m) → pixel (u, v): eq 45.
   Vec2<S> pixel(const Vec2<S>& xy) const { return {u0 + px * xy.x(), v0 + py * xy.y()}; }
 
-  /// Every coordinate of a feature vector from pixels to normalized coordinates.
-  template <int N> Features<S, N> normalized_features(const Features<S, N>& pixels) const {
-    Features<S, N> s;
-    for (int i = 0; i < N; ++i) s.template segment<2>(2 * i) = normalized(pixels.template segment<2>(2 * i));
+  /// Every point of (u_1, v_1, …, u_N, v_N) from pixels to normalized coordinates. N comes from
+  /// the argument's size; when given, it must match.
+  template <int N = 0, class Pixels>
+  Features<S, (N > 0 ? N : Pixels::RowsAtCompileTime / 2)> normalized_features(
+      const Eigen::MatrixBase<Pixels>& pixels) const {
+    constexpr int points = N > 0 ? N : Pixels::RowsAtCompileTime / 2;
+    static_assert(points > 0 && Pixels::RowsAtCompileTime == 2 * points &&
+                      Pixels::ColsAtCompileTime == 1,
+                  "pixels are a fixed-size vector (u_1, v_1, ..., u_N, v_N)");
+    static_assert(std::is_same_v<typename Pixels::Scalar, S>, "pixels of the intrinsics' scalar");
+    Features<S, points> s;
+    for (int i = 0; i < points; ++i) {
+      s.template segment<2>(2 * i) = normalized(pixels.template segment<2>(2 * i));
+    }
     return s;
   }
 

@@ -4,7 +4,9 @@
 
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 
+#include "ibvs/camera.hpp"
 #include "ibvs/feature_check.hpp"
 #include "ibvs/gain.hpp"
 #include "ibvs/interaction.hpp"
@@ -16,7 +18,7 @@
 
 namespace ibvs {
 
-/// Which L̂ the law inverts (Chaumette & Hutchinson's options, ViSP's vpServo DESIRED/CURRENT/MEAN).
+/// Which L̂ the law inverts (Chaumette & Hutchinson's options, ViSP's DESIRED/CURRENT/MEAN).
 enum class InteractionModel : std::uint8_t {
   desired,  ///< L(s*, Z*): constant, so the whole law is a constant 2×2N matrix (eq 36/37)
   current,  ///< L(s, Z) at every step
@@ -37,14 +39,20 @@ template <class S> struct LawOptions {
   Inversion inversion = Inversion::joint;
   Gain<S> gain = Gain<S>::constant(S(0.5));
   WheelLimits<S> limits{};
-  S period = S(1) / S(30);  ///< control period [s]: the acceleration limit and the smooth start use it
-  S smooth_start = S(0);    ///< μ [1/s] of ω − ω(0)·exp(−μt), which starts from rest; 0 is off
+  S period = S(1) / S(30);     ///< control period [s], for the acceleration limit and smooth start
+  S smooth_start = S(0);       ///< μ [1/s] of ω − ω(0)·exp(−μt), which starts from rest; 0 is off
   S rank_threshold = S(1e-6);  ///< relative σ threshold of every pseudo-inverse (as ViSP)
   FeatureCheckOptions<S> feature_check{};
 
   template <class T> LawOptions<T> cast() const {
-    return {interaction, inversion,     gain.template cast<T>(),   limits.template cast<T>(),
-            T(period),   T(smooth_start), T(rank_threshold), feature_check.template cast<T>()};
+    return {interaction,
+            inversion,
+            gain.template cast<T>(),
+            limits.template cast<T>(),
+            T(period),
+            T(smooth_start),
+            T(rank_threshold),
+            feature_check.template cast<T>()};
   }
 };
 
@@ -55,6 +63,8 @@ template <class S> struct Command {
   bool limited = false;  ///< the wheel limits changed the command
 
   bool ok() const { return status == Status::ok; }
+  S right() const { return wheels(0); }  ///< ω_r [rad/s]
+  S left() const { return wheels(1); }   ///< ω_l [rad/s]
 };
 
 /// ω = −λ(e)·M·e with e = s − s* and M from task_inverse(), then smooth start and wheel limits.
@@ -81,7 +91,8 @@ template <class S, int N> class IbvsLaw {
     problem_ = check_configuration();
     if (problem_ != Status::ok) return;
     L_star_ = stacked_interaction<S, N>(s_star_, Z_star_);
-    const auto inverse = task_inverse<S, N>(L_star_, cVe_, J_, options_.inversion, options_.rank_threshold);
+    const auto inverse =
+        task_inverse<S, N>(L_star_, cVe_, J_, options_.inversion, options_.rank_threshold);
     if (!inverse.full_rank) {
       problem_ = Status::rank_deficient;
       return;
@@ -90,9 +101,10 @@ template <class S, int N> class IbvsLaw {
     M_star_rows_ = M_star_.transpose();
   }
 
-  /// ok, or why the law refuses to run: invalid_configuration for a bad robot, mount, gain,
-  /// limit or period; a feature or depth status for bad s* or Z*; rank_deficient for an
-  /// uninvertible desired task.
+  /// ok, or why the law refuses to run: invalid_robot, invalid_camera_mount, invalid_period,
+  /// invalid_smooth_start, invalid_gain, invalid_wheel_limits or invalid_rank_threshold for bad
+  /// parameters (the first found, in that order); a feature or depth status for bad s* or Z*;
+  /// rank_deficient for an uninvertible desired task. Every step then returns it.
   Status configuration_problem() const { return problem_; }
 
   /// A step with the desired depths Z* standing in for the current ones (all the desired
@@ -101,7 +113,7 @@ template <class S, int N> class IbvsLaw {
 
   /// A step with the current features s and, for current and mean, the current depths Z.
   Command<S> step(const Features<S, N>& s, const Depths<S, N>& Z) {
-    if (problem_ != Status::ok) return stop(Status::invalid_configuration);
+    if (problem_ != Status::ok) return stop(problem_);
     Status status = check_features<S, N>(s, options_.feature_check);
     if (status != Status::ok) return stop(status);
     if (options_.interaction != InteractionModel::desired) {
@@ -117,7 +129,8 @@ template <class S, int N> class IbvsLaw {
       Interaction<S, N> L = stacked_interaction<S, N>(s, Z);
       if (options_.interaction == InteractionModel::mean) L = (L + L_star_) / S(2);
       if (!L.allFinite()) return stop(Status::numerical_failure);  // 1/Z overflowed
-      const auto inverse = task_inverse<S, N>(L, cVe_, J_, options_.inversion, options_.rank_threshold);
+      const auto inverse =
+          task_inverse<S, N>(L, cVe_, J_, options_.inversion, options_.rank_threshold);
       if (!inverse.full_rank) return stop(Status::rank_deficient);
       Me = inverse.matrix * e;
     }
@@ -162,24 +175,28 @@ template <class S, int N> class IbvsLaw {
     return {WheelSpeeds<S>::Zero(), why, false};
   }
 
-  /// M*·e as two dot products with M*'s rows, stored as contiguous columns that Eigen vectorizes.
-  /// Eigen's own M*·e on the column-major 2-row matrix is 1.2-3.9× slower from N = 8 on
-  /// (docs/performance.md, "The desired gain stored transposed").
+  /// M*·e as two dot products with M*'s rows, stored as contiguous columns that Eigen vectorizes
+  /// (Eigen's own product on the column-major 2-row matrix is slower).
   WheelSpeeds<S> times_desired_gain(const Features<S, N>& e) const {
     return {M_star_rows_.col(0).dot(e), M_star_rows_.col(1).dot(e)};
   }
 
   Status check_configuration() const {
-    const bool robot_ok = std::isfinite(robot_.wheel_radius) && std::isfinite(robot_.wheel_separation) &&
-                          robot_.wheel_radius > S(0) && robot_.wheel_separation > S(0);
-    const bool mount_ok = mount_.rotation.allFinite() && mount_.translation.allFinite() &&
-                          (mount_.rotation.transpose() * mount_.rotation - Mat3<S>::Identity())
-                                  .template lpNorm<Eigen::Infinity>() < S(1e-3);
-    const bool timing_ok = options_.period > S(0) && std::isfinite(options_.period) &&
-                           options_.smooth_start >= S(0) && std::isfinite(options_.smooth_start);
-    if (!robot_ok || !mount_ok || !timing_ok || !options_.gain.valid() || !options_.limits.valid() ||
-        !(options_.rank_threshold >= S(0)))
-      return Status::invalid_configuration;
+    const bool robot_ok = std::isfinite(robot_.wheel_radius) &&
+                          std::isfinite(robot_.wheel_separation) && robot_.wheel_radius > S(0) &&
+                          robot_.wheel_separation > S(0);
+    if (!robot_ok) return Status::invalid_robot;
+    const Mat3<S> RtR = mount_.rotation.transpose() * mount_.rotation;
+    const bool mount_ok =
+        mount_.rotation.allFinite() && mount_.translation.allFinite() &&
+        (RtR - Mat3<S>::Identity()).template lpNorm<Eigen::Infinity>() < S(1e-3);
+    if (!mount_ok) return Status::invalid_camera_mount;
+    if (!(options_.period > S(0) && std::isfinite(options_.period))) return Status::invalid_period;
+    if (!(options_.smooth_start >= S(0) && std::isfinite(options_.smooth_start)))
+      return Status::invalid_smooth_start;
+    if (!options_.gain.valid()) return Status::invalid_gain;
+    if (!options_.limits.valid()) return Status::invalid_wheel_limits;
+    if (!(options_.rank_threshold >= S(0))) return Status::invalid_rank_threshold;
     const Status s = check_features<S, N>(s_star_, options_.feature_check);
     return s != Status::ok ? s : check_depths<S, N>(Z_star_);
   }
@@ -193,7 +210,7 @@ template <class S, int N> class IbvsLaw {
   RobotJacobian<S> J_;
   Interaction<S, N> L_star_ = Interaction<S, N>::Zero();
   ControlGain<S, N> M_star_ = ControlGain<S, N>::Zero();
-  Eigen::Matrix<S, 2 * N, 2> M_star_rows_ = Eigen::Matrix<S, 2 * N, 2>::Zero();  ///< M*ᵀ, for times_desired_gain()
+  Eigen::Matrix<S, 2 * N, 2> M_star_rows_ = Eigen::Matrix<S, 2 * N, 2>::Zero();  ///< M*ᵀ
   Status problem_ = Status::ok;
   WheelSpeeds<S> previous_ = WheelSpeeds<S>::Zero();
   WheelSpeeds<S> first_ = WheelSpeeds<S>::Zero();
@@ -202,5 +219,28 @@ template <class S, int N> class IbvsLaw {
 
 template <int N> using IbvsLawf = IbvsLaw<float, N>;
 template <int N> using IbvsLawd = IbvsLaw<double, N>;
+
+/// An IbvsLaw for the desired features given in pixels (u_1, v_1, …, u_N, v_N), normalized with
+/// `camera` (eq 20-21), each point at `desired_depth` [m]. N comes from the pixels' type.
+template <class S, class Pixels>
+IbvsLaw<S, Pixels::RowsAtCompileTime / 2> law_from_pixels(
+    const DiffDrive<S>& robot, const CameraMount<S>& mount, const Intrinsics<S>& camera,
+    const Eigen::MatrixBase<Pixels>& desired_pixels, std::type_identity_t<S> desired_depth,
+    const LawOptions<std::type_identity_t<S>>& options = {}) {
+  constexpr int N = Pixels::RowsAtCompileTime / 2;
+  return IbvsLaw<S, N>(robot, mount, camera.normalized_features(desired_pixels),
+                       Depths<S, N>::Constant(desired_depth), options);
+}
+
+/// law_from_pixels with a depth Z*_i for each point [m].
+template <class S, class Pixels>
+IbvsLaw<S, Pixels::RowsAtCompileTime / 2> law_from_pixels(
+    const DiffDrive<S>& robot, const CameraMount<S>& mount, const Intrinsics<S>& camera,
+    const Eigen::MatrixBase<Pixels>& desired_pixels,
+    const Depths<std::type_identity_t<S>, Pixels::RowsAtCompileTime / 2>& desired_depths,
+    const LawOptions<std::type_identity_t<S>>& options = {}) {
+  return IbvsLaw<S, Pixels::RowsAtCompileTime / 2>(
+      robot, mount, camera.normalized_features(desired_pixels), desired_depths, options);
+}
 
 }  // namespace ibvs

@@ -233,7 +233,7 @@ TYPED_TEST(Sim, BadConfigurationIsNamedAndNeverMoves) {
   // A law option the core refuses.
   c = paper_scenario<S>();
   c.law.gain = Gain<S>::constant(S(-1));
-  EXPECT_EQ((Simulation<S, 4>(c).configuration_problem()), Status::invalid_configuration);
+  EXPECT_EQ((Simulation<S, 4>(c).configuration_problem()), Status::invalid_gain);
 }
 
 TYPED_TEST(Sim, StepAllocatesNothing) {
