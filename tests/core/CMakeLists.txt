@@ -9,4 +9,5 @@ ibvs_add_test_binary(ibvs_core_tests
   target_test.cpp
   stacked_interaction_test.cpp
   feature_check_test.cpp
+  law_invariants_test.cpp
 )
