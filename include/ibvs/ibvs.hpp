@@ -3,7 +3,6 @@
 
 #include "ibvs/angle.hpp"
 #include "ibvs/camera.hpp"
-#include "ibvs/close_pair.hpp"
 #include "ibvs/feature_check.hpp"
 #include "ibvs/gain.hpp"
 #include "ibvs/ibvs_law.hpp"
