@@ -60,7 +60,7 @@ void memory_pass(benchmark::State& state, int width) {
 template <class S> vision::BlobDetector<S> tool_detector(vision::ThresholdMode mode) {
   vision::DetectorConfig config;
   config.threshold_mode = mode;
-  return vision::BlobDetector<S>(config, 8192, 1 << 16, 256, 8192);
+  return vision::BlobDetector<S>(config, {.max_width = 8192, .max_height = 8192, .max_components = 1 << 16, .max_blobs = 256});
 }
 
 template <class S> void detect(benchmark::State& state, int width, vision::ThresholdMode mode) {

@@ -127,7 +127,7 @@ int main(int argc, char** argv) {
   csv << "frame,blob,u,v,binary_u,binary_v,area,box_x,box_y,box_w,box_h,semi_major,semi_minor,ellipse_fit,contrast,"
          "threshold\n";
   int failures = 0;
-  BlobDetector<double> detector(config, 8192, 1 << 16, 256, 8192);
+  BlobDetector<double> detector(config, {.max_width = 8192, .max_height = 8192, .max_components = 1 << 16, .max_blobs = 256});
   GrayImage img;
   for (const fs::path& path : frames) {
     const PgmStatus ps = read_pgm(path.string(), img);

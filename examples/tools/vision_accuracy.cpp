@@ -62,7 +62,7 @@ int timing() {
   for (ibvs::vision::ThresholdMode mode : {ibvs::vision::ThresholdMode::otsu, ibvs::vision::ThresholdMode::local}) {
     ibvs::vision::DetectorConfig c;
     c.threshold_mode = mode;
-    ibvs::vision::BlobDetector<float> det(c, 640, 8192, 64, 480);
+    ibvs::vision::BlobDetector<float> det(c, {.max_width = 640, .max_height = 480});
     const auto t0 = clock::now();
     std::size_t n = 0;
     for (int k = 0; k < reps; ++k) det.detect(img.view()), n += det.blobs().size();
@@ -125,7 +125,7 @@ int main(int argc, char** argv) {
 #endif
       ibvs::vision::DetectorConfig config;
       config.refine_margin = 2 + int(std::ceil(2 * blur));
-      ibvs::vision::BlobDetector<double> detector(config, 256);
+      ibvs::vision::BlobDetector<double> detector(config, {.max_width = 256});
       for (int t = 0; t < trials; ++t) {
         const ibvs::tools::DotScene scene = ibvs::tools::random_dot_scene(rng, radius, tilt, sigma, blur);
         const Eigen::Vector2d truth = scene.truth.image_centroid;

@@ -8,7 +8,6 @@
 
 #include <ibvs/vision/blob_detector.hpp>
 #include <ibvs/vision/block_sums.hpp>
-#include <ibvs/vision/foreground_bits.hpp>
 #include <ibvs/vision/pgm.hpp>
 
 #include "allocation_counter.hpp"
@@ -74,85 +73,9 @@ TEST(Pgm, BadFilesGiveNamedStatuses) {
   EXPECT_EQ(read_pgm("/nonexistent/frame.pgm", img), PgmStatus::cannot_open);
 }
 
-// The row scans' 16-pixel test: the SSE2 or NEON form (whichever this build has) and the
-// portable form (SWAR on little-endian targets, a per-pixel loop on big-endian ones) against the
-// per-pixel definition, for every threshold and every level at every position, then over random
-// rows.
-template <bool Dark> void expect_foreground_bits_match(const std::array<std::uint8_t, 16>& p, std::uint8_t t) {
-  std::uint32_t want = 0;
-  for (int k = 0; k < 16; ++k) want |= std::uint32_t(Dark ? p[std::size_t(k)] <= t : p[std::size_t(k)] > t) << k;
-  ASSERT_EQ(foreground_bits16<Dark>(p.data(), t), want) << "threshold " << int(t);
-  ASSERT_EQ(foreground_bits16_portable<Dark>(p.data(), t), want) << "threshold " << int(t);
-}
-
-TEST(ForegroundBits, BothFormsAreThePixelTestForEveryThresholdAndLevel) {
-  for (int t = 0; t < 256; ++t)
-    for (int v = 0; v < 256; ++v) {
-      std::array<std::uint8_t, 16> p{};
-      for (int k = 0; k < 16; ++k) p[std::size_t(k)] = std::uint8_t(k % 2 ? v : 255 - v);  // both sides in one row
-      expect_foreground_bits_match<true>(p, std::uint8_t(t));
-      expect_foreground_bits_match<false>(p, std::uint8_t(t));
-      if (HasFatalFailure()) return;  // one report, not 2^17
-    }
-  EXPECT_TRUE(rc::check([](std::array<std::uint8_t, 16> p, std::uint8_t t) {
-    expect_foreground_bits_match<true>(p, t);
-    expect_foreground_bits_match<false>(p, t);
-    RC_ASSERT(!::testing::Test::HasFatalFailure());
-  }));
-}
-
-// The same for a threshold per pixel (the local mode's tiles): dark p[k] < t[k], light p[k] > t[k].
-template <bool Dark>
-void expect_threshold_bits_match(const std::array<std::uint8_t, 16>& p, const std::array<std::uint8_t, 16>& t) {
-  std::uint32_t want = 0;
-  for (std::size_t k = 0; k < 16; ++k) want |= std::uint32_t(Dark ? p[k] < t[k] : p[k] > t[k]) << k;
-  ASSERT_EQ(foreground_bits16_of_thresholds<Dark>(p.data(), t.data()), want);
-  ASSERT_EQ(foreground_bits16_of_thresholds_portable<Dark>(p.data(), t.data()), want);
-}
-
-TEST(ForegroundBits, BothFormsWithAThresholdPerPixelAreThePixelTest) {
-  for (int t = 0; t < 256; ++t)
-    for (int v = 0; v < 256; ++v) {
-      std::array<std::uint8_t, 16> p{}, ts{};
-      for (std::size_t k = 0; k < 16; ++k) {
-        p[k] = std::uint8_t(k % 2 ? v : 255 - v);
-        ts[k] = std::uint8_t(k % 4 < 2 ? t : 255 - t);  // every pairing of the two levels and two thresholds
-      }
-      expect_threshold_bits_match<true>(p, ts);
-      expect_threshold_bits_match<false>(p, ts);
-      if (HasFatalFailure()) return;
-    }
-  EXPECT_TRUE(rc::check([](std::array<std::uint8_t, 16> p, std::array<std::uint8_t, 16> ts) {
-    expect_threshold_bits_match<true>(p, ts);
-    expect_threshold_bits_match<false>(p, ts);
-    RC_ASSERT(!::testing::Test::HasFatalFailure());
-  }));
-}
-
-// The local threshold's tile statistics: the SSE2 or NEON forms against the per-pixel ones, over
-// random blocks whose widths cross the 16-, 8- and 1-column paths and whose heights cross the
-// vector forms' row blocks (128 and 255 rows), in a buffer that ends where the block does (so
-// that ASan sees a read past it); then uniform blocks of 0s and 255s at both extreme levels,
-// where a lane that overflowed would show.
-template <bool Dark>
-bool block_sums_match(const std::uint8_t* p, int stride, int width, int height, std::uint8_t level) {
-  return block_sum(p, stride, width, height) == block_sum_portable(p, stride, width, height) &&
-         background_side<Dark>(p, stride, width, height, level) ==
-             background_side_portable<Dark>(p, stride, width, height, level);
-}
-
-TEST(BlockSums, VectorFormsAreThePixelSums) {
-  const auto byte = rc::gen::map(rc::gen::inRange(0, 256), [](int v) { return std::uint8_t(v); });
-  EXPECT_TRUE(rc::check([&] {
-    const int width = *rc::gen::inRange(0, 300), height = *rc::gen::inRange(0, 300);
-    const int stride = width + *rc::gen::inRange(0, 20);
-    const std::size_t size = height > 0 ? std::size_t(stride * (height - 1) + width) : 0;
-    const auto pixels = *rc::gen::container<std::vector<std::uint8_t>>(size, byte);
-    const std::uint8_t level = *byte;
-    const std::uint8_t* p = size > 0 ? pixels.data() : &level;  // never read when empty
-    RC_ASSERT(block_sums_match<true>(p, stride, width, height, level));
-    RC_ASSERT(block_sums_match<false>(p, stride, width, height, level));
-  }));
+// The local threshold's tile statistics on uniform blocks of 0s and 255s at both extreme levels,
+// in widths and heights that would show a 16-bit or byte lane overflowing.
+TEST(BlockSums, UniformBlocksAtExtremeLevels) {
   for (const int width : {8, 24, 256})
     for (const int height : {129, 256, 511})
       for (const std::uint8_t v : {std::uint8_t(0), std::uint8_t(255)}) {
@@ -160,10 +83,13 @@ TEST(BlockSums, VectorFormsAreThePixelSums) {
         const auto n = std::uint32_t(width * height);
         EXPECT_EQ(block_sum(block.data(), width, width, height), n * v) << width << "x" << height;
         for (const std::uint8_t level : {std::uint8_t(0), std::uint8_t(255)}) {
-          const BackgroundSide all{n * v, n}, none{0, 0};
-          EXPECT_EQ(background_side<true>(block.data(), width, width, height, level), v >= level ? all : none)
+          const BackgroundSide all{n * v, n};
+          const BackgroundSide none{0, 0};
+          EXPECT_EQ(background_side<true>(block.data(), width, width, height, level),
+                    v >= level ? all : none)
               << width << "x" << height << " of " << int(v) << ", level " << int(level);
-          EXPECT_EQ(background_side<false>(block.data(), width, width, height, level), v <= level ? all : none)
+          EXPECT_EQ(background_side<false>(block.data(), width, width, height, level),
+                    v <= level ? all : none)
               << width << "x" << height << " of " << int(v) << ", level " << int(level);
         }
       }
@@ -191,7 +117,7 @@ TYPED_TEST(Detector, ExactMomentsOfARectangleAndOfAnLShape) {
   GrayImage img = filled(40, 30, 220);
   for (int y = 5; y < 12; ++y)
     for (int x = 8; x < 19; ++x) img.at(x, y) = 20;  // 11 × 7 rectangle
-  BlobDetector<S> det({.threshold_mode = ThresholdMode::fixed, .threshold = 128, .min_ellipse_fit = 0.5}, 64);
+  BlobDetector<S> det({.threshold_mode = ThresholdMode::fixed, .threshold = 128, .min_ellipse_fit = 0.5}, {.max_width = 64});
   ASSERT_EQ(det.detect(img.view()), DetectionStatus::ok);
   ASSERT_EQ(det.blobs().size(), 1u);
   const Blob<S>& b = det.blobs()[0];
@@ -218,8 +144,7 @@ TYPED_TEST(Detector, RunsThatMeetLowerDownAreOneComponent) {
   for (int x = 4; x < 14; ++x) img.at(x, 12) = img.at(x, 13) = 0;
   for (int k = 0; k < 4; ++k) img.at(20 + k, 4 + k) = img.at(21 + k, 4 + k) = 0;
   BlobDetector<S> det({.threshold_mode = ThresholdMode::fixed, .min_area = 1, .max_aspect = 100,
-                       .min_ellipse_fit = 0.0},
-                      64);
+                       .min_ellipse_fit = 0.0}, {.max_width = 64});
   ASSERT_EQ(det.detect(img.view()), DetectionStatus::ok);
   ASSERT_EQ(det.blobs().size(), 2u);
   int areas[2] = {det.blobs()[0].area, det.blobs()[1].area};
@@ -235,7 +160,7 @@ TYPED_TEST(Detector, LightOnDarkAndShapeFilters) {
     for (int x = 5; x < 15; ++x)
       if ((x - 9.5) * (x - 9.5) + (y - 14.5) * (y - 14.5) <= 20) img.at(x, y) = 240;  // a disc
   for (int x = 25; x < 55; ++x) img.at(x, 30) = img.at(x, 31) = 240;  // a long bar
-  BlobDetector<S> det({.polarity = Polarity::light_on_dark}, 64);
+  BlobDetector<S> det({.polarity = Polarity::light_on_dark}, {.max_width = 64});
   ASSERT_EQ(det.detect(img.view()), DetectionStatus::ok);
   ASSERT_EQ(det.blobs().size(), 1u);  // the bar fails the aspect filter
   EXPECT_NEAR(det.blobs()[0].centre.x(), 9.5, 1e-3);
@@ -249,7 +174,7 @@ template <class S> double batch_rms(const std::vector<DotSceneParams>& batch, do
                                     double gradient = 0) {
   DetectorConfig config;
   config.refine_margin = 2 + int(std::ceil(2 * blur));
-  BlobDetector<S> det(config, 128);
+  BlobDetector<S> det(config, {.max_width = 128});
   double sum = 0;
   for (const DotSceneParams& p : batch) {
     const DotScene scene = render_dot_scene(p, noise, blur, gradient);
@@ -309,7 +234,7 @@ TYPED_TEST(Detector, OtsuSplitsTheForegroundAgainWhenItsFirstSplitCutsAShadedBac
   histogram(img.view(), img.view().bounds(), h);
   const OtsuSplit first = otsu(h);
   ASSERT_GT(first.threshold, 160);  // Otsu alone splits the background: the disc joins its shaded half
-  BlobDetector<S> det({}, 64);
+  BlobDetector<S> det({}, {.max_width = 64});
   ASSERT_EQ(det.detect(img.view()), DetectionStatus::ok);
   ASSERT_EQ(det.blobs().size(), 1u);
   EXPECT_LT(det.threshold(), 160);  // the second split: under every background pixel
@@ -321,7 +246,7 @@ TYPED_TEST(Detector, OtsuSplitsTheForegroundAgainWhenItsFirstSplitCutsAShadedBac
   GrayImage negative = img;
   for (int y = 0; y < 64; ++y)
     for (int x = 0; x < 64; ++x) negative.at(x, y) = std::uint8_t(255 - img.at(x, y));
-  BlobDetector<S> light({.polarity = Polarity::light_on_dark}, 64);
+  BlobDetector<S> light({.polarity = Polarity::light_on_dark}, {.max_width = 64});
   ASSERT_EQ(light.detect(negative.view()), DetectionStatus::ok);
   ASSERT_EQ(light.blobs().size(), 1u);
   EXPECT_GE(light.threshold(), 255 - 160);  // a light dot's pixels are > threshold
@@ -332,7 +257,7 @@ TYPED_TEST(Detector, OtsuSplitsTheForegroundAgainWhenItsFirstSplitCutsAShadedBac
 
 TYPED_TEST(Detector, OtsuSplitsAgainNeitherADotCutByTheEdgeNorABareGradient) {
   using S = TypeParam;
-  BlobDetector<S> det({}, 64);
+  BlobDetector<S> det({}, {.max_width = 64});
   // A disc of radius 5 (a core of radius 3 at 140 in a rim at 180) cut by the left edge of a
   // 16×24 region: it spans 11 of 24 rows, not 3/4 of the region, so it is rejected; split again,
   // its core would be found inside the region with a centre biased by the cut.
@@ -354,12 +279,12 @@ TYPED_TEST(Detector, OtsuSplitsAgainNeitherADotCutByTheEdgeNorABareGradient) {
 
 TYPED_TEST(Detector, DegenerateFramesGiveAClearStatus) {
   using S = TypeParam;
-  BlobDetector<S> det({}, 64, 16);
+  BlobDetector<S> det({}, {.max_width = 64, .max_components = 16});
   const GrayImage black = filled(32, 24, 0), white = filled(32, 24, 255);
   EXPECT_EQ(det.detect(black.view()), DetectionStatus::uniform_region);
   EXPECT_EQ(det.detect(white.view()), DetectionStatus::uniform_region);
   EXPECT_TRUE(det.blobs().empty());
-  BlobDetector<S> fixed({.threshold_mode = ThresholdMode::fixed}, 64, 16);
+  BlobDetector<S> fixed({.threshold_mode = ThresholdMode::fixed}, {.max_width = 64, .max_components = 16});
   EXPECT_EQ(fixed.detect(black.view()), DetectionStatus::no_blob);  // one component touching the border
   EXPECT_EQ(fixed.detect(white.view()), DetectionStatus::no_blob);
   GrayImage single = filled(32, 24, 255);
@@ -368,7 +293,7 @@ TYPED_TEST(Detector, DegenerateFramesGiveAClearStatus) {
   EXPECT_EQ(det.detect(GrayImageView(nullptr, 32, 24, 32)), DetectionStatus::invalid_image);
   EXPECT_EQ(det.detect(GrayImageView(white.data(), 32, 24, 16)), DetectionStatus::invalid_image);
   EXPECT_EQ(det.detect(white.view(), Rect{100, 100, 10, 10}), DetectionStatus::empty_region);
-  EXPECT_EQ(BlobDetector<S>({}, 16).detect(white.view()), DetectionStatus::region_too_wide);
+  EXPECT_EQ(BlobDetector<S>({}, {.max_width = 16}).detect(white.view()), DetectionStatus::region_too_wide);
   GrayImage checker = filled(32, 24, 255);
   for (int y = 0; y < 24; y += 2)
     for (int x = 0; x < 32; x += 2) checker.at(x, y) = 0;
@@ -385,7 +310,7 @@ TYPED_TEST(Detector, StrideLargerThanWidthIgnoresThePadding) {
     for (int x = 0; x < 40; ++x) buffer[std::size_t(y * 64 + x)] = 230;
   for (int y = 12; y < 18; ++y)
     for (int x = 20; x < 26; ++x) buffer[std::size_t(y * 64 + x)] = 30;
-  BlobDetector<S> det({.min_ellipse_fit = 0.5}, 64);
+  BlobDetector<S> det({.min_ellipse_fit = 0.5}, {.max_width = 64});
   const GrayImageView view(buffer.data(), 40, 30, 64);
   ASSERT_EQ(det.detect(view), DetectionStatus::ok);
   ASSERT_EQ(det.blobs().size(), 1u);
@@ -393,9 +318,9 @@ TYPED_TEST(Detector, StrideLargerThanWidthIgnoresThePadding) {
   EXPECT_NEAR(det.blobs()[0].centre.y(), 14.5, 1e-4);
 }
 
-// refine() runs its rows to whole vector blocks when the image goes on past the grown box, and
-// stops at the box when it does not: the two must give the same centre, bit for bit, and the
-// second must not read past the image (the sanitize preset runs this).
+// The sub-pixel centre reads the grown box only: an image that goes on past it and one that ends
+// there give the same centre, bit for bit, and the second is not read past its end (the sanitize
+// preset runs this).
 TYPED_TEST(Detector, TheSubPixelCentreIsTheSameWhetherTheImageEndsAtTheDotOrGoesOn) {
   using S = TypeParam;
   int cut_short = 0;
@@ -404,7 +329,7 @@ TYPED_TEST(Detector, TheSubPixelCentreIsTheSameWhetherTheImageEndsAtTheDotOrGoes
     DetectorConfig config;
     config.threshold_mode = ThresholdMode::fixed;
     config.threshold = 145;
-    BlobDetector<S> det(config, 128);
+    BlobDetector<S> det(config, {.max_width = 128});
     ASSERT_EQ(det.detect(scene.image.view()), DetectionStatus::ok) << radius;
     ASSERT_EQ(det.blobs().size(), 1u) << radius;
     const Blob<S> whole = det.blobs()[0];
@@ -428,7 +353,7 @@ TYPED_TEST(Detector, ABlobCutByTheRegionEdgeIsRejected) {
   GrayImage img = filled(40, 40, 230);
   for (int y = 15; y < 22; ++y)
     for (int x = 15; x < 22; ++x) img.at(x, y) = 20;
-  BlobDetector<S> det({.min_ellipse_fit = 0.5}, 64);
+  BlobDetector<S> det({.min_ellipse_fit = 0.5}, {.max_width = 64});
   EXPECT_EQ(det.detect(img.view(), Rect{18, 0, 22, 40}), DetectionStatus::no_blob);
   EXPECT_EQ(det.detect(img.view(), Rect{10, 10, 20, 20}), DetectionStatus::ok);
 }
@@ -452,23 +377,22 @@ TYPED_TEST(Detector, LocalThresholdSurvivesAnIlluminationGradientThatDefeatsOtsu
     }
     return n;
   };
-  BlobDetector<S> otsu_detector({}, 640);
+  BlobDetector<S> otsu_detector({}, {.max_width = 640});
   otsu_detector.detect(img.view());
   // Otsu splits the shaded background instead: not exactly the four dots.
   EXPECT_TRUE(otsu_detector.blobs().size() != 4u || dots_found(otsu_detector) < 4);
-  BlobDetector<S> local({.threshold_mode = ThresholdMode::local}, 640, 8192, 64, 480);
+  BlobDetector<S> local({.threshold_mode = ThresholdMode::local}, {.max_width = 640, .max_height = 480});
   ASSERT_EQ(local.detect(img.view()), DetectionStatus::ok);
   EXPECT_EQ(local.blobs().size(), 4u);
   EXPECT_EQ(dots_found(local), 4);
-  EXPECT_EQ((BlobDetector<S>({.threshold_mode = ThresholdMode::local}, 640, 8192, 64, 200).detect(img.view())),
+  EXPECT_EQ((BlobDetector<S>({.threshold_mode = ThresholdMode::local}, {.max_width = 640, .max_height = 200}).detect(img.view())),
             DetectionStatus::region_too_tall);
 }
 
-// Runs are found 16 pixels per test, the last pixels of a range from the 16 that end there: 40
-// runs of many starts and lengths per threshold and polarity, their pixels one gray level either
-// side of the threshold, must come back exact from detect() and detect_single(), over the whole
-// width and over regions that start inside the row (the pixels before the region's start are
-// read and shifted out) and are narrower than 16 pixels.
+// The row scans skip background a block of pixels at a time and find run ends pixel by pixel:
+// 40 runs of many starts and lengths per threshold and polarity, their pixels one gray level
+// either side of the threshold, must come back exact from detect() and detect_single(), over the
+// whole width and over regions that start inside the row and are narrower than a block.
 TYPED_TEST(Detector, RunsAreExactAtEveryOffsetLengthAndThreshold) {
   using S = TypeParam;
   constexpr int kWidth = 37, kRows = 3 * 40;
@@ -490,7 +414,7 @@ TYPED_TEST(Detector, RunsAreExactAtEveryOffsetLengthAndThreshold) {
       }
       DetectorConfig config = shapeless;
       config.polarity = polarity, config.threshold = t;
-      BlobDetector<S> det(config, 64, 8192, 64, kRows);
+      BlobDetector<S> det(config, {.max_width = 64, .max_height = kRows});
       ASSERT_EQ(det.detect(img.view()), DetectionStatus::ok) << t;
       ASSERT_EQ(det.blobs().size(), runs.size()) << t;
       for (std::size_t k = 0; k < runs.size(); ++k) {
@@ -499,7 +423,7 @@ TYPED_TEST(Detector, RunsAreExactAtEveryOffsetLengthAndThreshold) {
         EXPECT_EQ(b.box.y, runs[k].y) << t << " " << k;
         EXPECT_EQ(b.area, runs[k].width) << t << " " << k;
       }
-      BlobDetector<S> single(config, 64, 8192, 64, kRows);
+      BlobDetector<S> single(config, {.max_width = 64, .max_height = kRows});
       for (std::size_t k = 0; k < runs.size(); ++k) {
         const Rect& r = runs[k];
         const int x0 = std::max(0, r.x - 1 - int(k % 3));
@@ -515,19 +439,19 @@ TYPED_TEST(Detector, RunsAreExactAtEveryOffsetLengthAndThreshold) {
       }
     }
   EXPECT_EQ(checked, 22 * 40);
-  // Thresholds no byte passes: nothing is foreground, by the word scan or otherwise.
+  // Thresholds no byte passes: nothing is foreground, by the block scan or otherwise.
   const GrayImage gray(kWidth, 9, 255), black(kWidth, 9, 0);
   for (const auto& [polarity, t, img] : {std::tuple{Polarity::dark_on_light, 0, &black},
                                          std::tuple{Polarity::light_on_dark, 255, &gray}}) {
     DetectorConfig config = shapeless;
     config.polarity = polarity, config.threshold = t;
-    BlobDetector<S> det(config, 64);
+    BlobDetector<S> det(config, {.max_width = 64});
     EXPECT_EQ(det.detect(img->view()), DetectionStatus::no_blob) << t;
     EXPECT_EQ(det.detect_single(img->view()), DetectionStatus::no_blob) << t;
   }
 }
 
-// detect_single() measures a region without labelling it. When it accepts, its blob is detect()'s
+// detect_single() takes a region's one dot. When it accepts, its blob is detect()'s
 // for the same region, bit for bit; when it finds nothing, so does detect(). Random dots, the
 // tracker's fixed threshold halfway to the background and Otsu's; per dot a tight window up to
 // 2 px off it, which must mostly be accepted, and one up to 10 px off, often cut by the image's
@@ -543,7 +467,7 @@ TYPED_TEST(Detector, DetectSingleMatchesDetectOrRefuses) {
       const DotScene scene = render_dot_scene(p, noise, blur);
       const DetectorConfig config{.threshold_mode = otsu ? ThresholdMode::otsu : ThresholdMode::fixed,
                                   .threshold = int(std::lround(p.background - 0.5 * p.contrast))};
-      BlobDetector<S> labelled(config, 128), single(config, 128);
+      BlobDetector<S> labelled(config, {.max_width = 128}), single(config, {.max_width = 128});
       const double half = p.radius_px * 1.6 + 4;
       for (const double off : {2.0, 10.0}) {
         const Vec2<double> at = scene.truth.image_centroid + Vec2<double>(*test::real(-off, off), *test::real(-off, off));
@@ -570,7 +494,7 @@ TYPED_TEST(Detector, DetectSingleMatchesDetectOrRefuses) {
         RC_ASSERT((scene.truth.image_centroid - a.centre.template cast<double>()).norm() < 0.3);
       }
     }
-    RC_ASSERT(accepted >= 10);  // a dot alone in its window is measured without labelling
+    RC_ASSERT(accepted >= 10);  // a dot alone in its window is accepted
   }));
 }
 
@@ -581,7 +505,7 @@ TYPED_TEST(Detector, DetectSingleRefusesWhatIsNotOneDot) {
       for (int x = 0; x < img.width(); ++x)
         if ((x - cx) * (x - cx) + (y - cy) * (y - cy) <= r * r) img.at(x, y) = 30;
   };
-  BlobDetector<S> det({.threshold_mode = ThresholdMode::fixed}, 64, 8192, 64, 48);
+  BlobDetector<S> det({.threshold_mode = ThresholdMode::fixed}, {.max_width = 64, .max_height = 48});
   GrayImage img = filled(64, 48, 220);
   disc(img, 20, 20, 6);
   const Rect window{8, 8, 25, 25};
@@ -613,7 +537,7 @@ TYPED_TEST(Detector, DetectSingleRefusesWhatIsNotOneDot) {
   EXPECT_EQ(det.detect_single(img.view(), Rect{36, 8, 20, 25}), DetectionStatus::no_blob);
   EXPECT_EQ(det.detect_single(img.view(), Rect{100, 8, 20, 25}), DetectionStatus::empty_region);
   EXPECT_EQ(det.detect_single(GrayImageView(), window), DetectionStatus::invalid_image);
-  EXPECT_EQ((BlobDetector<S>({.threshold_mode = ThresholdMode::fixed}, 64, 8192, 64, 20).detect_single(img.view(), window)),
+  EXPECT_EQ((BlobDetector<S>({.threshold_mode = ThresholdMode::fixed}, {.max_width = 64, .max_height = 20}).detect_single(img.view(), window)),
             DetectionStatus::region_too_tall);
   EXPECT_STREQ(to_string(DetectionStatus::not_one_dot), "not_one_dot");
 }
@@ -621,9 +545,9 @@ TYPED_TEST(Detector, DetectSingleRefusesWhatIsNotOneDot) {
 TYPED_TEST(Detector, DetectionAllocatesNothing) {
   using S = TypeParam;
   const DotScene scene = render_dot_scene({8, 0.3, 1, 2, 0.1, -0.2, 200, 120, 3}, 3.0);
-  BlobDetector<S> det({}, 128);
+  BlobDetector<S> det({}, {.max_width = 128});
   ASSERT_EQ(det.detect(scene.image.view()), DetectionStatus::ok);
-  BlobDetector<S> local({.threshold_mode = ThresholdMode::local}, 128);
+  BlobDetector<S> local({.threshold_mode = ThresholdMode::local}, {.max_width = 128});
   AllocationCounter counter;
   for (int k = 0; k < 10; ++k)
     det.detect(scene.image.view()), local.detect(scene.image.view()), det.detect_single(scene.image.view());

@@ -75,7 +75,7 @@ template <class S> struct TrackerConfig {
   /// [pixel] A dot with a carried threshold, found within half the slack (|displacement|/4 +
   /// this/2) of its prediction in the last frame, is first looked for in a window of half-size
   /// semi-major + |displacement|/2 + this, just big enough for it where it is predicted (about
-  /// half the full window's pixels), measured without labelling (BlobDetector::detect_single); the
+  /// half the full window's pixels), measured as one dot (BlobDetector::detect_single); the
   /// full window follows when that finds nothing or more than the dot. Motion that
   /// the prediction does not follow (jitter) goes straight to the full window. ≤ 0: no first look.
   S tight_window_margin = S(4);
@@ -112,7 +112,10 @@ template <class S, int N> class DotTracker {
 
  public:
   explicit DotTracker(const TrackerConfig<S>& config = {}, int max_width = 1920, int max_height = 1088)
-      : config_(config), detector_(config.detector, max_width, 8192, kMaxCandidates, max_height) {
+      : config_(config),
+        detector_(config.detector, {.max_width = max_width,
+                                    .max_height = max_height,
+                                    .max_blobs = kMaxCandidates}) {
     config_.max_candidates = std::clamp(config_.max_candidates, N, kMaxCandidates);
   }
 
@@ -307,7 +310,7 @@ template <class S, int N> class DotTracker {
   /// The blob nearest `predicted` inside a square window, within `gate`, of a plausible area
   /// (area_scale: expected area change), and not the blob of an already found dot. The window
   /// is thresholded at `threshold` when it is ≥ 0, else in the detector's threshold mode.
-  /// one_dot: the window is expected to hold the dot alone, and is measured without labelling
+  /// one_dot: the window is expected to hold the dot alone, and is measured as one dot
   /// (BlobDetector::detect_single); nothing is found when it holds anything else.
   const Blob<S>* search(const GrayImageView& image, const Vec2<S>& predicted, S half, S gate, int area, S area_scale,
                         const std::array<bool, M>& found, int threshold = -1, bool one_dot = false) {

@@ -1,0 +1,72 @@
+// The options of the dot detector (BlobDetector): what it looks for, how it thresholds, what it
+// is built to hold, and the statuses it answers with.
+#pragma once
+
+#include <cstdint>
+
+namespace ibvs::vision {
+
+enum class Polarity : std::uint8_t {
+  dark_on_light,  ///< dark dots on a light target (the paper's black dots on white)
+  light_on_dark,
+};
+
+enum class ThresholdMode : std::uint8_t {
+  fixed,  ///< DetectorConfig::threshold
+  otsu,   ///< Otsu's threshold of the searched region
+  local,  ///< per tile, relative to the tile's background: survives illumination gradients
+};
+
+struct DetectorConfig {
+  Polarity polarity = Polarity::dark_on_light;
+  ThresholdMode threshold_mode = ThresholdMode::otsu;
+  int threshold = 128;     ///< fixed mode: a dark dot's pixels are < it, a light one's > it
+  int min_contrast = 20;   ///< Otsu: class means closer than this [gray level]: a uniform region
+  int min_area = 5;        ///< [pixel] blobs outside [min_area, max_area] are rejected
+  int max_area = 40000;
+  double max_aspect = 4.0;       ///< semi-major / semi-minor of the moments' ellipse
+  double min_ellipse_fit = 0.8;  ///< area / area of the moments' ellipse (or its inverse)
+  int tile_shift = 5;            ///< local mode: tiles of 2^tile_shift pixels (32)
+  double local_contrast = 0.3;   ///< local mode: a dot differs from its tile's background by this
+  int refine_margin = 2;         ///< [pixel] box growth for the sub-pixel centre (at most 16)
+  double noise_dead_zone = 2.0;  ///< k of δ = k·σ (subpixel_centre.hpp)
+};
+
+/// What a BlobDetector is built to hold: every buffer is sized from it at construction.
+struct DetectorCapacity {
+  int max_width = 1920;  ///< the widest region
+  int max_height = 1088;  ///< the tallest region of the local mode and of detect_single()
+  int max_components = 8192;  ///< components of a region, before merging
+  int max_blobs = 64;
+};
+
+enum class DetectionStatus : std::uint8_t {
+  ok,                   ///< at least one blob
+  no_blob,              ///< the region was searched and no blob passed the filters
+  invalid_image,        ///< null data, non-positive size or stride < width
+  empty_region,         ///< the region does not overlap the image
+  region_too_wide,      ///< wider than the detector was built for
+  region_too_tall,      ///< local mode or detect_single(): taller than the detector was built for
+  uniform_region,       ///< Otsu found no two classes (an all-black or all-white region)
+  too_many_components,  ///< more components than the table holds (a textured or noisy scene)
+  too_many_blobs,       ///< more blobs than the output holds: the first ones are kept
+  not_one_dot,          ///< detect_single(): the foreground is not one dot (see there)
+};
+
+constexpr const char* to_string(DetectionStatus s) {
+  switch (s) {
+    case DetectionStatus::ok: return "ok";
+    case DetectionStatus::no_blob: return "no_blob";
+    case DetectionStatus::invalid_image: return "invalid_image";
+    case DetectionStatus::empty_region: return "empty_region";
+    case DetectionStatus::region_too_wide: return "region_too_wide";
+    case DetectionStatus::region_too_tall: return "region_too_tall";
+    case DetectionStatus::uniform_region: return "uniform_region";
+    case DetectionStatus::too_many_components: return "too_many_components";
+    case DetectionStatus::too_many_blobs: return "too_many_blobs";
+    case DetectionStatus::not_one_dot: return "not_one_dot";
+  }
+  return "unknown";
+}
+
+}  // namespace ibvs::vision

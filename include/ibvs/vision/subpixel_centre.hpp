@@ -1,0 +1,253 @@
+// The sub-pixel centre of a detected dot, from a second, local look at the pixels of its box
+// grown by a margin. The background is a plane fitted to the grown box's outer ring (which
+// absorbs an illumination gradient), the dot level the mean of the blob's interior pixels (its
+// contrast taken to the plane at their mean position), and each pixel's weight its estimated
+// coverage w = (d − δ)/(C − 2δ) clamped to [0, 1], where d is its contrast to the background, C
+// the dot's contrast, δ = k·σ a dead zone of k times the ring's noise. Without noise w is the
+// anti-aliased coverage itself, so the weighted centroid is the centroid of the dot's image; the
+// dead zone stops background noise from pulling the centre towards the box centre and
+// saturation removes the interior's noise. Both distortions are symmetric in the contrast, so
+// they shift a centrally symmetric image (an ellipse) not at all.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/LU>
+
+#include "ibvs/types.hpp"
+#include "ibvs/vision/gray_image.hpp"
+#include "ibvs/vision/blob.hpp"
+#include "ibvs/vision/run_labelling.hpp"
+
+namespace ibvs::vision {
+
+/// The background plane I ≈ a + b·X + c·Y of a box's outer ring, X and Y relative to the box's
+/// corner, and the ring's noise σ (the RMS residual to the plane).
+template <class S> struct RingPlane {
+  Vec3<S> plane;
+  S sigma;
+};
+
+/// The ring plane of box g (in the image) by least squares. The sums are integers, exact, and
+/// taken in closed form where they are geometry; the 3×3 normal equations M·p = r are solved in
+/// double whatever S (the sums pass float's 24-bit mantissa), and the residual comes from the
+/// same sums: Σres² = ΣI² − 2·pᵀ·r + pᵀ·M·p.
+template <class S> RingPlane<S> fit_ring_plane(const GrayImageView& image, const Rect& g) {
+  const std::int64_t W = g.width;
+  const std::int64_t H = g.height;
+  // Σ over the ring of 1, X, Y, X², XY, Y², I, X·I, Y·I, I².
+  std::int64_t n = 0;
+  std::int64_t sx = 0;
+  std::int64_t sy = 0;
+  std::int64_t sxx = 0;
+  std::int64_t sxy = 0;
+  std::int64_t syy = 0;
+  std::int64_t si = 0;
+  std::int64_t sxi = 0;
+  std::int64_t syi = 0;
+  std::int64_t sii = 0;
+  const auto add_row = [&](std::int64_t Y) {  // the whole row Y
+    const std::uint8_t* p = image.row(g.y + int(Y)) + g.x;
+    std::int64_t i0 = 0;
+    std::int64_t i1 = 0;
+    std::int64_t i2 = 0;
+    for (int X = 0; X < int(W); ++X) {
+      i0 += p[X];
+      i1 += std::int64_t(X) * p[X];
+      i2 += std::int64_t(p[X]) * p[X];
+    }
+    n += W;
+    sx += sum_to(W - 1);
+    sy += W * Y;
+    sxx += sum_of_squares_to(W - 1);
+    sxy += Y * sum_to(W - 1);
+    syy += W * Y * Y;
+    si += i0;
+    sxi += i1;
+    syi += Y * i0;
+    sii += i2;
+  };
+  const auto add_column = [&](std::int64_t X) {  // rows 1 .. H − 2 of column X
+    std::int64_t i0 = 0;
+    std::int64_t i1 = 0;
+    std::int64_t i2 = 0;
+    for (int Y = 1; Y < int(H) - 1; ++Y) {
+      const std::int64_t v = image.row(g.y + Y)[g.x + int(X)];
+      i0 += v;
+      i1 += std::int64_t(Y) * v;
+      i2 += v * v;
+    }
+    const std::int64_t m = std::max<std::int64_t>(0, H - 2);
+    n += m;
+    sx += m * X;
+    sy += sum_to(m);
+    sxx += m * X * X;
+    sxy += X * sum_to(m);
+    syy += sum_of_squares_to(m);
+    si += i0;
+    sxi += X * i0;
+    syi += i1;
+    sii += i2;
+  };
+  add_row(0);
+  if (H > 1) add_row(H - 1);
+  add_column(0);
+  if (W > 1) add_column(W - 1);
+  Eigen::Matrix3d M;
+  M << double(n), double(sx), double(sy), double(sx), double(sxx), double(sxy), double(sy),
+      double(sxy), double(syy);
+  const Eigen::Vector3d rhs{double(si), double(sxi), double(syi)};
+  const double N = double(n);
+  Eigen::Vector3d p(rhs(0) / N, 0.0, 0.0);
+  if (std::abs(M.determinant()) > 1e-6 * N * N * N) p = M.inverse() * rhs;
+  const double residual = double(sii) - 2 * p.dot(rhs) + p.dot(M * p);
+  return {p.cast<S>(), S(std::sqrt(std::max(0.0, residual) / N))};
+}
+
+/// Sums over a blob's interior pixels (foreground, and so are their 4 neighbours): count, gray
+/// levels, and coordinates relative to the grown box's corner.
+struct InteriorSums {
+  std::int64_t n = 0;
+  std::int64_t v = 0;
+  std::int64_t x = 0;
+  std::int64_t y = 0;
+};
+
+/// The gray-weighted centre of a blob (see the header comment), with buffers sized at
+/// construction for boxes up to a width.
+template <class S> class SubpixelCentre {
+ public:
+  /// The largest margin honoured (the column sums are sized for it).
+  static constexpr int kMaxMargin = 16;
+
+  explicit SubpixelCentre(int max_width)
+      : masks_(3 * static_cast<std::size_t>(max_width + 2)),
+        columns_(2 * static_cast<std::size_t>(max_width + 2 * kMaxMargin)) {}
+
+  /// The box the centre is taken over: `box` grown by `margin` (clamped to [0, kMaxMargin]),
+  /// in the image.
+  static Rect grown_box(const GrayImageView& image, const Rect& box, int margin) {
+    const int m = std::clamp(margin, 0, kMaxMargin);
+    const Rect grown{box.x - m, box.y - m, box.width + 2 * m, box.height + 2 * m};
+    return grown.clipped_to(image.bounds());
+  }
+
+  /// The interior sums of the foreground of `box`, relative to the corner of g. The box grown
+  /// by one pixel must lie in the image; mask_row(y, x0, n, out) sets out[i] to 1 where pixel
+  /// (x0 + i, y) is foreground and to 0 elsewhere, for i in [0, n).
+  template <class MaskRow>
+  InteriorSums interior_sums(const GrayImageView& image, const Rect& box, const Rect& g,
+                             MaskRow mask_row) {
+    const int x0 = box.x - 1;  // the masks cover the box widened by one column on each side
+    const int n = box.width + 2;
+    std::uint8_t* above = masks_.data();
+    std::uint8_t* here = above + n;
+    std::uint8_t* below = here + n;
+    mask_row(box.y - 1, x0, n, above);
+    mask_row(box.y, x0, n, here);
+    InteriorSums sums;
+    for (int y = box.y; y < box.bottom(); ++y) {
+      mask_row(y + 1, x0, n, below);
+      const std::uint8_t* row = image.row(y) + x0;
+      std::int32_t row_n = 0;
+      std::int32_t row_v = 0;
+      std::int32_t row_x = 0;
+      for (int i = 1; i < n - 1; ++i) {
+        const std::int32_t in = here[i] & here[i - 1] & here[i + 1] & above[i] & below[i];
+        row_n += in;
+        row_v += in * row[i];
+        row_x += in * i;
+      }
+      sums.n += row_n;
+      sums.v += row_v;
+      sums.x += row_x + std::int64_t(row_n) * (x0 - g.x);
+      sums.y += std::int64_t(row_n) * (y - g.y);
+      std::uint8_t* const done = above;
+      above = here;
+      here = below;
+      below = done;
+    }
+    return sums;
+  }
+
+  /// The centre of `blob` from the grown box g and its interior sums, into blob.centre (kept
+  /// when the dot has no contrast), blob.contrast and blob.background. is_foreground(x, y) is
+  /// the detector's test, used when the blob is too small for an interior. Coordinates relative
+  /// to the grown box keep float sums exact enough.
+  template <class IsForeground>
+  void refine(const GrayImageView& image, bool dark, S noise_dead_zone, const Rect& g,
+              const InteriorSums& interior, IsForeground is_foreground, Blob<S>& blob) {
+    const RingPlane<S> ring = fit_ring_plane<S>(image, g);
+    const Vec3<S>& plane = ring.plane;
+    const S sign = dark ? S(-1) : S(1);
+    const auto background = [&](S X, S Y) { return plane(0) + plane(1) * X + plane(2) * Y; };
+    // Illumination multiplies both levels, so the dot's contrast at a pixel scales like the
+    // background there: contrasts are brought to the level of the box centre.
+    const S centre_level = std::max(S(1), background(S(g.width / 2), S(g.height / 2)));
+    const auto contrast = [&](S v, S X, S Y) {
+      const S b = std::max(S(1), background(X, Y));
+      return sign * (v - b) * (centre_level / b);
+    };
+
+    // Dot level C: the contrast of the mean interior pixel at the interior's mean position.
+    S C = 0;
+    if (interior.n > 0) {
+      const S n = S(interior.n);
+      C = contrast(S(interior.v) / n, S(interior.x) / n, S(interior.y) / n);
+    } else {  // too small for an interior: the most contrasted foreground pixel
+      for (int y = blob.box.y; y < blob.box.bottom(); ++y)
+        for (int x = blob.box.x; x < blob.box.right(); ++x)
+          if (is_foreground(x, y))
+            C = std::max(C, contrast(S(image.at(x, y)), S(x - g.x), S(y - g.y)));
+    }
+    blob.contrast = C;
+    blob.background = centre_level;
+    if (!(C > S(0))) return;  // keep the binary centre
+
+    // w = clamp(v·gain/b − offset, 0, 1) with b = max(1, background), gain = ±centre level /
+    // (C − 2δ) and offset = gain + δ/(C − 2δ), summed per column (Σw, Σw·Y): element-wise
+    // sums, which GCC vectorises where a reduction over a row would need -ffast-math.
+    const S delta = std::min(noise_dead_zone * ring.sigma, S(0.25) * C);
+    const S scale = S(1) / (C - S(2) * delta);
+    const S gain = sign * centre_level * scale;
+    const S offset = gain + delta * scale;
+    S* col_w = columns_.data();
+    S* col_wy = col_w + g.width;
+    std::fill(col_w, col_w + 2 * g.width, S(0));
+    for (int Y = 0; Y < g.height; ++Y) {
+      const std::uint8_t* p = image.row(g.y + Y) + g.x;
+      const S level = plane(0) + plane(2) * S(Y);
+      for (int X = 0; X < g.width; ++X) {
+        const S b = clamp_below(level + plane(1) * S(X), S(1));
+        const S w = coverage(S(p[X]) * (gain / b) - offset);
+        col_w[X] += w;
+        col_wy[X] += w * S(Y);
+      }
+    }
+    S sw = 0;
+    S swx = 0;
+    S swy = 0;
+    for (int X = 0; X < g.width; ++X) {
+      sw += col_w[X];
+      swx += col_w[X] * S(X);
+      swy += col_wy[X];
+    }
+    if (sw > S(0)) blob.centre = Vec2<S>(S(g.x) + swx / sw, S(g.y) + swy / sw);
+  }
+
+ private:
+  /// max(lo, b) and clamp(t, 0, 1) as |·| arithmetic, which GCC vectorises without
+  /// -ffast-math (a floating-point min or max it does not): max(lo, b) = (lo + b + |b − lo|)/2
+  /// and clamp(t, 0, 1) = (1 + |t| − |t − 1|)/2, both exact up to rounding.
+  static S clamp_below(S b, S lo) { return S(0.5) * (lo + b + std::abs(b - lo)); }
+  static S coverage(S t) { return S(0.5) * (S(1) + std::abs(t) - std::abs(t - S(1))); }
+
+  std::vector<std::uint8_t> masks_;  ///< interior_sums(): foreground masks of three rows
+  std::vector<S> columns_;           ///< refine(): Σw and Σw·Y per column of the grown box
+};
+
+}  // namespace ibvs::vision
