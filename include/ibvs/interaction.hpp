@@ -6,14 +6,13 @@
 namespace ibvs {
 
 namespace detail {
-/// Writes L of eq 27 for the point (x, y, Z) into rows u and u + 1 of `l` (6 columns). Both
-/// functions below write through this one formula: building a 2×6 temporary and copying it into
-/// the stacked matrix measured ~7× slower in double with GCC 12 -O3 (docs/performance.md).
+/// Writes L of eq 27 for the point (x, y, Z) into rows u and u + 1 of `l` (6 columns), in place:
+/// both functions below write through this one formula.
 template <class S, class M> void write_point_interaction(S x, S y, S Z, M& l, int u) {
   const S iz = S(1) / Z;
   const int v = u + 1;
-  l(u, 0) = -iz, l(u, 1) = S(0), l(u, 2) = x * iz, l(u, 3) = x * y, l(u, 4) = -(S(1) + x * x), l(u, 5) = y;
-  l(v, 0) = S(0), l(v, 1) = -iz, l(v, 2) = y * iz, l(v, 3) = S(1) + y * y, l(v, 4) = -x * y, l(v, 5) = -x;
+  l.row(u) << -iz, S(0), x * iz, x * y, -(S(1) + x * x), y;
+  l.row(v) << S(0), -iz, y * iz, S(1) + y * y, -x * y, -x;
 }
 }  // namespace detail
 

@@ -1,8 +1,8 @@
 // Force-included after eigen_checked.hpp in every test translation unit (see tests/CMakeLists.txt).
 // The law's pseudo-inverse (pseudo_inverse.hpp) runs a JacobiSVD on L (2N×6) and on the 2N×2 and
-// 6×2 matrices of the two-column path; in a Debug build each of these six instances for N = 4
-// costs about 14 s of GCC time, and nine test files used to compile all six again. They are
-// compiled once, in svd_instances.cpp, and only declared here: the same code, built once. The
+// 6×2 matrices of the two-column path. Each of these six instances for N = 4 is slow to compile
+// and many test files run the law, so they are compiled once, in svd_instances.cpp, and only
+// declared here: the same code, built once. The
 // preconditioner is the library's own constant, so the declarations follow it if it changes.
 #pragma once
 
