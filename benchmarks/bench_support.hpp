@@ -14,7 +14,8 @@ namespace ibvs::bench {
 /// as the counter "allocs_per_step". Construct right before the loop, call report() right after.
 class AllocationsPerStep {
  public:
-  explicit AllocationsPerStep(benchmark::State& state) : state_(state), start_(support::heap_allocations()) {}
+  explicit AllocationsPerStep(benchmark::State& state)
+      : state_(state), start_(support::heap_allocations()) {}
   void report() {
     const auto n = support::heap_allocations() - start_;
     state_.counters["allocs_per_step"] =

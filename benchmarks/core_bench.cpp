@@ -113,8 +113,9 @@ template <class S> struct Mounts {
   std::array<CameraMount<S>, kViews> mounts;
   Mounts() {
     for (int k = 0; k < kViews; ++k) {
-      const Eigen::Matrix3d turn = Eigen::AngleAxisd(0.01 * k, Eigen::Vector3d(0.2, 0.3, 0.93).normalized())
-                                       .toRotationMatrix();
+      const Eigen::Matrix3d turn =
+          Eigen::AngleAxisd(0.01 * k, Eigen::Vector3d(0.2, 0.3, 0.93).normalized())
+              .toRotationMatrix();
       const auto base = CameraMount<double>::forward_looking({0.10, 0.001 * k, 0.20});
       mounts[k] = CameraMount<double>{turn * base.rotation, base.translation}.template cast<S>();
     }
@@ -139,7 +140,9 @@ template <class S> void twist_bench(benchmark::State& state, TwistKind kind) {
     Mat6<S> v;
     switch (kind) {
       case TwistKind::forward: v = velocity_twist<S>(mount.rotation, mount.translation); break;
-      case TwistKind::inverse_from_pose: v = inverse_velocity_twist<S>(mount.rotation, mount.translation); break;
+      case TwistKind::inverse_from_pose:
+        v = inverse_velocity_twist<S>(mount.rotation, mount.translation);
+        break;
       case TwistKind::inverse_from_matrix: v = inverse_velocity_twist<S>(twists[k]); break;
     }
     benchmark::DoNotOptimize(v);
@@ -216,7 +219,8 @@ template <class S, int N> void check_features_bench(benchmark::State& state) {
 template <class S> void limits_bench(benchmark::State& state) {
   const WheelLimits<S> limits = bench_limits<S>();
   std::array<WheelSpeeds<S>, kViews> wanted;
-  for (int k = 0; k < kViews; ++k) wanted[k] = WheelSpeeds<S>(S(12) * std::sin(S(0.4) * S(k)), S(8) - S(k) / S(4));
+  for (int k = 0; k < kViews; ++k)
+    wanted[k] = WheelSpeeds<S>(S(12) * std::sin(S(0.4) * S(k)), S(8) - S(k) / S(4));
   WheelSpeeds<S> previous = WheelSpeeds<S>::Zero();
   int k = 0;
   AllocationsPerStep allocations(state);
@@ -247,7 +251,8 @@ template <class S> void monitor_bench(benchmark::State& state) {
   int k = 0;
   AllocationsPerStep allocations(state);
   for (auto _ : state) {
-    const Convergence c = monitor.update((sc.views[k] - sc.desired_features).squaredNorm(), S(1) / S(30));
+    const Convergence c =
+        monitor.update((sc.views[k] - sc.desired_features).squaredNorm(), S(1) / S(30));
     benchmark::DoNotOptimize(c);
     k = (k + 1) % kViews;
   }
@@ -260,34 +265,46 @@ constexpr InteractionModel kModels[] = {InteractionModel::desired, InteractionMo
                                         InteractionModel::mean};
 constexpr Inversion kInversions[] = {Inversion::factored, Inversion::joint};
 
-std::string prefix(const char* kind, const char* scalar) { return std::string(kind) + "/" + scalar; }
+std::string prefix(const char* kind, const char* scalar) {
+  return std::string(kind) + "/" + scalar;
+}
 
 template <class S, int N> void register_steps(bool with_extras) {
   for (InteractionModel model : kModels)
     for (Inversion inversion : kInversions) {
       const std::string name = prefix("step", scalar_name<S>()) + "/N" + std::to_string(N) + "/" +
                                to_string(model) + "/" + to_string(inversion);
-      benchmark::RegisterBenchmark((name + "/plain").c_str(), step<S, N, false>, model, inversion, false);
+      benchmark::RegisterBenchmark((name + "/plain").c_str(), step<S, N, false>, model, inversion,
+                                   false);
       if (!with_extras) continue;
-      benchmark::RegisterBenchmark((name + "/limits").c_str(), step<S, N, false>, model, inversion, true);
-      benchmark::RegisterBenchmark((name + "/monitor").c_str(), step<S, N, true>, model, inversion, false);
-      benchmark::RegisterBenchmark((name + "/limits+monitor").c_str(), step<S, N, true>, model, inversion, true);
+      benchmark::RegisterBenchmark((name + "/limits").c_str(), step<S, N, false>, model, inversion,
+                                   true);
+      benchmark::RegisterBenchmark((name + "/monitor").c_str(), step<S, N, true>, model, inversion,
+                                   false);
+      benchmark::RegisterBenchmark((name + "/limits+monitor").c_str(), step<S, N, true>, model,
+                                   inversion, true);
     }
 }
 
 template <class S, int N> void register_sized_pieces() {
   const std::string p = prefix("piece", scalar_name<S>());
   const std::string rows = std::to_string(2 * N);
-  benchmark::RegisterBenchmark((p + "/check_features/N" + std::to_string(N)).c_str(), check_features_bench<S, N>);
-  benchmark::RegisterBenchmark((p + "/stacked_interaction/N" + std::to_string(N)).c_str(), stacked_interaction_bench<S, N>);
-  benchmark::RegisterBenchmark((p + "/pseudo_inverse/" + rows + "x6").c_str(), pseudo_inverse_bench<S, N>, PinvOf::interaction);
-  benchmark::RegisterBenchmark((p + "/pseudo_inverse/" + rows + "x2").c_str(), pseudo_inverse_bench<S, N>, PinvOf::task);
+  benchmark::RegisterBenchmark((p + "/check_features/N" + std::to_string(N)).c_str(),
+                               check_features_bench<S, N>);
+  benchmark::RegisterBenchmark((p + "/stacked_interaction/N" + std::to_string(N)).c_str(),
+                               stacked_interaction_bench<S, N>);
+  benchmark::RegisterBenchmark((p + "/pseudo_inverse/" + rows + "x6").c_str(),
+                               pseudo_inverse_bench<S, N>, PinvOf::interaction);
+  benchmark::RegisterBenchmark((p + "/pseudo_inverse/" + rows + "x2").c_str(),
+                               pseudo_inverse_bench<S, N>, PinvOf::task);
   for (Inversion inversion : kInversions)
-    benchmark::RegisterBenchmark((p + "/task_inverse/N" + std::to_string(N) + "/" + to_string(inversion)).c_str(),
-                                 task_inverse_bench<S, N>, inversion);
+    benchmark::RegisterBenchmark(
+        (p + "/task_inverse/N" + std::to_string(N) + "/" + to_string(inversion)).c_str(),
+        task_inverse_bench<S, N>, inversion);
   for (Inversion inversion : kInversions)
-    benchmark::RegisterBenchmark((prefix("construct", scalar_name<S>()) + "/N" + std::to_string(N) + "/" +
-                                  to_string(inversion)).c_str(),
+    benchmark::RegisterBenchmark((prefix("construct", scalar_name<S>()) + "/N" + std::to_string(N) +
+                                  "/" + to_string(inversion))
+                                     .c_str(),
                                  construct<S, N>, inversion);
 }
 
@@ -297,9 +314,12 @@ template <class S> void register_scalar() {
   const std::string p = prefix("piece", scalar_name<S>());
   benchmark::RegisterBenchmark((p + "/point_interaction").c_str(), point_interaction_bench<S>);
   benchmark::RegisterBenchmark((p + "/velocity_twist").c_str(), twist_bench<S>, TwistKind::forward);
-  benchmark::RegisterBenchmark((p + "/inverse_velocity_twist(R,t)").c_str(), twist_bench<S>, TwistKind::inverse_from_pose);
-  benchmark::RegisterBenchmark((p + "/inverse_velocity_twist(V)").c_str(), twist_bench<S>, TwistKind::inverse_from_matrix);
-  benchmark::RegisterBenchmark((p + "/pseudo_inverse/6x2").c_str(), pseudo_inverse_bench<S, 4>, PinvOf::robot_jacobian);
+  benchmark::RegisterBenchmark((p + "/inverse_velocity_twist(R,t)").c_str(), twist_bench<S>,
+                               TwistKind::inverse_from_pose);
+  benchmark::RegisterBenchmark((p + "/inverse_velocity_twist(V)").c_str(), twist_bench<S>,
+                               TwistKind::inverse_from_matrix);
+  benchmark::RegisterBenchmark((p + "/pseudo_inverse/6x2").c_str(), pseudo_inverse_bench<S, 4>,
+                               PinvOf::robot_jacobian);
   benchmark::RegisterBenchmark((p + "/limits_apply").c_str(), limits_bench<S>);
   benchmark::RegisterBenchmark((p + "/adaptive_gain").c_str(), gain_bench<S>);
   benchmark::RegisterBenchmark((p + "/monitor_update").c_str(), monitor_bench<S>);

@@ -41,12 +41,13 @@ struct DotFrames {
   int width = 0, height = 0;
   std::vector<vision::GrayImage> frames;
   std::vector<std::array<sim::DotTruth<double>, 4>> truth;  ///< per frame, per dot
-  std::array<sim::DotTruth<double>, 4> goal_truth{};        ///< the view from the goal pose (0, 0, 0)
+  std::array<sim::DotTruth<double>, 4> goal_truth{};  ///< the view from the goal pose (0, 0, 0)
 
   /// The true image centroids of frame k in tracker order (u_1, v_1, ...) [pixel].
   Features<double, 4> centroids(int k) const {
     Features<double, 4> c;
-    for (int i = 0; i < 4; ++i) c.segment<2>(2 * i) = truth[std::size_t(k)][std::size_t(i)].image_centroid;
+    for (int i = 0; i < 4; ++i)
+      c.segment<2>(2 * i) = truth[std::size_t(k)][std::size_t(i)].image_centroid;
     return c;
   }
 };
@@ -58,8 +59,10 @@ inline DotFrames render_dot_frames(int width, int height, double focal, int coun
   f.width = width;
   f.height = height;
   f.K = {focal, focal, (width - 1) / 2.0, (height - 1) / 2.0};
-  const std::array<sim::Disc<double>, 4> discs{{{{1.1, 0.1, 0.3}, 0.02}, {{1.1, -0.1, 0.3}, 0.02},
-                                                {{1.1, -0.1, 0.1}, 0.02}, {{1.1, 0.1, 0.1}, 0.02}}};
+  const std::array<sim::Disc<double>, 4> discs{{{{1.1, 0.1, 0.3}, 0.02},
+                                                {{1.1, -0.1, 0.3}, 0.02},
+                                                {{1.1, -0.1, 0.1}, 0.02},
+                                                {{1.1, 0.1, 0.1}, 0.02}}};
   sim::DotRenderOptions<double> o;
   o.background = 205;
   o.dot = 35;
@@ -70,7 +73,8 @@ inline DotFrames render_dot_frames(int width, int height, double focal, int coun
     return sim::camera_pose_in_world(Pose2<double>{x, y, theta}, f.mount);
   };
   vision::GrayImage scratch(width, height);
-  renderer.render(scratch.mutable_view(), f.K, camera_at(0, 0, 0), Eigen::Vector3d::UnitX(), discs, f.goal_truth);
+  renderer.render(scratch.mutable_view(), f.K, camera_at(0, 0, 0), Eigen::Vector3d::UnitX(), discs,
+                  f.goal_truth);
   // Amplitudes that keep the per-frame motion the same whatever the count (see the header).
   const double per_turn = double(count) / (2 * M_PI);
   for (int k = 0; k < count; ++k) {
@@ -80,8 +84,8 @@ inline DotFrames render_dot_frames(int width, int height, double focal, int coun
     const double y = 0.0015 * per_turn * std::sin(2 * phi);
     f.frames.emplace_back(width, height);
     f.truth.emplace_back();
-    renderer.render(f.frames.back().mutable_view(), f.K, camera_at(x, y, theta), Eigen::Vector3d::UnitX(), discs,
-                    f.truth.back());
+    renderer.render(f.frames.back().mutable_view(), f.K, camera_at(x, y, theta),
+                    Eigen::Vector3d::UnitX(), discs, f.truth.back());
   }
   return f;
 }
@@ -95,7 +99,8 @@ inline const DotFrames& vga_sequence() {
 /// Largest distance [pixel] between two centre lists (u_1, v_1, ...).
 inline double max_centre_distance(const Features<double, 4>& a, const Features<double, 4>& b) {
   double worst = 0;
-  for (int i = 0; i < 4; ++i) worst = std::max(worst, (a.segment<2>(2 * i) - b.segment<2>(2 * i)).norm());
+  for (int i = 0; i < 4; ++i)
+    worst = std::max(worst, (a.segment<2>(2 * i) - b.segment<2>(2 * i)).norm());
   return worst;
 }
 
@@ -127,7 +132,8 @@ template <class S> class SequenceTracker {
       vision::TrackingStatus st;
       const int k = step(st);
       if (st != vision::TrackingStatus::all_tracked) return false;
-      worst = std::max(worst, max_centre_distance(tracker_.pixels().template cast<double>(), frames_.centroids(k)));
+      worst = std::max(worst, max_centre_distance(tracker_.pixels().template cast<double>(),
+                                                  frames_.centroids(k)));
     }
     return true;
   }

@@ -9,12 +9,12 @@
 //   step-desired-joint      IbvsLaw<S,4>::step(s), interaction L(s*, Z*) (eq 36/37), joint inverse
 //   step-current-joint      IbvsLaw<S,4>::step(s, Z), L(s, Z) each step, (L·V·J)⁺
 //   step-current-factored   IbvsLaw<S,4>::step(s, Z), L(s, Z) each step, J⁺·V⁻¹·L⁺ (eq 31/37)
-//   detect                  BlobDetector<S>::detect on a 640×480 frame with four dots (Otsu threshold)
-//   detect-local            the same with the local (per-tile) threshold, the tracker's full-frame mode
-//   track                   DotTracker<S,4>::track on 640×480 frames (two alternating views)
-//   track-smooth            the same along a smooth path (the prediction holds: the tight first look)
-//   encode                  protocol::encode_wheel_command (12-byte frame, CRC-16)
-//   none                    only the setup (K is ignored): the baseline of the other stages
+//   detect                  BlobDetector<S>::detect on a 640×480 frame with four dots (Otsu
+//   threshold) detect-local            the same with the local (per-tile) threshold, the tracker's
+//   full-frame mode track                   DotTracker<S,4>::track on 640×480 frames (two
+//   alternating views) track-smooth            the same along a smooth path (the prediction holds:
+//   the tight first look) encode                  protocol::encode_wheel_command (12-byte frame,
+//   CRC-16) none                    only the setup (K is ignored): the baseline of the other stages
 //
 // Exit status 0 when every run of the stage succeeded, 1 otherwise, 2 for a bad command line.
 #include <array>
@@ -57,12 +57,13 @@ template <class T> void sink(T value) {
 struct WallScene {
   Intrinsics<double> K{600, 600, 319.5, 239.5};
   std::array<sim::Disc<double>, 4> discs{{{{2.0, 0.15, 0.45}, 0.025},
-                                           {{2.0, -0.15, 0.45}, 0.025},
-                                           {{2.0, -0.15, 0.15}, 0.025},
-                                           {{2.0, 0.15, 0.15}, 0.025}}};
+                                          {{2.0, -0.15, 0.45}, 0.025},
+                                          {{2.0, -0.15, 0.15}, 0.025},
+                                          {{2.0, 0.15, 0.15}, 0.025}}};
 
   static sim::CameraPose<double> camera(double x, double y, double theta) {
-    const Eigen::Vector3d forward(std::cos(theta), std::sin(theta), 0), left(-std::sin(theta), std::cos(theta), 0);
+    const Eigen::Vector3d forward(std::cos(theta), std::sin(theta), 0),
+        left(-std::sin(theta), std::cos(theta), 0);
     Eigen::Matrix3d R;
     R << -left, -Eigen::Vector3d::UnitZ(), forward;
     return {R, Eigen::Vector3d(x, y, 0.3)};
@@ -75,7 +76,8 @@ struct WallScene {
     sim::DotRenderer<double> renderer(o, 11);
     std::array<sim::DotTruth<double>, 4> truth{};
     image.resize(640, 480);
-    renderer.render(image.mutable_view(), K, camera(x, y, theta), Eigen::Vector3d::UnitX(), discs, truth);
+    renderer.render(image.mutable_view(), K, camera(x, y, theta), Eigen::Vector3d::UnitX(), discs,
+                    truth);
     std::array<Vec2<S>, 4> c{};
     for (std::size_t i = 0; i < 4; ++i) c[i] = truth[i].projected_centre.cast<S>();
     return c;
@@ -92,8 +94,9 @@ int run_step(long k, InteractionModel model, Inversion inversion) {
   long failed = 0;
   for (long i = 0; i < k; ++i) {
     const int v = static_cast<int>(i % bench::kViews);
-    const Command<S> c = model == InteractionModel::desired ? law.step(sc.views[std::size_t(v)])
-                                                            : law.step(sc.views[std::size_t(v)], sc.depths[std::size_t(v)]);
+    const Command<S> c = model == InteractionModel::desired
+                             ? law.step(sc.views[std::size_t(v)])
+                             : law.step(sc.views[std::size_t(v)], sc.depths[std::size_t(v)]);
     failed += !c.ok();
     sink(c.wheels(0) + c.wheels(1));
   }
@@ -119,8 +122,8 @@ int run_detect(long k, vision::ThresholdMode mode) {
 /// Initialises a tracker on frames[0] at the dots `first`, then tracks frames[frame_at(i)] for
 /// steps i = 1 .. k. 0 when every step tracked all four dots.
 template <std::size_t F, class FrameAt>
-int track_steps(const std::array<vision::GrayImage, F>& frames, const std::array<Vec2<S>, 4>& first, long k,
-                FrameAt frame_at) {
+int track_steps(const std::array<vision::GrayImage, F>& frames, const std::array<Vec2<S>, 4>& first,
+                long k, FrameAt frame_at) {
   vision::DotTracker<S, 4> tracker;
   if (tracker.initialise(frames[0].view(), first) != vision::InitStatus::ok) return 1;
   long failed = 0;
@@ -142,8 +145,9 @@ int run_track(long k) {
 }
 
 /// Four views 3 mrad apart in turn (≈ 1.8 px at f = 600 px) and 2 mm apart along the axis, visited
-/// 0, 1, 2, 3, 2, 1, 0, ...: constant velocity but at the two ends of the path, the motion the tracker's
-/// prediction is made for. A multiple of kSmoothCycle steps visits each step of the cycle equally.
+/// 0, 1, 2, 3, 2, 1, 0, ...: constant velocity but at the two ends of the path, the motion the
+/// tracker's prediction is made for. A multiple of kSmoothCycle steps visits each step of the cycle
+/// equally.
 constexpr long kSmoothCycle = 6;
 int run_track_smooth(long k) {
   const WallScene scene;
@@ -190,7 +194,8 @@ constexpr Stage kStages[] = {
      [](long k) { return run_step(k, InteractionModel::current, Inversion::factored); }},
     {"encode", 1000, "protocol encode, one wheel command", run_encode},
     {"track", 20, "tracking 4 dots, 640×480 (float)", run_track},
-    {"track-smooth", 4 * kSmoothCycle, "tracking 4 dots along a smooth path, 640×480 (float)", run_track_smooth},
+    {"track-smooth", 4 * kSmoothCycle, "tracking 4 dots along a smooth path, 640×480 (float)",
+     run_track_smooth},
     {"detect", 4, "dot detection, 640×480, whole frame, Otsu threshold (float)",
      [](long k) { return run_detect(k, vision::ThresholdMode::otsu); }},
     {"detect-local", 4, "dot detection, 640×480, whole frame, local threshold (float)",
@@ -198,9 +203,13 @@ constexpr Stage kStages[] = {
 };
 
 void usage(const char* program) {
-  std::fprintf(stderr, "usage: %s STAGE K   runs STAGE K times (see the header of stage_workload.cpp)\n", program);
-  std::fprintf(stderr, "       %s --list    one line per stage: name, K for scripts/bbb-estimate, label (tabs)\n",
+  std::fprintf(stderr,
+               "usage: %s STAGE K   runs STAGE K times (see the header of stage_workload.cpp)\n",
                program);
+  std::fprintf(
+      stderr,
+      "       %s --list    one line per stage: name, K for scripts/bbb-estimate, label (tabs)\n",
+      program);
   std::fprintf(stderr, "stages:");
   for (const Stage& s : kStages) std::fprintf(stderr, " %s", s.name);
   std::fprintf(stderr, " none\n");

@@ -1,5 +1,6 @@
 // The vision side of the loop, timed on rendered frames (dot_frames.hpp):
-//   detect/...            full-frame dot detection (BlobDetector, as examples/tools/ibvs_detect_dots
+//   detect/...            full-frame dot detection (BlobDetector, as
+//   examples/tools/ibvs_detect_dots
 //                         runs it) on one 640×480 and one 1280×720 frame, local and Otsu threshold;
 //   memory_pass/...       the floor it is compared with: one pass that reads (sums) every byte of
 //                         the same frame;
@@ -60,7 +61,8 @@ void memory_pass(benchmark::State& state, int width) {
 template <class S> vision::BlobDetector<S> tool_detector(vision::ThresholdMode mode) {
   vision::DetectorConfig config;
   config.threshold_mode = mode;
-  return vision::BlobDetector<S>(config, {.max_width = 8192, .max_height = 8192, .max_components = 1 << 16, .max_blobs = 256});
+  return vision::BlobDetector<S>(
+      config, {.max_width = 8192, .max_height = 8192, .max_components = 1 << 16, .max_blobs = 256});
 }
 
 template <class S> void detect(benchmark::State& state, int width, vision::ThresholdMode mode) {
@@ -68,7 +70,8 @@ template <class S> void detect(benchmark::State& state, int width, vision::Thres
   const vision::GrayImage& frame = f.frames[0];
   vision::BlobDetector<S> detector = tool_detector<S>(mode);
   // Before timing: exactly the four dots, each within tolerance of a true centroid.
-  if (detector.detect(frame.view()) != vision::DetectionStatus::ok || detector.blobs().size() != 4) {
+  if (detector.detect(frame.view()) != vision::DetectionStatus::ok ||
+      detector.blobs().size() != 4) {
     state.SkipWithError("the detector did not find exactly the four dots");
     return;
   }
@@ -111,7 +114,8 @@ template <class S> void track4(benchmark::State& state) {
 template <class S> IbvsLaw<S, 4> loop_law(const DotFrames& f) {
   Features<S, 4> pixels_star;
   for (int i = 0; i < 4; ++i)
-    pixels_star.template segment<2>(2 * i) = f.goal_truth[std::size_t(i)].projected_centre.template cast<S>();
+    pixels_star.template segment<2>(2 * i) =
+        f.goal_truth[std::size_t(i)].projected_centre.template cast<S>();
   const Intrinsics<S> K = f.K.cast<S>();
   LawOptions<S> o;
   o.interaction = InteractionModel::desired;
@@ -119,8 +123,9 @@ template <class S> IbvsLaw<S, 4> loop_law(const DotFrames& f) {
   o.gain = Gain<S>::constant(S(0.5));
   o.limits = WheelLimits<S>{S(10), S(60)};
   o.period = S(1) / S(30);
-  return IbvsLaw<S, 4>(f.robot.cast<S>(), f.mount.cast<S>(), K.template normalized_features<4>(pixels_star),
-                       Depths<S, 4>::Constant(S(1.0)), o);  // the camera is 1 m from the wall at the goal
+  return IbvsLaw<S, 4>(
+      f.robot.cast<S>(), f.mount.cast<S>(), K.template normalized_features<4>(pixels_star),
+      Depths<S, 4>::Constant(S(1.0)), o);  // the camera is 1 m from the wall at the goal
 }
 
 template <class S> void frame_to_command(benchmark::State& state) {
@@ -162,7 +167,8 @@ template <class S> void frame_to_command(benchmark::State& state) {
   allocations.report();
   state.counters["limited_share"] =
       benchmark::Counter(static_cast<double>(limited), benchmark::Counter::kAvgIterations);
-  if (stopped != 0) state.SkipWithError("a period sent a stop: the timing would be of the stop path");
+  if (stopped != 0)
+    state.SkipWithError("a period sent a stop: the timing would be of the stop path");
 }
 
 const bool registered = [] {
@@ -171,8 +177,10 @@ const bool registered = [] {
     benchmark::RegisterBenchmark(("memory_pass/" + size).c_str(), memory_pass, width);
     for (auto [mode, mode_name] : {std::pair{vision::ThresholdMode::local, "local"},
                                    std::pair{vision::ThresholdMode::otsu, "otsu"}}) {
-      benchmark::RegisterBenchmark(("detect/float/" + size + "/" + mode_name).c_str(), detect<float>, width, mode);
-      benchmark::RegisterBenchmark(("detect/double/" + size + "/" + mode_name).c_str(), detect<double>, width, mode);
+      benchmark::RegisterBenchmark(("detect/float/" + size + "/" + mode_name).c_str(),
+                                   detect<float>, width, mode);
+      benchmark::RegisterBenchmark(("detect/double/" + size + "/" + mode_name).c_str(),
+                                   detect<double>, width, mode);
     }
   }
   benchmark::RegisterBenchmark("track4/float/640x480", track4<float>);

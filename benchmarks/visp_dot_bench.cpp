@@ -31,7 +31,8 @@ constexpr double kDot2Tolerance = 0.5;
 class Dot2Sequence {
  public:
   explicit Dot2Sequence(const DotFrames& f) : frames_(f), tracker_(4) {
-    for (const vision::GrayImage& img : f.frames) tracker_.add_frame(img.data(), img.width(), img.height(), int(img.stride()));
+    for (const vision::GrayImage& img : f.frames)
+      tracker_.add_frame(img.data(), img.width(), img.height(), int(img.stride()));
     const Features<double, 4> seeds = f.centroids(0);
     ok_ = tracker_.initialise(0, seeds.data(), centres_.data());
   }

@@ -31,8 +31,9 @@ vpServo::vpServoIteractionMatrixType to_visp(Model m) {
 }
 }  // namespace
 
-ServoTask::ServoTask(Model model, int points, const double* camera_rotation, const double* camera_position,
-                     const double* eJe, const double* desired_s, const double* desired_Z, double lambda)
+ServoTask::ServoTask(Model model, int points, const double* camera_rotation,
+                     const double* camera_position, const double* eJe, const double* desired_s,
+                     const double* desired_Z, double lambda)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   vpHomogeneousMatrix eMc;
@@ -64,7 +65,8 @@ ServoTask::~ServoTask() = default;
 
 void ServoTask::set_inputs(const double* s, const double* Z) {
   Impl& m = *impl_;
-  for (std::size_t i = 0; i < m.current.size(); ++i) m.current[i].buildFrom(s[2 * i], s[2 * i + 1], Z[i]);
+  for (std::size_t i = 0; i < m.current.size(); ++i)
+    m.current[i].buildFrom(s[2 * i], s[2 * i + 1], Z[i]);
   m.task.set_eJe(m.eJe);
 }
 

@@ -49,9 +49,9 @@ std::unique_ptr<visp::ServoTask> visp_task(InteractionModel model) {
   const Scenario<double, kPoints>& sc = scenario<double>();
   const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> R = sc.mount.rotation;
   const Eigen::Matrix<double, 6, 2, Eigen::RowMajor> J = sc.robot.body_jacobian();
-  return std::make_unique<visp::ServoTask>(visp_model(model), kPoints, R.data(), sc.mount.translation.data(),
-                                           J.data(), sc.desired_features.data(), sc.desired_depths.data(),
-                                           kLambda);
+  return std::make_unique<visp::ServoTask>(
+      visp_model(model), kPoints, R.data(), sc.mount.translation.data(), J.data(),
+      sc.desired_features.data(), sc.desired_depths.data(), kLambda);
 }
 
 template <class S> IbvsLaw<S, kPoints> ibvs_law(InteractionModel model) {
@@ -65,7 +65,8 @@ template <class S> IbvsLaw<S, kPoints> ibvs_law(InteractionModel model) {
 
 template <class S> Command<S> ibvs_step(IbvsLaw<S, kPoints>& law, InteractionModel model, int k) {
   const Scenario<S, kPoints>& sc = scenario<S>();
-  return model == InteractionModel::desired ? law.step(sc.views[k]) : law.step(sc.views[k], sc.depths[k]);
+  return model == InteractionModel::desired ? law.step(sc.views[k])
+                                            : law.step(sc.views[k], sc.depths[k]);
 }
 
 struct Agreement {
@@ -109,8 +110,10 @@ template <class S> bool check_agreement(benchmark::State& state, InteractionMode
     state.SkipWithError("an ibvs step or a ViSP command failed on the agreement run");
     return false;
   }
-  if (!(a.max_abs_diff <= agreement_tolerance<S>() * std::max(1.0, a.max_command)) || !(a.twist_diff <= 1e-12)) {
-    state.SkipWithError("ibvs and ViSP disagree: the comparison would not be of the same computation");
+  if (!(a.max_abs_diff <= agreement_tolerance<S>() * std::max(1.0, a.max_command)) ||
+      !(a.twist_diff <= 1e-12)) {
+    state.SkipWithError(
+        "ibvs and ViSP disagree: the comparison would not be of the same computation");
     return false;
   }
   return true;

@@ -65,15 +65,17 @@ int fail(const char* what, IoStatus s, const std::string& path) {
 /// delays a command. The control step allocates nothing, so locking once here is enough.
 bool go_realtime(int priority) {
   if (::mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
-    std::fprintf(stderr, "ibvs_servo: --realtime: mlockall: %s (needs root, CAP_IPC_LOCK or LimitMEMLOCK=infinity)\n",
+    std::fprintf(stderr,
+                 "ibvs_servo: --realtime: mlockall: %s (needs root, CAP_IPC_LOCK or "
+                 "LimitMEMLOCK=infinity)\n",
                  std::strerror(errno));
     return false;
   }
   sched_param p{};
   p.sched_priority = priority;
   if (::sched_setscheduler(0, SCHED_FIFO, &p) != 0) {
-    std::fprintf(stderr, "ibvs_servo: --realtime: SCHED_FIFO %d: %s (needs root or CAP_SYS_NICE)\n", priority,
-                 std::strerror(errno));
+    std::fprintf(stderr, "ibvs_servo: --realtime: SCHED_FIFO %d: %s (needs root or CAP_SYS_NICE)\n",
+                 priority, std::strerror(errno));
     return false;
   }
   return true;
@@ -90,8 +92,10 @@ Features<S, kDots> canonical_order(const ServoConfig& c) {
 
 /// --teach: the first frame in which four dots are found becomes the target, written into the
 /// configuration file in place.
-template <class Source> int teach(Source& camera, const ServoConfig& c, const std::string& config_path) {
-  loop::TrackedFeatures<S, kDots> dots(c.intrinsics.cast<S>(), canonical_order(c), c.width, c.height);
+template <class Source>
+int teach(Source& camera, const ServoConfig& c, const std::string& config_path) {
+  loop::TrackedFeatures<S, kDots> dots(c.intrinsics.cast<S>(), canonical_order(c), c.width,
+                                       c.height);
   const auto timeout = nanoseconds_from_seconds(c.camera_timeout);
   for (int attempt = 0; attempt < 60; ++attempt) {  // about two seconds: auto exposure settles
     hal::CameraFrame frame;
@@ -107,7 +111,8 @@ template <class Source> int teach(Source& camera, const ServoConfig& c, const st
     const std::string updated = with_target_dots(text.str(), pixels);
     const ConfigResult check = parse_config(updated);
     if (!check.ok() || !check.config.has_target) {
-      std::fprintf(stderr, "ibvs_servo: --teach: the updated configuration does not read back: %s\n",
+      std::fprintf(stderr,
+                   "ibvs_servo: --teach: the updated configuration does not read back: %s\n",
                    check.errors.empty() ? "no dots" : check.errors.front().message.c_str());
       return exit_usage;
     }
@@ -123,15 +128,18 @@ template <class Source> int teach(Source& camera, const ServoConfig& c, const st
     std::error_code ec;
     std::filesystem::rename(tmp, config_path, ec);
     if (ec) {
-      std::fprintf(stderr, "ibvs_servo: --teach: cannot replace %s: %s\n", config_path.c_str(), ec.message().c_str());
+      std::fprintf(stderr, "ibvs_servo: --teach: cannot replace %s: %s\n", config_path.c_str(),
+                   ec.message().c_str());
       return exit_hardware;
     }
     std::printf("taught: dots =");
     for (int i = 0; i < 2 * kDots; ++i) std::printf(" %.3f", pixels(i));
-    std::printf("\nwritten to %s ([target] depth kept: measure it and set it)\n", config_path.c_str());
+    std::printf("\nwritten to %s ([target] depth kept: measure it and set it)\n",
+                config_path.c_str());
     return exit_ok;
   }
-  std::fprintf(stderr, "ibvs_servo: --teach: no frame with four dots in 60 frames (last search: %s)\n",
+  std::fprintf(stderr,
+               "ibvs_servo: --teach: no frame with four dots in 60 frames (last search: %s)\n",
                vision::to_string(dots.last_acquisition()));
   return exit_hardware;
 }
@@ -143,12 +151,13 @@ struct TruthColumns {
 };
 
 /// The loop and everything around it, for any camera and wheel driver.
-template <class Source, class Driver>
-int servo(Source& camera, Driver& wheels, const ServoConfig& c, const CliOptions& o, std::FILE* log,
-          const TruthColumns& truth) {
-  IbvsLaw<S, kDots> law(c.robot.cast<S>(), c.mount().cast<S>(),
-                        c.intrinsics.cast<S>().normalized_features<kDots>(c.target_pixels.cast<S>()),
-                        c.target_depths.cast<S>(), c.law_options().cast<S>());
+template <class Source, class Driver> int servo(Source& camera, Driver& wheels,
+                                                const ServoConfig& c, const CliOptions& o,
+                                                std::FILE* log, const TruthColumns& truth) {
+  IbvsLaw<S, kDots> law(
+      c.robot.cast<S>(), c.mount().cast<S>(),
+      c.intrinsics.cast<S>().normalized_features<kDots>(c.target_pixels.cast<S>()),
+      c.target_depths.cast<S>(), c.law_options().cast<S>());
   const Intrinsics<S> K = c.intrinsics.cast<S>();
   const Features<S, kDots> s_star = K.normalized_features<kDots>(c.target_pixels.cast<S>());
   loop::TrackedFeatures<S, kDots> dots(K, c.target_pixels.cast<S>(), c.width, c.height);
@@ -171,9 +180,10 @@ int servo(Source& camera, Driver& wheels, const ServoConfig& c, const CliOptions
   auto observe = [&](const loop::StepReport<S, kDots>& r, const LoopTick& t) {
     const Features<S, kDots> px = dots.pixels();
     if (log) {
-      std::fprintf(log, "%.4f,%u,%s,%s,%s,%s,%.4f,%s,%.5f,%.5f,%d", t.time, unsigned(r.frame.sequence),
-                   loop::to_string(r.outcome), hal::to_string(r.camera), hal::to_string(r.link),
-                   ibvs::to_string(r.law_status), t.rms_px, ibvs::to_string(t.convergence), double(r.command.wheels(0)),
+      std::fprintf(log, "%.4f,%u,%s,%s,%s,%s,%.4f,%s,%.5f,%.5f,%d", t.time,
+                   unsigned(r.frame.sequence), loop::to_string(r.outcome), hal::to_string(r.camera),
+                   hal::to_string(r.link), ibvs::to_string(r.law_status), t.rms_px,
+                   ibvs::to_string(t.convergence), double(r.command.wheels(0)),
                    double(r.command.wheels(1)), int(r.command.limited));
       for (int i = 0; i < 2 * kDots; ++i) std::fprintf(log, ",%.3f", double(px(i)));
       if (truth.pose) {
@@ -188,9 +198,9 @@ int servo(Source& camera, Driver& wheels, const ServoConfig& c, const CliOptions
     }
     ++frames_at_status;
     if (!o.quiet && t.time >= next_status) {
-      std::printf("[%7.1f s] %-14s rms %7.2f px  %-10s  wheels %+6.2f %+6.2f rad/s  %ld periods\n", t.time,
-                  loop::to_string(r.outcome), t.rms_px, ibvs::to_string(t.convergence), double(r.command.wheels(0)),
-                  double(r.command.wheels(1)), frames_at_status);
+      std::printf("[%7.1f s] %-14s rms %7.2f px  %-10s  wheels %+6.2f %+6.2f rad/s  %ld periods\n",
+                  t.time, loop::to_string(r.outcome), t.rms_px, ibvs::to_string(t.convergence),
+                  double(r.command.wheels(0)), double(r.command.wheels(1)), frames_at_status);
       std::fflush(stdout);
       frames_at_status = 0;
       next_status += 1.0;
@@ -200,16 +210,21 @@ int servo(Source& camera, Driver& wheels, const ServoConfig& c, const CliOptions
   const LoopSummary sum = run_servo(camera, dots, law, wheels, K, s_star, lo, g_stop, observe);
   if (log) std::fflush(log);
 
-  std::printf("ended: %s after %.2f s, %ld periods (driving %ld, camera stopped %ld, dots lost %ld, law stopped %ld)\n",
-              to_string(sum.end), sum.time, sum.periods, sum.driving, sum.camera_stopped, sum.dots_lost,
-              sum.law_stopped);
-  std::printf("image error: %.3f px RMS (%s; goal %.3g px", sum.rms_px, ibvs::to_string(sum.convergence),
-              o.goal_tolerance);
-  if (!std::isnan(sum.first_at_goal)) std::printf(", first reached at %.2f s)\n", sum.first_at_goal);
-  else std::printf(", not reached)\n");
+  std::printf(
+      "ended: %s after %.2f s, %ld periods (driving %ld, camera stopped %ld, dots lost %ld, law "
+      "stopped %ld)\n",
+      to_string(sum.end), sum.time, sum.periods, sum.driving, sum.camera_stopped, sum.dots_lost,
+      sum.law_stopped);
+  std::printf("image error: %.3f px RMS (%s; goal %.3g px", sum.rms_px,
+              ibvs::to_string(sum.convergence), o.goal_tolerance);
+  if (!std::isnan(sum.first_at_goal))
+    std::printf(", first reached at %.2f s)\n", sum.first_at_goal);
+  else
+    std::printf(", not reached)\n");
   if (truth.pose) {
     const Pose2<double> p = truth.pose();
-    std::printf("true pose: x %.4f m, y %.4f m, theta %.4f rad (the goal is 0 0 0)\n", p.x, p.y, p.theta);
+    std::printf("true pose: x %.4f m, y %.4f m, theta %.4f rad (the goal is 0 0 0)\n", p.x, p.y,
+                p.theta);
   }
   switch (sum.end) {
     case LoopEnd::link_failed:
@@ -217,7 +232,8 @@ int servo(Source& camera, Driver& wheels, const ServoConfig& c, const CliOptions
                    hal::to_string(sum.link));
       return exit_hardware;
     case LoopEnd::camera_lost:
-      std::fprintf(stderr, "ibvs_servo: camera lost: %s (wheels stopped)\n", hal::to_string(sum.camera));
+      std::fprintf(stderr, "ibvs_servo: camera lost: %s (wheels stopped)\n",
+                   hal::to_string(sum.camera));
       return exit_hardware;
     case LoopEnd::duration:
       if (o.exit_at_goal) {
@@ -234,16 +250,18 @@ int servo(Source& camera, Driver& wheels, const ServoConfig& c, const CliOptions
 /// The wheel driver: protocol frames on a UART (or the simulated controller's terminal), or none.
 /// With --dry-run, `none` (if given) is the driver that takes the commands: the simulated robot of
 /// a dry run follows it.
-template <class Source>
-int with_wheels(Source& camera, const ServoConfig& c, const CliOptions& o, std::FILE* log, SimulatedMotorLink* link,
-                const TruthColumns& truth, loop::NoWheels<S>* none = nullptr) {
+template <class Source> int with_wheels(Source& camera, const ServoConfig& c, const CliOptions& o,
+                                        std::FILE* log, SimulatedMotorLink* link,
+                                        const TruthColumns& truth,
+                                        loop::NoWheels<S>* none = nullptr) {
   if (o.dry_run) {
     loop::NoWheels<S> own;
     return servo(camera, none ? *none : own, c, o, log, truth);
   }
   const std::string path = link ? link->device() : o.serial;
   linux_hal::UartPort uart;
-  if (const IoStatus s = uart.open(path.c_str(), c.baud); s != IoStatus::ok) return fail("cannot open serial port", s, path);
+  if (const IoStatus s = uart.open(path.c_str(), c.baud); s != IoStatus::ok)
+    return fail("cannot open serial port", s, path);
   const auto write_timeout = nanoseconds_from_seconds(c.write_timeout);
   hal::ProtocolWheelDriver<S, linux_hal::UartPort> wheels(uart, write_timeout);
   return servo(camera, wheels, c, o, log, truth);
@@ -265,13 +283,17 @@ int main(int argc, char** argv) {
 
   const ConfigResult config = o.config.empty() ? ConfigResult{} : load_config(o.config);
   for (const ConfigError& e : config.errors) {
-    if (e.line > 0) std::fprintf(stderr, "%s:%d: %s\n", o.config.c_str(), e.line, e.message.c_str());
-    else std::fprintf(stderr, "%s: %s\n", o.config.empty() ? "defaults" : o.config.c_str(), e.message.c_str());
+    if (e.line > 0)
+      std::fprintf(stderr, "%s:%d: %s\n", o.config.c_str(), e.line, e.message.c_str());
+    else
+      std::fprintf(stderr, "%s: %s\n", o.config.empty() ? "defaults" : o.config.c_str(),
+                   e.message.c_str());
   }
   if (!config.ok()) return exit_usage;
   ServoConfig c = config.config;
   if (!c.has_target && !o.config.empty() && !o.teach && !o.print_config) {
-    std::fprintf(stderr, "ibvs_servo: no [target] dots in %s: give them, or --teach them\n", o.config.c_str());
+    std::fprintf(stderr, "ibvs_servo: no [target] dots in %s: give them, or --teach them\n",
+                 o.config.c_str());
     return exit_usage;
   }
   if (!c.has_target) {  // built-in defaults: the example robot's target (apps/ibvs_servo/robot.ini)
@@ -284,16 +306,21 @@ int main(int argc, char** argv) {
   }
   const bool sim_camera = o.camera == "sim", sim_serial = o.serial == "sim" && !o.dry_run;
   if (sim_camera && !sim_serial && !o.dry_run) {
-    std::fprintf(stderr, "ibvs_servo: the simulated camera films the simulated robot: use --serial sim or --dry-run\n");
+    std::fprintf(stderr,
+                 "ibvs_servo: the simulated camera films the simulated robot: use --serial sim or "
+                 "--dry-run\n");
     return exit_usage;
   }
   if (!sim_camera && sim_serial && !o.teach) {
-    std::fprintf(stderr, "ibvs_servo: the simulated motor controller moves the simulated robot, which only the simulated "
-                         "camera sees: use --camera sim, or --dry-run to try a real camera alone\n");
+    std::fprintf(stderr,
+                 "ibvs_servo: the simulated motor controller moves the simulated robot, which only "
+                 "the simulated "
+                 "camera sees: use --camera sim, or --dry-run to try a real camera alone\n");
     return exit_usage;
   }
   if (!o.teach) {
-    const IbvsLaw<double, kDots> check(c.robot, c.mount(), c.intrinsics.normalized_features<kDots>(c.target_pixels),
+    const IbvsLaw<double, kDots> check(c.robot, c.mount(),
+                                       c.intrinsics.normalized_features<kDots>(c.target_pixels),
                                        c.target_depths, c.law_options());
     if (check.configuration_problem() != Status::ok) {
       std::fprintf(stderr, "ibvs_servo: the law cannot run with this configuration: %s\n",
@@ -306,7 +333,8 @@ int main(int argc, char** argv) {
   if (!o.log.empty() && !o.teach) {
     log = std::fopen(o.log.c_str(), "w");
     if (!log) {
-      std::fprintf(stderr, "ibvs_servo: cannot write the log %s: %s\n", o.log.c_str(), std::strerror(errno));
+      std::fprintf(stderr, "ibvs_servo: cannot write the log %s: %s\n", o.log.c_str(),
+                   std::strerror(errno));
       return exit_usage;
     }
   }
@@ -326,7 +354,8 @@ int main(int argc, char** argv) {
     cc.width = c.width;
     cc.height = c.height;
     cc.frames_per_second = c.fps;
-    if (const IoStatus s = camera.open(o.camera.c_str(), cc); s != IoStatus::ok) return fail("cannot open camera", s, o.camera);
+    if (const IoStatus s = camera.open(o.camera.c_str(), cc); s != IoStatus::ok)
+      return fail("cannot open camera", s, o.camera);
     if (o.teach) return teach(camera, c, o.config);
     return with_wheels(camera, c, o, log, nullptr, {});
   }
@@ -349,17 +378,21 @@ int main(int argc, char** argv) {
   if (sim_serial || o.teach) {
     SimulatedMotorLink link;
     ServoConfig world = c;
-    if (o.teach) world.sim_start = {0.0, 0.0, 0.0};  // teaching happens at the goal: the simulated robot is put there
-    if (const IoStatus s = link.open(world); s != IoStatus::ok) return fail("cannot create", s, "the simulated link");
+    if (o.teach)
+      world.sim_start = {0.0, 0.0,
+                         0.0};  // teaching happens at the goal: the simulated robot is put there
+    if (const IoStatus s = link.open(world); s != IoStatus::ok)
+      return fail("cannot create", s, "the simulated link");
     if (!std::isnan(o.sim_kill_controller))
       link.kill_at(nanoseconds_from_seconds(o.sim_kill_controller));
-    sim::SimulatedCamera<kDots, PoseOf<SimulatedMotorLink>> camera(c.intrinsics, c.mount(), *target, co, {&link});
+    sim::SimulatedCamera<kDots, PoseOf<SimulatedMotorLink>> camera(c.intrinsics, c.mount(), *target,
+                                                                   co, {&link});
     return run_sim(camera, &link, nullptr);
   }
   // --dry-run: nothing is sent; the simulated robot turns its wheels exactly as commanded.
   loop::NoWheels<S> none;
   CommandFollowingRobot<loop::NoWheels<S>> robot(c.robot, c.sim_start, none);
-  sim::SimulatedCamera<kDots, PoseOf<CommandFollowingRobot<loop::NoWheels<S>>>> camera(c.intrinsics, c.mount(), *target,
-                                                                                     co, {&robot});
+  sim::SimulatedCamera<kDots, PoseOf<CommandFollowingRobot<loop::NoWheels<S>>>> camera(
+      c.intrinsics, c.mount(), *target, co, {&robot});
   return run_sim(camera, nullptr, &none);
 }

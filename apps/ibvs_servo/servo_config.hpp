@@ -30,7 +30,8 @@ inline constexpr int kDots = 4;
 
 /// A time the configuration gives in seconds, as the loop's clock counts it.
 inline std::chrono::nanoseconds nanoseconds_from_seconds(double seconds) {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(seconds));
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+      std::chrono::duration<double>(seconds));
 }
 
 struct ServoConfig {
@@ -72,7 +73,7 @@ struct ServoConfig {
   CameraMount<double> mount() const {
     const double c = std::cos(mount_tilt), s = std::sin(mount_tilt);
     Mat3<double> r;
-    r << 0.0, -s, c,  //
+    r << 0.0, -s, c,     //
         -1.0, 0.0, 0.0,  //
         0.0, -c, -s;
     return {r, mount_position};
@@ -90,18 +91,24 @@ struct ServoConfig {
   }
 
   bool operator==(const ServoConfig& o) const {
-    return robot.wheel_radius == o.robot.wheel_radius && robot.wheel_separation == o.robot.wheel_separation &&
-           limits.max_speed == o.limits.max_speed && limits.max_acceleration == o.limits.max_acceleration &&
-           width == o.width && height == o.height && fps == o.fps && intrinsics.px == o.intrinsics.px &&
-           intrinsics.py == o.intrinsics.py && intrinsics.u0 == o.intrinsics.u0 && intrinsics.v0 == o.intrinsics.v0 &&
-           mount_position == o.mount_position && mount_tilt == o.mount_tilt && interaction == o.interaction &&
-           inversion == o.inversion && gain.at_zero == o.gain.at_zero && gain.at_infinity == o.gain.at_infinity &&
+    return robot.wheel_radius == o.robot.wheel_radius &&
+           robot.wheel_separation == o.robot.wheel_separation &&
+           limits.max_speed == o.limits.max_speed &&
+           limits.max_acceleration == o.limits.max_acceleration && width == o.width &&
+           height == o.height && fps == o.fps && intrinsics.px == o.intrinsics.px &&
+           intrinsics.py == o.intrinsics.py && intrinsics.u0 == o.intrinsics.u0 &&
+           intrinsics.v0 == o.intrinsics.v0 && mount_position == o.mount_position &&
+           mount_tilt == o.mount_tilt && interaction == o.interaction && inversion == o.inversion &&
+           gain.at_zero == o.gain.at_zero && gain.at_infinity == o.gain.at_infinity &&
            gain.slope_at_zero == o.gain.slope_at_zero && smooth_start == o.smooth_start &&
-           has_target == o.has_target && (!has_target || (target_pixels == o.target_pixels && target_depths == o.target_depths)) &&
-           baud == o.baud && camera_timeout == o.camera_timeout && write_timeout == o.write_timeout &&
-           sim_start.x == o.sim_start.x && sim_start.y == o.sim_start.y && sim_start.theta == o.sim_start.theta &&
-           sim_dot_radius == o.sim_dot_radius && sim_noise == o.sim_noise && sim_blur == o.sim_blur &&
-           sim_wheel_lag == o.sim_wheel_lag && sim_seed == o.sim_seed;
+           has_target == o.has_target &&
+           (!has_target ||
+            (target_pixels == o.target_pixels && target_depths == o.target_depths)) &&
+           baud == o.baud && camera_timeout == o.camera_timeout &&
+           write_timeout == o.write_timeout && sim_start.x == o.sim_start.x &&
+           sim_start.y == o.sim_start.y && sim_start.theta == o.sim_start.theta &&
+           sim_dot_radius == o.sim_dot_radius && sim_noise == o.sim_noise &&
+           sim_blur == o.sim_blur && sim_wheel_lag == o.sim_wheel_lag && sim_seed == o.sim_seed;
   }
 };
 
@@ -173,7 +180,9 @@ inline ConfigResult parse_config(std::string_view text, const ServoConfig& defau
   using detail::parse_real;
   ConfigResult result{defaults, {}};
   ServoConfig& c = result.config;
-  auto error = [&](int line, std::string message) { result.errors.push_back({line, std::move(message)}); };
+  auto error = [&](int line, std::string message) {
+    result.errors.push_back({line, std::move(message)});
+  };
 
   std::string section;
   std::vector<std::string> seen;  // "section.key" already given
@@ -185,65 +194,105 @@ inline ConfigResult parse_config(std::string_view text, const ServoConfig& defau
     std::string_view line = text.substr(pos, end - pos);
     pos = end + 1;
     ++line_no;
-    if (const auto hash = line.find_first_of("#;"); hash != std::string_view::npos) line = line.substr(0, hash);
+    if (const auto hash = line.find_first_of("#;"); hash != std::string_view::npos)
+      line = line.substr(0, hash);
     line = detail::trim(line);
     if (line.empty()) continue;
     if (line.front() == '[') {
-      if (line.back() != ']') { error(line_no, "a section header must end with ']'"); continue; }
+      if (line.back() != ']') {
+        error(line_no, "a section header must end with ']'");
+        continue;
+      }
       section = std::string(detail::trim(line.substr(1, line.size() - 2)));
       if (section != "robot" && section != "camera" && section != "mount" && section != "law" &&
           section != "target" && section != "link" && section != "sim") {
-        error(line_no, "unknown section [" + section + "] (known: robot, camera, mount, law, target, link, sim)");
+        error(line_no, "unknown section [" + section +
+                           "] (known: robot, camera, mount, law, target, link, sim)");
       }
       continue;
     }
     const auto eq = line.find('=');
-    if (eq == std::string_view::npos) { error(line_no, "expected 'key = value'"); continue; }
+    if (eq == std::string_view::npos) {
+      error(line_no, "expected 'key = value'");
+      continue;
+    }
     const std::string key(detail::trim(line.substr(0, eq)));
     const std::string_view value = detail::trim(line.substr(eq + 1));
-    if (section.empty()) { error(line_no, "'" + key + "' is outside any section"); continue; }
+    if (section.empty()) {
+      error(line_no, "'" + key + "' is outside any section");
+      continue;
+    }
     const std::string where = section + "." + key;
     bool duplicate = false;
     for (const auto& s : seen) duplicate = duplicate || s == where;
-    if (duplicate) { error(line_no, "'" + where + "' is given twice"); continue; }
+    if (duplicate) {
+      error(line_no, "'" + where + "' is given twice");
+      continue;
+    }
     seen.push_back(where);
 
     const auto w = detail::words(value);
     auto one_real = [&](double& out, bool allow_infinity = false) {
       if (w.size() != 1 || !parse_real(w[0], out, allow_infinity))
-        error(line_no, "'" + where + "' wants one number" + (allow_infinity ? " or 'inf'" : "") + ", got '" + std::string(value) + "'");
+        error(line_no, "'" + where + "' wants one number" + (allow_infinity ? " or 'inf'" : "") +
+                           ", got '" + std::string(value) + "'");
     };
     auto one_integer = [&](int& out) {
       long v = 0;
       if (w.size() != 1 || !detail::parse_integer(w[0], v) || v <= 0 || v > 100000)
-        error(line_no, "'" + where + "' wants a positive integer, got '" + std::string(value) + "'");
-      else out = int(v);
+        error(line_no,
+              "'" + where + "' wants a positive integer, got '" + std::string(value) + "'");
+      else
+        out = int(v);
     };
 
-    if (section == "robot" && key == "wheel_radius") one_real(c.robot.wheel_radius);
-    else if (section == "robot" && key == "wheel_separation") one_real(c.robot.wheel_separation);
-    else if (section == "robot" && key == "max_wheel_speed") one_real(c.limits.max_speed, true);
-    else if (section == "robot" && key == "max_wheel_acceleration") one_real(c.limits.max_acceleration, true);
-    else if (section == "camera" && key == "width") one_integer(c.width);
-    else if (section == "camera" && key == "height") one_integer(c.height);
-    else if (section == "camera" && key == "fps") one_integer(c.fps);
-    else if (section == "camera" && key == "px") one_real(c.intrinsics.px);
-    else if (section == "camera" && key == "py") one_real(c.intrinsics.py);
-    else if (section == "camera" && key == "u0") one_real(c.intrinsics.u0);
-    else if (section == "camera" && key == "v0") one_real(c.intrinsics.v0);
-    else if (section == "mount" && key == "x") one_real(c.mount_position.x());
-    else if (section == "mount" && key == "y") one_real(c.mount_position.y());
-    else if (section == "mount" && key == "z") one_real(c.mount_position.z());
-    else if (section == "mount" && key == "tilt") one_real(c.mount_tilt);
+    if (section == "robot" && key == "wheel_radius")
+      one_real(c.robot.wheel_radius);
+    else if (section == "robot" && key == "wheel_separation")
+      one_real(c.robot.wheel_separation);
+    else if (section == "robot" && key == "max_wheel_speed")
+      one_real(c.limits.max_speed, true);
+    else if (section == "robot" && key == "max_wheel_acceleration")
+      one_real(c.limits.max_acceleration, true);
+    else if (section == "camera" && key == "width")
+      one_integer(c.width);
+    else if (section == "camera" && key == "height")
+      one_integer(c.height);
+    else if (section == "camera" && key == "fps")
+      one_integer(c.fps);
+    else if (section == "camera" && key == "px")
+      one_real(c.intrinsics.px);
+    else if (section == "camera" && key == "py")
+      one_real(c.intrinsics.py);
+    else if (section == "camera" && key == "u0")
+      one_real(c.intrinsics.u0);
+    else if (section == "camera" && key == "v0")
+      one_real(c.intrinsics.v0);
+    else if (section == "mount" && key == "x")
+      one_real(c.mount_position.x());
+    else if (section == "mount" && key == "y")
+      one_real(c.mount_position.y());
+    else if (section == "mount" && key == "z")
+      one_real(c.mount_position.z());
+    else if (section == "mount" && key == "tilt")
+      one_real(c.mount_tilt);
     else if (section == "law" && key == "interaction") {
-      if (value == "desired") c.interaction = InteractionModel::desired;
-      else if (value == "current") c.interaction = InteractionModel::current;
-      else if (value == "mean") c.interaction = InteractionModel::mean;
-      else error(line_no, "'law.interaction' is desired, current or mean, got '" + std::string(value) + "'");
+      if (value == "desired")
+        c.interaction = InteractionModel::desired;
+      else if (value == "current")
+        c.interaction = InteractionModel::current;
+      else if (value == "mean")
+        c.interaction = InteractionModel::mean;
+      else
+        error(line_no,
+              "'law.interaction' is desired, current or mean, got '" + std::string(value) + "'");
     } else if (section == "law" && key == "inversion") {
-      if (value == "joint") c.inversion = Inversion::joint;
-      else if (value == "factored") c.inversion = Inversion::factored;
-      else error(line_no, "'law.inversion' is joint or factored, got '" + std::string(value) + "'");
+      if (value == "joint")
+        c.inversion = Inversion::joint;
+      else if (value == "factored")
+        c.inversion = Inversion::factored;
+      else
+        error(line_no, "'law.inversion' is joint or factored, got '" + std::string(value) + "'");
     } else if (section == "law" && key == "gain") {
       double l = 0;
       one_real(l);
@@ -252,14 +301,19 @@ inline ConfigResult parse_config(std::string_view text, const ServoConfig& defau
       double v[3] = {0, 0, 0};
       bool ok = w.size() == 3;
       for (std::size_t i = 0; ok && i < 3; ++i) ok = parse_real(w[i], v[i]);
-      if (!ok) error(line_no, "'law.adaptive_gain' wants three numbers: λ0 λ∞ λ'0, got '" + std::string(value) + "'");
-      else c.gain = Gain<double>::adaptive(v[0], v[1], v[2]);
-    } else if (section == "law" && key == "smooth_start") one_real(c.smooth_start);
+      if (!ok)
+        error(line_no, "'law.adaptive_gain' wants three numbers: λ0 λ∞ λ'0, got '" +
+                           std::string(value) + "'");
+      else
+        c.gain = Gain<double>::adaptive(v[0], v[1], v[2]);
+    } else if (section == "law" && key == "smooth_start")
+      one_real(c.smooth_start);
     else if (section == "target" && key == "dots") {
       Features<double, kDots> dots;
       bool ok = w.size() == 2 * kDots;
       for (std::size_t i = 0; ok && i < w.size(); ++i) ok = parse_real(w[i], dots(int(i)));
-      if (!ok) error(line_no, "'target.dots' wants 8 numbers: u1 v1 u2 v2 u3 v3 u4 v4 [pixel]");
+      if (!ok)
+        error(line_no, "'target.dots' wants 8 numbers: u1 v1 u2 v2 u3 v3 u4 v4 [pixel]");
       else {
         c.target_pixels = dots;
         dots_given = true;
@@ -268,33 +322,47 @@ inline ConfigResult parse_config(std::string_view text, const ServoConfig& defau
       bool ok = w.size() == 1 || w.size() == std::size_t(kDots);
       double z[kDots] = {};
       for (std::size_t i = 0; ok && i < w.size(); ++i) ok = parse_real(w[i], z[i]);
-      if (!ok) error(line_no, "'target.depth' wants 1 or 4 numbers [m]");
-      else for (int i = 0; i < kDots; ++i) c.target_depths(i) = w.size() == 1 ? z[0] : z[i];
+      if (!ok)
+        error(line_no, "'target.depth' wants 1 or 4 numbers [m]");
+      else
+        for (int i = 0; i < kDots; ++i) c.target_depths(i) = w.size() == 1 ? z[0] : z[i];
     } else if (section == "link" && key == "baud") {
       long b = 0;
-      if (w.size() != 1 || !detail::parse_integer(w[0], b) || b <= 0) error(line_no, "'link.baud' wants a positive integer");
-      else c.baud = unsigned(b);
-    } else if (section == "link" && key == "camera_timeout") one_real(c.camera_timeout);
-    else if (section == "link" && key == "write_timeout") one_real(c.write_timeout);
+      if (w.size() != 1 || !detail::parse_integer(w[0], b) || b <= 0)
+        error(line_no, "'link.baud' wants a positive integer");
+      else
+        c.baud = unsigned(b);
+    } else if (section == "link" && key == "camera_timeout")
+      one_real(c.camera_timeout);
+    else if (section == "link" && key == "write_timeout")
+      one_real(c.write_timeout);
     else if (section == "sim" && key == "start") {
       double v[3] = {0, 0, 0};
       bool ok = w.size() == 3;
       for (std::size_t i = 0; ok && i < 3; ++i) ok = parse_real(w[i], v[i]);
-      if (!ok) error(line_no, "'sim.start' wants three numbers: x y theta [m, m, rad]");
-      else c.sim_start = {v[0], v[1], v[2]};
-    } else if (section == "sim" && key == "dot_radius") one_real(c.sim_dot_radius);
-    else if (section == "sim" && key == "noise") one_real(c.sim_noise);
-    else if (section == "sim" && key == "blur") one_real(c.sim_blur);
-    else if (section == "sim" && key == "wheel_lag") one_real(c.sim_wheel_lag);
+      if (!ok)
+        error(line_no, "'sim.start' wants three numbers: x y theta [m, m, rad]");
+      else
+        c.sim_start = {v[0], v[1], v[2]};
+    } else if (section == "sim" && key == "dot_radius")
+      one_real(c.sim_dot_radius);
+    else if (section == "sim" && key == "noise")
+      one_real(c.sim_noise);
+    else if (section == "sim" && key == "blur")
+      one_real(c.sim_blur);
+    else if (section == "sim" && key == "wheel_lag")
+      one_real(c.sim_wheel_lag);
     else if (section == "sim" && key == "seed") {
       std::uint64_t v = 0;  // long is 32 bits on the board
       const bool one = w.size() == 1;
-      const auto [p, ec] = one ? std::from_chars(w[0].data(), w[0].data() + w[0].size(), v) : std::from_chars_result{};
+      const auto [p, ec] = one ? std::from_chars(w[0].data(), w[0].data() + w[0].size(), v)
+                               : std::from_chars_result{};
       if (!one || ec != std::errc() || p != w[0].data() + w[0].size() || v > 0xffffffffu)
         error(line_no, "'sim.seed' wants an integer 0 ... 4294967295");
-      else c.sim_seed = unsigned(v);
-    } else if (section == "robot" || section == "camera" || section == "mount" || section == "law" ||
-               section == "target" || section == "link" || section == "sim")
+      else
+        c.sim_seed = unsigned(v);
+    } else if (section == "robot" || section == "camera" || section == "mount" ||
+               section == "law" || section == "target" || section == "link" || section == "sim")
       error(line_no, "unknown key '" + key + "' in [" + section + "]");
     // keys of an unknown section were reported with the section
   }
@@ -303,8 +371,10 @@ inline ConfigResult parse_config(std::string_view text, const ServoConfig& defau
   // Values that parse but cannot work.
   if (!(c.robot.wheel_radius > 0)) error(0, "robot.wheel_radius must be > 0");
   if (!(c.robot.wheel_separation > 0)) error(0, "robot.wheel_separation must be > 0");
-  if (!c.limits.valid()) error(0, "robot.max_wheel_speed and max_wheel_acceleration must be > 0 (or inf)");
-  if (!(c.intrinsics.px > 0) || !(c.intrinsics.py > 0)) error(0, "camera.px and camera.py must be > 0");
+  if (!c.limits.valid())
+    error(0, "robot.max_wheel_speed and max_wheel_acceleration must be > 0 (or inf)");
+  if (!(c.intrinsics.px > 0) || !(c.intrinsics.py > 0))
+    error(0, "camera.px and camera.py must be > 0");
   if (!c.gain.valid()) error(0, "law gain must be finite and >= 0");
   if (!(c.smooth_start >= 0)) error(0, "law.smooth_start must be >= 0");
   if (!(c.target_depths.minCoeff() > 0)) error(0, "target.depth must be > 0");
@@ -316,8 +386,8 @@ inline ConfigResult parse_config(std::string_view text, const ServoConfig& defau
     for (int i = 0; i < kDots; ++i) {
       const double u = c.target_pixels(2 * i), v = c.target_pixels(2 * i + 1);
       if (u < 0 || v < 0 || u >= c.width || v >= c.height)
-        error(0, "target dot " + std::to_string(i + 1) + " lies outside the " + std::to_string(c.width) + "x" +
-                     std::to_string(c.height) + " image");
+        error(0, "target dot " + std::to_string(i + 1) + " lies outside the " +
+                     std::to_string(c.width) + "x" + std::to_string(c.height) + " image");
     }
   return result;
 }
@@ -359,7 +429,8 @@ inline std::string with_target_dots(std::string_view text, const Features<double
     }
     if (header) section = std::string(detail::trim(code.substr(1, code.size() - 2)));
     const auto eq = code.find('=');
-    if (!done && section == "target" && eq != std::string_view::npos && detail::trim(code.substr(0, eq)) == "dots") {
+    if (!done && section == "target" && eq != std::string_view::npos &&
+        detail::trim(code.substr(0, eq)) == "dots") {
       out += dots + "\n";
       done = true;
       continue;
@@ -402,10 +473,11 @@ inline std::string format_config(const ServoConfig& c) {
   line("[law]");
   line(std::string("interaction = ") + to_string(c.interaction));
   line(std::string("inversion = ") + to_string(c.inversion));
-  if (c.gain.is_constant()) line("gain = " + real_text(c.gain.at_zero));
+  if (c.gain.is_constant())
+    line("gain = " + real_text(c.gain.at_zero));
   else
-    line("adaptive_gain = " + real_text(c.gain.at_zero) + " " + real_text(c.gain.at_infinity) + " " +
-         real_text(c.gain.slope_at_zero));
+    line("adaptive_gain = " + real_text(c.gain.at_zero) + " " + real_text(c.gain.at_infinity) +
+         " " + real_text(c.gain.slope_at_zero));
   line("smooth_start = " + real_text(c.smooth_start));
   line("");
   line("[target]");
@@ -424,7 +496,8 @@ inline std::string format_config(const ServoConfig& c) {
   line("write_timeout = " + real_text(c.write_timeout));
   line("");
   line("[sim]");
-  line("start = " + real_text(c.sim_start.x) + " " + real_text(c.sim_start.y) + " " + real_text(c.sim_start.theta));
+  line("start = " + real_text(c.sim_start.x) + " " + real_text(c.sim_start.y) + " " +
+       real_text(c.sim_start.theta));
   line("dot_radius = " + real_text(c.sim_dot_radius));
   line("noise = " + real_text(c.sim_noise));
   line("blur = " + real_text(c.sim_blur));

@@ -18,11 +18,11 @@
 namespace ibvs::servo {
 
 enum class LoopEnd : std::uint8_t {
-  duration,     ///< the run's time was up
-  stop_request, ///< SIGINT / SIGTERM (or the caller's flag)
-  goal,         ///< the image error stayed under the goal tolerance (exit_at_goal)
-  link_failed,  ///< a wheel command could not be sent: the robot may still be moving
-  camera_lost,  ///< the camera went away (unplugged): wheels stopped
+  duration,      ///< the run's time was up
+  stop_request,  ///< SIGINT / SIGTERM (or the caller's flag)
+  goal,          ///< the image error stayed under the goal tolerance (exit_at_goal)
+  link_failed,   ///< a wheel command could not be sent: the robot may still be moving
+  camera_lost,   ///< the camera went away (unplugged): wheels stopped
 };
 
 constexpr const char* to_string(LoopEnd e) {
@@ -39,33 +39,35 @@ constexpr const char* to_string(LoopEnd e) {
 struct LoopOptions {
   std::chrono::nanoseconds camera_timeout = std::chrono::milliseconds(100);
   double duration = std::numeric_limits<double>::infinity();  ///< [s] of loop time
-  double goal_tolerance_px = 1.0;  ///< RMS distance of the dots from their goal [pixel] counted as there
-  double goal_hold = 0.5;          ///< [s] the error must stay under the tolerance before exit_at_goal ends
+  double goal_tolerance_px =
+      1.0;                 ///< RMS distance of the dots from their goal [pixel] counted as there
+  double goal_hold = 0.5;  ///< [s] the error must stay under the tolerance before exit_at_goal ends
   bool exit_at_goal = false;
 };
 
 /// What one period looked like, beyond the StepReport.
 struct LoopTick {
-  double time = 0;                    ///< [s] since the loop started (the source's clock)
-  double rms_px = NAN;                ///< RMS pixel distance of the dots from the goal (NaN without dots)
+  double time = 0;      ///< [s] since the loop started (the source's clock)
+  double rms_px = NAN;  ///< RMS pixel distance of the dots from the goal (NaN without dots)
   Convergence convergence = Convergence::converging;
 };
 
 struct LoopSummary {
   LoopEnd end = LoopEnd::duration;
-  hal::IoStatus link = hal::IoStatus::ok;    ///< the link's last status (the failure for link_failed)
+  hal::IoStatus link = hal::IoStatus::ok;  ///< the link's last status (the failure for link_failed)
   hal::IoStatus camera = hal::IoStatus::ok;  ///< the camera's last status
   long periods = 0;
   long driving = 0, camera_stopped = 0, dots_lost = 0, law_stopped = 0;
-  double time = 0;                      ///< [s] when it ended
-  double first_at_goal = NAN;           ///< [s] the error first went under the tolerance
-  double rms_px = NAN;                  ///< the last measured RMS pixel error
+  double time = 0;             ///< [s] when it ended
+  double first_at_goal = NAN;  ///< [s] the error first went under the tolerance
+  double rms_px = NAN;         ///< the last measured RMS pixel error
   Convergence convergence = Convergence::converging;
 };
 
 /// RMS over the N dots of the pixel distance between s and s* (normalized → pixel with px, py).
-template <class S, int N>
-double rms_pixel_error(const Features<S, N>& s, const Features<S, N>& s_star, const Intrinsics<S>& K) {
+template <class S, int N> double rms_pixel_error(const Features<S, N>& s,
+                                                 const Features<S, N>& s_star,
+                                                 const Intrinsics<S>& K) {
   double sum = 0;
   for (int i = 0; i < N; ++i) {
     const double du = double(s(2 * i) - s_star(2 * i)) * double(K.px);
@@ -81,8 +83,9 @@ double rms_pixel_error(const Features<S, N>& s, const Features<S, N>& s_star, co
 template <class Source, class Extract, class Law, class Driver, class Observer>
 LoopSummary run_servo(Source& source, Extract& extract, Law& law, Driver& driver,
                       const Intrinsics<typename Law::Scalar>& camera,
-                      const Features<typename Law::Scalar, Law::points>& s_star, const LoopOptions& options,
-                      const std::atomic<bool>& stop_requested, Observer&& observer) {
+                      const Features<typename Law::Scalar, Law::points>& s_star,
+                      const LoopOptions& options, const std::atomic<bool>& stop_requested,
+                      Observer&& observer) {
   using S = typename Law::Scalar;
   constexpr int N = Law::points;
   const auto start = std::chrono::steady_clock::now();
@@ -94,7 +97,8 @@ LoopSummary run_servo(Source& source, Extract& extract, Law& law, Driver& driver
   };
   // ‖e‖ < tol·√N / f  ⇔  RMS pixel distance < tol (with f the mean focal length in pixels).
   MonitorOptions<double> mo;
-  mo.tolerance = options.goal_tolerance_px * std::sqrt(double(N)) / (0.5 * double(camera.px + camera.py));
+  mo.tolerance =
+      options.goal_tolerance_px * std::sqrt(double(N)) / (0.5 * double(camera.px + camera.py));
   LyapunovMonitor<double> monitor(mo);
 
   LoopSummary sum;
@@ -104,7 +108,8 @@ LoopSummary run_servo(Source& source, Extract& extract, Law& law, Driver& driver
       sum.end = LoopEnd::stop_request;
       break;
     }
-    const loop::StepReport<S, N> r = loop::servo_step(source, extract, law, driver, options.camera_timeout);
+    const loop::StepReport<S, N> r =
+        loop::servo_step(source, extract, law, driver, options.camera_timeout);
     LoopTick tick;
     tick.time = now();
     ++sum.periods;
@@ -117,7 +122,8 @@ LoopSummary run_servo(Source& source, Extract& extract, Law& law, Driver& driver
       case loop::StepOutcome::law_stopped: ++sum.law_stopped; break;
       case loop::StepOutcome::link_failed: break;
     }
-    const bool have_dots = r.outcome == loop::StepOutcome::driving || r.outcome == loop::StepOutcome::law_stopped;
+    const bool have_dots =
+        r.outcome == loop::StepOutcome::driving || r.outcome == loop::StepOutcome::law_stopped;
     if (have_dots) {
       const auto e = (r.features - s_star).template cast<double>();
       monitor.update(e.squaredNorm(), tick.time - last_time);
@@ -146,7 +152,8 @@ LoopSummary run_servo(Source& source, Extract& extract, Law& law, Driver& driver
       sum.end = LoopEnd::camera_lost;  // servo_step has sent the stop
       return sum;
     }
-    if (options.exit_at_goal && !std::isnan(under_since) && tick.time - under_since >= options.goal_hold) {
+    if (options.exit_at_goal && !std::isnan(under_since) &&
+        tick.time - under_since >= options.goal_hold) {
       sum.end = LoopEnd::goal;
       break;
     }

@@ -29,9 +29,11 @@ inline std::optional<sim::DiscTarget<kDots>> world_target(const ServoConfig& c, 
   const CameraMount<double> mount = c.mount();
   std::array<Vec3<double>, kDots> p{};
   for (int i = 0; i < kDots; ++i) {
-    const double x = (c.target_pixels(2 * i) - c.intrinsics.u0) / c.intrinsics.px;  // eq 45 inverted
+    const double x =
+        (c.target_pixels(2 * i) - c.intrinsics.u0) / c.intrinsics.px;  // eq 45 inverted
     const double y = (c.target_pixels(2 * i + 1) - c.intrinsics.v0) / c.intrinsics.py;
-    p[std::size_t(i)] = mount.rotation * (c.target_depths(i) * Vec3<double>(x, y, 1.0)) + mount.translation;
+    p[std::size_t(i)] =
+        mount.rotation * (c.target_depths(i) * Vec3<double>(x, y, 1.0)) + mount.translation;
   }
   // The plane's normal from the two diagonals; every dot must lie on the plane within 1 mm.
   Vec3<double> n = (p[2] - p[0]).cross(p[3] - p[1]);
@@ -42,7 +44,9 @@ inline std::optional<sim::DiscTarget<kDots>> world_target(const ServoConfig& c, 
   n.normalize();
   for (const Vec3<double>& q : p)
     if (std::abs(n.dot(q - p[0])) > 1e-3) {
-      why = "the simulated wall needs the four [target] dots on one plane: give one depth, or coplanar ones";
+      why =
+          "the simulated wall needs the four [target] dots on one plane: give one depth, or "
+          "coplanar ones";
       return std::nullopt;
     }
   sim::DiscTarget<kDots> t;
@@ -65,7 +69,8 @@ class SimulatedMotorLink {
     sim::MotorControllerConfigd mc;
     mc.robot = c.robot;
     mc.wheel_time_constant = c.sim_wheel_lag;
-    controller_ = std::make_unique<sim::SimulatedMotorControllerd<linux_hal::FdPort>>(pty_.master(), mc, c.sim_start);
+    controller_ = std::make_unique<sim::SimulatedMotorControllerd<linux_hal::FdPort>>(
+        pty_.master(), mc, c.sim_start);
     return hal::IoStatus::ok;
   }
 
@@ -92,7 +97,9 @@ class SimulatedMotorLink {
     return controller_->pose();
   }
 
-  const sim::SimulatedMotorControllerd<linux_hal::FdPort>& controller() const { return *controller_; }
+  const sim::SimulatedMotorControllerd<linux_hal::FdPort>& controller() const {
+    return *controller_;
+  }
 
  private:
   linux_hal::PseudoTerminal pty_;
@@ -104,12 +111,14 @@ class SimulatedMotorLink {
 /// --dry-run with the simulated camera: the robot turns its wheels exactly as last commanded.
 template <class Wheels> class CommandFollowingRobot {
  public:
-  CommandFollowingRobot(const DiffDrive<double>& robot, const Pose2<double>& start, const Wheels& wheels)
+  CommandFollowingRobot(const DiffDrive<double>& robot, const Pose2<double>& start,
+                        const Wheels& wheels)
       : robot_(robot), pose_(start), wheels_(&wheels) {}
 
   Pose2<double> pose_at(ns t) {
     if (t > time_) {
-      const Vec2<double> u = robot_.unicycle_from_wheels(wheels_->last.template cast<double>());  // eq 5, 8
+      const Vec2<double> u =
+          robot_.unicycle_from_wheels(wheels_->last.template cast<double>());  // eq 5, 8
       pose_ = odometry_step(pose_, u(0), u(1), std::chrono::duration<double>(t - time_).count());
       time_ = t;
     }
@@ -129,7 +138,8 @@ template <class Robot> struct PoseOf {
   Pose2<double> operator()(ns t) const { return robot->pose_at(t); }
 };
 
-inline sim::SimulatedCameraOptions simulated_camera_options(const ServoConfig& c, double drop_probability) {
+inline sim::SimulatedCameraOptions simulated_camera_options(const ServoConfig& c,
+                                                            double drop_probability) {
   sim::SimulatedCameraOptions o;
   o.width = c.width;
   o.height = c.height;

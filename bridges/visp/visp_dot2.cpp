@@ -30,8 +30,8 @@ void write_cog(const vpDot2& dot, double& u, double& v) {
 
 }  // namespace
 
-bool visp_dot2_centre(const std::uint8_t* pixels, int width, int height, double seed_u, double seed_v, double& u,
-                      double& v) {
+bool visp_dot2_centre(const std::uint8_t* pixels, int width, int height, double seed_u,
+                      double seed_v, double& u, double& v) {
   Dot2Tracker tracker(1);
   const int frame = tracker.add_frame(pixels, width, height, width);
   const double seed[2] = {seed_u, seed_v};

@@ -10,8 +10,8 @@ namespace ibvs::visp_bridge {
 
 /// Runs vpDot2::initTracking at the seed pixel on a contiguous 8-bit frame and writes its centre
 /// of gravity. False when vpDot2 finds no dot (it throws; the exception stays inside).
-bool visp_dot2_centre(const std::uint8_t* pixels, int width, int height, double seed_u, double seed_v, double& u,
-                      double& v);
+bool visp_dot2_centre(const std::uint8_t* pixels, int width, int height, double seed_u,
+                      double seed_v, double& u, double& v);
 
 /// `dots` vpDot2 trackers over frames that are copied once into vpImages (add_frame), so that
 /// track() times vpDot2::track alone, as a ViSP program that grabs into a vpImage runs it.

@@ -23,7 +23,7 @@ struct Options {
   std::string study;  ///< empty: one run of the scenario
   bool plots = true;
   bool quiet = false;
-  int threads = 0;    ///< 0: all cores
+  int threads = 0;  ///< 0: all cores
 };
 
 struct UsageError : std::runtime_error {
@@ -84,8 +84,8 @@ inline double parse_number(const std::string& option, const std::string& text) {
   return v;
 }
 
-inline std::vector<double> parse_list(const std::string& option, const std::string& text, std::size_t min_n,
-                                      std::size_t max_n) {
+inline std::vector<double> parse_list(const std::string& option, const std::string& text,
+                                      std::size_t min_n, std::size_t max_n) {
   std::vector<double> out;
   std::size_t begin = 0;
   while (true) {
@@ -94,8 +94,7 @@ inline std::vector<double> parse_list(const std::string& option, const std::stri
     if (comma == std::string::npos) break;
     begin = comma + 1;
   }
-  if (out.size() < min_n || out.size() > max_n)
-  {
+  if (out.size() < min_n || out.size() > max_n) {
     std::string m = option;
     m += ": expected ";
     m += std::to_string(min_n);
@@ -144,8 +143,14 @@ inline Options parse(int argc, char** argv, bool& help) {
       help = true;
       return o;
     }
-    if (a == "--no-plots") { o.plots = false; continue; }
-    if (a == "--quiet") { o.quiet = true; continue; }
+    if (a == "--no-plots") {
+      o.plots = false;
+      continue;
+    }
+    if (a == "--quiet") {
+      o.quiet = true;
+      continue;
+    }
     if (a.rfind("--", 0) != 0) throw UsageError("unexpected argument '" + a + "' (see --help)");
     if (i + 1 >= argc) throw UsageError(a + " needs a value (see --help)");
     const std::string v = argv[++i];
@@ -158,61 +163,92 @@ inline Options parse(int argc, char** argv, bool& help) {
       return x;
     };
     auto relative_error = [&](double x) {
-      if (!(x > -1)) throw UsageError(a + ": must be > -1 (a model value must stay positive), got '" + v + "'");
+      if (!(x > -1))
+        throw UsageError(a + ": must be > -1 (a model value must stay positive), got '" + v + "'");
       return x;
     };
-    if (a == "--start") c.start = parse_pose(a, v);
-    else if (a == "--goal") c.goal = parse_pose(a, v);
-    else if (a == "--duration") c.duration = positive(parse_number(a, v));
+    if (a == "--start")
+      c.start = parse_pose(a, v);
+    else if (a == "--goal")
+      c.goal = parse_pose(a, v);
+    else if (a == "--duration")
+      c.duration = positive(parse_number(a, v));
     else if (a == "--seed") {
       const double s = parse_number(a, v);
-      if (s < 0 || s > 4294967295.0 || s != std::floor(s)) throw UsageError(a + ": expected an integer 0..2^32-1");
+      if (s < 0 || s > 4294967295.0 || s != std::floor(s))
+        throw UsageError(a + ": expected an integer 0..2^32-1");
       c.seed = static_cast<std::uint32_t>(s);
     } else if (a == "--inversion") {
-      if (v == "joint") c.law.inversion = ibvs::Inversion::joint;
-      else if (v == "factored") c.law.inversion = ibvs::Inversion::factored;
-      else throw UsageError(a + ": expected factored or joint, got '" + v + "'");
+      if (v == "joint")
+        c.law.inversion = ibvs::Inversion::joint;
+      else if (v == "factored")
+        c.law.inversion = ibvs::Inversion::factored;
+      else
+        throw UsageError(a + ": expected factored or joint, got '" + v + "'");
     } else if (a == "--interaction") {
-      if (v == "desired") c.law.interaction = ibvs::InteractionModel::desired;
-      else if (v == "current") c.law.interaction = ibvs::InteractionModel::current;
-      else if (v == "mean") c.law.interaction = ibvs::InteractionModel::mean;
-      else throw UsageError(a + ": expected desired, current or mean, got '" + v + "'");
+      if (v == "desired")
+        c.law.interaction = ibvs::InteractionModel::desired;
+      else if (v == "current")
+        c.law.interaction = ibvs::InteractionModel::current;
+      else if (v == "mean")
+        c.law.interaction = ibvs::InteractionModel::mean;
+      else
+        throw UsageError(a + ": expected desired, current or mean, got '" + v + "'");
     } else if (a == "--depth") {
-      if (v == "apparent-size") c.depth = ibvs::sim::DepthSource::apparent_size;
-      else if (v == "true") c.depth = ibvs::sim::DepthSource::true_depth;
-      else if (v == "desired") c.depth = ibvs::sim::DepthSource::desired;
-      else throw UsageError(a + ": expected apparent-size, true or desired, got '" + v + "'");
-    } else if (a == "--gain") c.law.gain = ibvs::Gain<S>::constant(positive(parse_number(a, v)));
+      if (v == "apparent-size")
+        c.depth = ibvs::sim::DepthSource::apparent_size;
+      else if (v == "true")
+        c.depth = ibvs::sim::DepthSource::true_depth;
+      else if (v == "desired")
+        c.depth = ibvs::sim::DepthSource::desired;
+      else
+        throw UsageError(a + ": expected apparent-size, true or desired, got '" + v + "'");
+    } else if (a == "--gain")
+      c.law.gain = ibvs::Gain<S>::constant(positive(parse_number(a, v)));
     else if (a == "--adaptive-gain") {
       const auto g = parse_list(a, v, 3, 3);
       c.law.gain = ibvs::Gain<S>::adaptive(g[0], g[1], g[2]);
       if (!c.law.gain.valid() || !(g[0] > 0) || !(g[1] > 0))
         throw UsageError(a + ": L0 and LINF must be > 0 and SLOPE >= 0");
-    } else if (a == "--max-wheel-speed") c.law.limits.max_speed = positive(parse_number(a, v));
-    else if (a == "--max-wheel-accel") c.law.limits.max_acceleration = positive(parse_number(a, v));
-    else if (a == "--smooth-start") c.law.smooth_start = non_negative(parse_number(a, v));
-    else if (a == "--focal-error") errors.focal = relative_error(parse_number(a, v));
+    } else if (a == "--max-wheel-speed")
+      c.law.limits.max_speed = positive(parse_number(a, v));
+    else if (a == "--max-wheel-accel")
+      c.law.limits.max_acceleration = positive(parse_number(a, v));
+    else if (a == "--smooth-start")
+      c.law.smooth_start = non_negative(parse_number(a, v));
+    else if (a == "--focal-error")
+      errors.focal = relative_error(parse_number(a, v));
     else if (a == "--principal-error") {
       const auto d = parse_list(a, v, 1, 2);
       errors.du = d[0];
       errors.dv = d.size() > 1 ? d[1] : d[0];
-    } else if (a == "--wheel-radius-error") errors.radius = relative_error(parse_number(a, v));
-    else if (a == "--wheel-separation-error") errors.separation = relative_error(parse_number(a, v));
+    } else if (a == "--wheel-radius-error")
+      errors.radius = relative_error(parse_number(a, v));
+    else if (a == "--wheel-separation-error")
+      errors.separation = relative_error(parse_number(a, v));
     else if (a == "--mount-error") {
       const auto d = parse_list(a, v, 3, 3);
       errors.mount = {d[0], d[1], d[2]};
-    } else if (a == "--noise") c.pixel_noise = non_negative(parse_number(a, v));
-    else if (a == "--motor-tau") c.motors.time_constant = non_negative(parse_number(a, v));
-    else if (a == "--motor-max-speed") c.motors.max_speed = positive(parse_number(a, v));
+    } else if (a == "--noise")
+      c.pixel_noise = non_negative(parse_number(a, v));
+    else if (a == "--motor-tau")
+      c.motors.time_constant = non_negative(parse_number(a, v));
+    else if (a == "--motor-max-speed")
+      c.motors.max_speed = positive(parse_number(a, v));
     else if (a == "--delay") {
       const double d = parse_number(a, v);
       if (d < 0 || d > 7 || d != std::floor(d)) throw UsageError(a + ": expected an integer 0..7");
       c.delay_frames = int(d);
-    } else if (a == "--frame-rate") c.frame_rate = positive(parse_number(a, v));
-    else if (a == "--out") o.out_dir = v;
-    else if (a == "--study") o.study = v;
-    else if (a == "--threads") o.threads = int(non_negative(parse_number(a, v)));
-    else throw UsageError("unknown option '" + a + "' (see --help)");
+    } else if (a == "--frame-rate")
+      c.frame_rate = positive(parse_number(a, v));
+    else if (a == "--out")
+      o.out_dir = v;
+    else if (a == "--study")
+      o.study = v;
+    else if (a == "--threads")
+      o.threads = int(non_negative(parse_number(a, v)));
+    else
+      throw UsageError("unknown option '" + a + "' (see --help)");
   }
   apply_errors(c, errors);
   return o;

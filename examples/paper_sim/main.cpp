@@ -15,21 +15,30 @@ void print_summary(const paper_sim::Options& o, const paper_sim::Result& r) {
   const auto& c = o.config;
   const auto& s = r.summary;
   std::printf("ibvs_paper_sim: %s inversion, %s interaction, %.0f s at %.0f Hz, seed %u\n",
-              ibvs::to_string(c.law.inversion), ibvs::to_string(c.law.interaction), c.duration, c.frame_rate, c.seed);
-  std::printf("  start (%.3f, %.3f, %.3f)  goal (%.3f, %.3f, %.3f)  [m, m, rad]\n", c.start.x, c.start.y,
-              c.start.theta, c.goal.x, c.goal.y, c.goal.theta);
-  const char* result = s.converged ? "CONVERGED" : s.target_lost ? "TARGET LOST (robot stopped)"
-                                                                 : "NOT CONVERGED";
+              ibvs::to_string(c.law.inversion), ibvs::to_string(c.law.interaction), c.duration,
+              c.frame_rate, c.seed);
+  std::printf("  start (%.3f, %.3f, %.3f)  goal (%.3f, %.3f, %.3f)  [m, m, rad]\n", c.start.x,
+              c.start.y, c.start.theta, c.goal.x, c.goal.y, c.goal.theta);
+  const char* result = s.converged     ? "CONVERGED"
+                       : s.target_lost ? "TARGET LOST (robot stopped)"
+                                       : "NOT CONVERGED";
   std::printf("  result: %s (monitor: %s)\n", result, ibvs::to_string(s.final_monitor));
   if (s.target_lost) std::printf("  a dot left the image at t = %.2f s\n", s.time_lost);
-  std::printf("  ||e||: initial %.4g, final %.3g, min %.3g\n", s.initial_error, s.final_error, s.min_error);
-  if (std::isfinite(s.time_to_1_percent)) std::printf("  time to 1%% of the initial error: %.2f s\n", s.time_to_1_percent);
-  else std::printf("  time to 1%% of the initial error: never reached\n");
-  std::printf("  final pixel error (RMS over the dots): %.3g px\n", paper_sim::final_pixel_error(r));
-  std::printf("  final pose error in the goal frame: along %+.4f m, lateral %+.4f m, heading %+.4f rad (%.4f m)\n",
-              s.final_pose_error.along, s.final_pose_error.lateral, s.final_pose_error.heading,
-              s.final_pose_error.distance());
-  std::printf("  max wheel speed %.2f rad/s, law limits active on %ld steps\n", s.max_wheel_speed, s.limited_steps);
+  std::printf("  ||e||: initial %.4g, final %.3g, min %.3g\n", s.initial_error, s.final_error,
+              s.min_error);
+  if (std::isfinite(s.time_to_1_percent))
+    std::printf("  time to 1%% of the initial error: %.2f s\n", s.time_to_1_percent);
+  else
+    std::printf("  time to 1%% of the initial error: never reached\n");
+  std::printf("  final pixel error (RMS over the dots): %.3g px\n",
+              paper_sim::final_pixel_error(r));
+  std::printf(
+      "  final pose error in the goal frame: along %+.4f m, lateral %+.4f m, heading %+.4f rad "
+      "(%.4f m)\n",
+      s.final_pose_error.along, s.final_pose_error.lateral, s.final_pose_error.heading,
+      s.final_pose_error.distance());
+  std::printf("  max wheel speed %.2f rad/s, law limits active on %ld steps\n", s.max_wheel_speed,
+              s.limited_steps);
 }
 
 }  // namespace
@@ -75,8 +84,11 @@ int main(int argc, char** argv) {
     }
     if (o.plots) {
       paper_sim::plot_run<4>(o.out_dir, o.config, r.desired_pixels, r.log.size());
-      if (!o.quiet) std::printf("  figures: %s/fig09_velocities.png ... fig15_wheel_speeds.png, image_trajectories.png\n",
-                                o.out_dir.c_str());
+      if (!o.quiet)
+        std::printf(
+            "  figures: %s/fig09_velocities.png ... fig15_wheel_speeds.png, "
+            "image_trajectories.png\n",
+            o.out_dir.c_str());
     }
     return 0;
   } catch (const paper_sim::UsageError& e) {

@@ -25,7 +25,8 @@ inline void require_gnuplot() {
 }
 
 /// Writes `script` to dir/name and runs gnuplot on it from dir. Throws when gnuplot fails.
-inline void run_gnuplot(const std::string& dir, const std::string& name, const std::string& script) {
+inline void run_gnuplot(const std::string& dir, const std::string& name,
+                        const std::string& script) {
   require_gnuplot();
   const std::string path = dir + "/" + name;
   {
@@ -51,8 +52,7 @@ inline std::string terminal(int w, int h) {
   t += std::to_string(w);
   t += ",";
   t += std::to_string(h);
-  return t +
-         " font 'DejaVu Sans,10'\nset datafile separator ','\nset grid\n";
+  return t + " font 'DejaVu Sans,10'\nset datafile separator ','\nset grid\n";
 }
 
 /// Figs 9-15 of the paper, plus the image-plane trajectories, from log.csv in `dir`.
@@ -69,10 +69,12 @@ void plot_run(const std::string& dir, const ibvs::sim::SimulationConfig<double, 
   std::ostringstream g;
   g << terminal(800, 500);
   // Fig 9: robot velocities in the robot frame.
-  g << "set output 'fig09_velocities.png'\nset title 'Robot velocities (Fig 9)'\nset xlabel 't [s]'\n"
+  g << "set output 'fig09_velocities.png'\nset title 'Robot velocities (Fig 9)'\nset xlabel 't "
+       "[s]'\n"
        "set ylabel 'v [m/s], omega [rad/s]'\n"
-    << "plot 'log.csv' skip 1 u " << col("t") << ":" << col("v") << " w l lw 2 t 'v [m/s]', 'log.csv' skip 1 u " << col("t") << ":"
-    << col("omega") << " w l lw 2 t 'omega [rad/s]'\n";
+    << "plot 'log.csv' skip 1 u " << col("t") << ":" << col("v")
+    << " w l lw 2 t 'v [m/s]', 'log.csv' skip 1 u " << col("t") << ":" << col("omega")
+    << " w l lw 2 t 'omega [rad/s]'\n";
   // Fig 10: trajectory from above, target, start and goal.
   g << "set output 'fig10_trajectory.png'\nset title 'Robot trajectory seen from above (Fig 10)'\n"
        "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset size ratio -1\n";
@@ -96,27 +98,33 @@ void plot_run(const std::string& dir, const ibvs::sim::SimulationConfig<double, 
   g << "\n";
   // Figs 12-13: the image at the initial and desired poses.
   const auto& im = c.image;
-  g << "set xrange [0:" << im.width << "]\nset yrange [" << im.height << ":0]\nset size ratio -1\n"
+  g << "set xrange [0:" << im.width << "]\nset yrange [" << im.height
+    << ":0]\nset size ratio -1\n"
        "set xlabel 'u [pixel]'\nset ylabel 'v [pixel]'\n";
   g << "$desired << EOD\n";
-  for (int i = 0; i < N; ++i) g << desired_pixels(2 * i) << "," << desired_pixels(2 * i + 1) << "," << i + 1 << "\n";
+  for (int i = 0; i < N; ++i)
+    g << desired_pixels(2 * i) << "," << desired_pixels(2 * i + 1) << "," << i + 1 << "\n";
   g << "EOD\n";
-  g << "set output 'fig12_image_initial.png'\nset title 'Image at the initial pose (Fig 12)'\nplot ";
+  g << "set output 'fig12_image_initial.png'\nset title 'Image at the initial pose (Fig "
+       "12)'\nplot ";
   for (int i = 1; i <= N; ++i)
     g << (i > 1 ? ", " : "") << "'log.csv' skip 1 every ::0::0 u " << coli("u", i) << ":"
       << coli("v", i) << " w p pt 7 ps 2 t 'dot " << i << "'";
   g << ", $desired u 1:2 w p pt 6 ps 2 lc rgb 'black' t 'desired s*'\n";
-  g << "set output 'fig13_image_desired.png'\nset title 'Image at the end of the run and desired image (Fig 13)'\n";
+  g << "set output 'fig13_image_desired.png'\nset title 'Image at the end of the run and desired "
+       "image (Fig 13)'\n";
   g << "last = " << records - 1 << "\nplot ";
   for (int i = 1; i <= N; ++i)
     g << (i > 1 ? ", " : "") << "'log.csv' skip 1 every ::last::last u " << coli("u", i) << ":"
       << coli("v", i) << " w p pt 7 ps 2 t 'dot " << i << " (final)'";
   g << ", $desired u 1:2 w p pt 6 ps 2.5 lc rgb 'black' t 'desired s*'\n";
-  g << "set output 'image_trajectories.png'\nset title 'Image-plane trajectories of the dots'\nplot ";
+  g << "set output 'image_trajectories.png'\nset title 'Image-plane trajectories of the "
+       "dots'\nplot ";
   for (int i = 1; i <= N; ++i)
-    g << (i > 1 ? ", " : "") << "'log.csv' skip 1 u " << coli("u", i) << ":"
-      << coli("v", i) << " w l lw 2 t 'dot " << i << "'";
-  g << ", 'log.csv' skip 1 every ::0::0 u " << col("u1") << ":" << col("v1") << " w p pt 4 ps 1.5 lc rgb 'dark-green' notitle";
+    g << (i > 1 ? ", " : "") << "'log.csv' skip 1 u " << coli("u", i) << ":" << coli("v", i)
+      << " w l lw 2 t 'dot " << i << "'";
+  g << ", 'log.csv' skip 1 every ::0::0 u " << col("u1") << ":" << col("v1")
+    << " w p pt 4 ps 1.5 lc rgb 'dark-green' notitle";
   for (int i = 2; i <= N; ++i)
     g << ", 'log.csv' skip 1 every ::0::0 u " << coli("u", i) << ":" << coli("v", i)
       << " w p pt 4 ps 1.5 lc rgb 'dark-green' notitle";
@@ -128,11 +136,14 @@ void plot_run(const std::string& dir, const ibvs::sim::SimulationConfig<double, 
     << "plot 'log.csv' skip 1 u " << col("t") << ":" << col("e_norm") << " w l lw 2 t '||e||'\n"
     << "unset logscale y\nset format y '%g'\n";
   // Fig 15: wheel angular speeds.
-  g << "set output 'fig15_wheel_speeds.png'\nset title 'Wheel angular speeds (Fig 15)'\nset xlabel 't [s]'\n"
+  g << "set output 'fig15_wheel_speeds.png'\nset title 'Wheel angular speeds (Fig 15)'\nset xlabel "
+       "'t [s]'\n"
        "set ylabel '[rad/s]'\n"
-    << "plot 'log.csv' skip 1 u " << col("t") << ":" << col("wr") << " w l lw 2 t 'omega_r (motor)', 'log.csv' skip 1 u " << col("t")
-    << ":" << col("wl") << " w l lw 2 t 'omega_l (motor)', 'log.csv' skip 1 u " << col("t") << ":" << col("wr_cmd")
-    << " w l dt 2 t 'omega_r (law)', 'log.csv' skip 1 u " << col("t") << ":" << col("wl_cmd") << " w l dt 2 t 'omega_l (law)'\n";
+    << "plot 'log.csv' skip 1 u " << col("t") << ":" << col("wr")
+    << " w l lw 2 t 'omega_r (motor)', 'log.csv' skip 1 u " << col("t") << ":" << col("wl")
+    << " w l lw 2 t 'omega_l (motor)', 'log.csv' skip 1 u " << col("t") << ":" << col("wr_cmd")
+    << " w l dt 2 t 'omega_r (law)', 'log.csv' skip 1 u " << col("t") << ":" << col("wl_cmd")
+    << " w l dt 2 t 'omega_l (law)'\n";
   run_gnuplot(dir, "figures.gp", g.str());
 }
 

@@ -43,9 +43,10 @@ inline std::string summary_columns() {
 inline std::string summary_values(const Result& r) {
   const auto& s = r.summary;
   char b[256];
-  std::snprintf(b, sizeof b, "%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g", verdict(r).c_str(), s.initial_error,
-                s.final_error, final_pixel_error(r), s.time_to_1_percent, s.final_pose_error.along,
-                s.final_pose_error.lateral, s.final_pose_error.heading, s.max_wheel_speed);
+  std::snprintf(b, sizeof b, "%s,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g", verdict(r).c_str(),
+                s.initial_error, s.final_error, final_pixel_error(r), s.time_to_1_percent,
+                s.final_pose_error.along, s.final_pose_error.lateral, s.final_pose_error.heading,
+                s.max_wheel_speed);
   return b;
 }
 
@@ -65,14 +66,15 @@ struct Start {
 };
 
 inline std::vector<Start> study_starts() {
-  return {{"behind", {-1.0, 0.0, 0.0}},       {"paper", {-1.0, 0.25, -0.2}},
-          {"lateral", {-1.0, 0.15, 0.0}},     {"heading", {-1.0, 0.0, 0.2}},
-          {"near", {-0.6, -0.2, 0.15}},       {"far", {-1.5, 0.3, -0.3}}};
+  return {{"behind", {-1.0, 0.0, 0.0}},   {"paper", {-1.0, 0.25, -0.2}},
+          {"lateral", {-1.0, 0.15, 0.0}}, {"heading", {-1.0, 0.0, 0.2}},
+          {"near", {-0.6, -0.2, 0.15}},   {"far", {-1.5, 0.3, -0.3}}};
 }
 
 /// Runs every config of `configs` on `threads` workers (0: all cores) with a progress line on
 /// stderr. Each run owns its generator, so the results do not depend on the thread count.
-inline std::vector<Result> run_all(const std::vector<Config>& configs, int threads, const std::string& label) {
+inline std::vector<Result> run_all(const std::vector<Config>& configs, int threads,
+                                   const std::string& label) {
   std::vector<Result> results(configs.size());
   const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
   const unsigned n = threads > 0 ? unsigned(threads) : hw;
@@ -86,11 +88,13 @@ inline std::vector<Result> run_all(const std::vector<Config>& configs, int threa
       }
     });
   while (done.load() < configs.size()) {
-    std::fprintf(stderr, "\r%s: %zu/%zu runs on %u threads", label.c_str(), done.load(), configs.size(), n);
+    std::fprintf(stderr, "\r%s: %zu/%zu runs on %u threads", label.c_str(), done.load(),
+                 configs.size(), n);
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
   }
   for (auto& t : pool) t.join();
-  std::fprintf(stderr, "\r%s: %zu/%zu runs on %u threads\n", label.c_str(), configs.size(), configs.size(), n);
+  std::fprintf(stderr, "\r%s: %zu/%zu runs on %u threads\n", label.c_str(), configs.size(),
+               configs.size(), n);
   return results;
 }
 
@@ -101,16 +105,19 @@ inline void study_inversion(const Options& o, bool plots) {
   std::ostringstream csv;
   csv << "start,x0,y0,theta0,inversion," << summary_columns() << "\n";
   std::ostringstream traj, err;
-  traj << terminal(900, 560) << "set output 'inversion_trajectories.png'\nset title 'Factored (dashed) vs joint "
-          "(solid): paths from the same starts'\nset xlabel 'x [m] (towards the wall)'\nset ylabel 'y [m]'\n"
+  traj << terminal(900, 560)
+       << "set output 'inversion_trajectories.png'\nset title 'Factored (dashed) vs joint "
+          "(solid): paths from the same starts'\nset xlabel 'x [m] (towards the wall)'\nset ylabel "
+          "'y [m]'\n"
           "set xrange [-1.6:1.2]\nset yrange [-0.3:0.35]\n"
           "set key outside right\nplot ";
-  err << terminal(900, 560) << "set output 'inversion_error.png'\nset title '||e||: factored (dashed) vs joint "
+  err << terminal(900, 560)
+      << "set output 'inversion_error.png'\nset title '||e||: factored (dashed) vs joint "
          "(solid)'\nset xlabel 't [s]'\nset ylabel '||e||'\nset logscale y\nset format y '%.0e'\n"
          "set key outside right\nplot ";
   const auto starts = study_starts();
-  std::printf("%-8s %-8s %-10s %10s %10s %8s %8s %8s\n", "start", "law", "verdict", "e0", "e_final", "lateral",
-              "heading", "t_1%");
+  std::printf("%-8s %-8s %-10s %10s %10s %8s %8s %8s\n", "start", "law", "verdict", "e0", "e_final",
+              "lateral", "heading", "t_1%");
   const std::string h = ibvs::sim::csv_header<4>();
   const auto cx = std::to_string(column(h, "x")), cy = std::to_string(column(h, "y")),
              ct = std::to_string(column(h, "t")), ce = std::to_string(column(h, "e_norm"));
@@ -120,24 +127,29 @@ inline void study_inversion(const Options& o, bool plots) {
       c.start = starts[k].pose;
       c.law.inversion = inv;
       const Result r = ibvs::sim::run<S, 4>(c);
-      const std::string file = "inversion_runs/" + starts[k].name + "_" + ibvs::to_string(inv) + ".csv";
+      const std::string file =
+          "inversion_runs/" + starts[k].name + "_" + ibvs::to_string(inv) + ".csv";
       write_log(dir + "/" + file, r);
       csv << starts[k].name << "," << c.start.x << "," << c.start.y << "," << c.start.theta << ","
           << ibvs::to_string(inv) << "," << summary_values(r) << "\n";
-      std::printf("%-8s %-8s %-10s %10.4g %10.3g %8.3f %8.3f %8.2f\n", starts[k].name.c_str(), ibvs::to_string(inv),
-                  verdict(r).c_str(), r.summary.initial_error, r.summary.final_error,
-                  r.summary.final_pose_error.lateral, r.summary.final_pose_error.heading, r.summary.time_to_1_percent);
+      std::printf("%-8s %-8s %-10s %10.4g %10.3g %8.3f %8.3f %8.2f\n", starts[k].name.c_str(),
+                  ibvs::to_string(inv), verdict(r).c_str(), r.summary.initial_error,
+                  r.summary.final_error, r.summary.final_pose_error.lateral,
+                  r.summary.final_pose_error.heading, r.summary.time_to_1_percent);
       const bool joint = inv == ibvs::Inversion::joint;
       std::string style = " w l lw 2 lc ";
       style += std::to_string(k + 1);
       style += joint ? " dt 1" : " dt 2";
       const std::string title = joint ? " t '" + starts[k].name + "'" : " notitle";
       const bool first = k == 0 && joint;
-      traj << (first ? "" : ", ") << "'" << file << "' skip 1 u " << cx << ":" << cy << style << title;
-      err << (first ? "" : ", ") << "'" << file << "' skip 1 u " << ct << ":" << ce << style << title;
+      traj << (first ? "" : ", ") << "'" << file << "' skip 1 u " << cx << ":" << cy << style
+           << title;
+      err << (first ? "" : ", ") << "'" << file << "' skip 1 u " << ct << ":" << ce << style
+          << title;
     }
   }
-  traj << ", '+' u (1.1):(0) w p pt 5 ps 1.5 lc rgb 'black' t 'target', '+' u (0):(0) w p pt 3 ps 2 lc rgb 'red' t 'goal'\n";
+  traj << ", '+' u (1.1):(0) w p pt 5 ps 1.5 lc rgb 'black' t 'target', '+' u (0):(0) w p pt 3 ps "
+          "2 lc rgb 'red' t 'goal'\n";
   err << "\n";
   write_text(dir + "/inversion.csv", csv.str());
   if (plots) {
@@ -152,18 +164,26 @@ inline void study_interaction(const Options& o, bool plots) {
   std::filesystem::create_directories(dir + "/interaction_runs");
   std::ostringstream csv, err;
   csv << "inversion,interaction,depth," << summary_columns() << "\n";
-  err << terminal(900, 560) << "set output 'interaction_error.png'\nset title '||e|| for each interaction model "
-         "(joint solid, factored dashed)'\nset xlabel 't [s]'\nset ylabel '||e||'\nset logscale y\nset format y '%.0e'\n"
+  err << terminal(900, 560)
+      << "set output 'interaction_error.png'\nset title '||e|| for each interaction model "
+         "(joint solid, factored dashed)'\nset xlabel 't [s]'\nset ylabel '||e||'\nset logscale "
+         "y\nset format y '%.0e'\n"
          "set key outside right\nplot ";
   const std::string h = ibvs::sim::csv_header<4>();
   const auto ct = std::to_string(column(h, "t")), ce = std::to_string(column(h, "e_norm"));
   using IM = ibvs::InteractionModel;
   using DS = ibvs::sim::DepthSource;
-  struct Variant { IM im; DS depth; };
-  const Variant variants[] = {{IM::desired, DS::desired}, {IM::current, DS::apparent_size}, {IM::mean, DS::apparent_size},
-                              {IM::current, DS::true_depth}, {IM::mean, DS::true_depth}};
-  std::printf("%-8s %-8s %-14s %-10s %10s %10s %8s %8s %8s\n", "law", "model", "depth", "verdict", "e0", "e_final",
-              "lateral", "heading", "t_1%");
+  struct Variant {
+    IM im;
+    DS depth;
+  };
+  const Variant variants[] = {{IM::desired, DS::desired},
+                              {IM::current, DS::apparent_size},
+                              {IM::mean, DS::apparent_size},
+                              {IM::current, DS::true_depth},
+                              {IM::mean, DS::true_depth}};
+  std::printf("%-8s %-8s %-14s %-10s %10s %10s %8s %8s %8s\n", "law", "model", "depth", "verdict",
+              "e0", "e_final", "lateral", "heading", "t_1%");
   bool first = true;
   for (auto inv : {ibvs::Inversion::joint, ibvs::Inversion::factored}) {
     int k = 0;
@@ -175,17 +195,21 @@ inline void study_interaction(const Options& o, bool plots) {
       c.depth = v.depth;
       const Result r = ibvs::sim::run<S, 4>(c);
       const std::string depth = v.im == IM::desired ? "-" : ibvs::sim::to_string(v.depth);
-      const std::string name = std::string(ibvs::to_string(inv)) + "_" + ibvs::to_string(v.im) + "_" + depth;
+      const std::string name =
+          std::string(ibvs::to_string(inv)) + "_" + ibvs::to_string(v.im) + "_" + depth;
       const std::string file = "interaction_runs/" + name + ".csv";
       write_log(dir + "/" + file, r);
-      csv << ibvs::to_string(inv) << "," << ibvs::to_string(v.im) << "," << depth << "," << summary_values(r) << "\n";
+      csv << ibvs::to_string(inv) << "," << ibvs::to_string(v.im) << "," << depth << ","
+          << summary_values(r) << "\n";
       std::printf("%-8s %-8s %-14s %-10s %10.4g %10.3g %8.3f %8.3f %8.2f\n", ibvs::to_string(inv),
                   ibvs::to_string(v.im), depth.c_str(), verdict(r).c_str(), r.summary.initial_error,
-                  r.summary.final_error, r.summary.final_pose_error.lateral, r.summary.final_pose_error.heading,
-                  r.summary.time_to_1_percent);
+                  r.summary.final_error, r.summary.final_pose_error.lateral,
+                  r.summary.final_pose_error.heading, r.summary.time_to_1_percent);
       const bool joint = inv == ibvs::Inversion::joint;
-      err << (first ? "" : ", ") << "'" << file << "' skip 1 u " << ct << ":" << ce << " w l lw 2 lc " << k
-          << (joint ? " dt 1 t '" + std::string(ibvs::to_string(v.im)) + " (" + depth + ")'" : " dt 2 notitle");
+      err << (first ? "" : ", ") << "'" << file << "' skip 1 u " << ct << ":" << ce
+          << " w l lw 2 lc " << k
+          << (joint ? " dt 1 t '" + std::string(ibvs::to_string(v.im)) + " (" + depth + ")'"
+                    : " dt 2 notitle");
       first = false;
     }
   }
@@ -197,10 +221,15 @@ inline void study_interaction(const Options& o, bool plots) {
 /// A one-parameter sweep of a model error: `apply(config, value)` for each value, both
 /// inversions, the starts `behind` and `paper`.
 inline void sweep(const Options& o, bool plots, const std::string& name, const std::string& xlabel,
-                  const std::vector<double>& values, const std::function<void(Config&, double)>& apply) {
+                  const std::vector<double>& values,
+                  const std::function<void(Config&, double)>& apply) {
   const std::string dir = o.out_dir;
   std::vector<Config> configs;
-  struct Key { std::string start; ibvs::Inversion inv; double value; };
+  struct Key {
+    std::string start;
+    ibvs::Inversion inv;
+    double value;
+  };
   std::vector<Key> keys;
   const Start starts[] = {{"behind", {-1.0, 0.0, 0.0}}, {"paper", {-1.0, 0.25, -0.2}}};
   for (const auto& st : starts)
@@ -216,23 +245,25 @@ inline void sweep(const Options& o, bool plots, const std::string& name, const s
   const auto results = run_all(configs, o.threads, name);
   std::ostringstream csv;
   csv << "start,inversion,value," << summary_columns() << "\n";
-  std::printf("%-7s %-8s %8s %-10s %10s %10s %8s %8s\n", "start", "law", "value", "verdict", "e_final", "pixel_err",
-              "lateral", "t_1%");
+  std::printf("%-7s %-8s %8s %-10s %10s %10s %8s %8s\n", "start", "law", "value", "verdict",
+              "e_final", "pixel_err", "lateral", "t_1%");
   for (std::size_t i = 0; i < results.size(); ++i) {
     const auto& r = results[i];
-    csv << keys[i].start << "," << ibvs::to_string(keys[i].inv) << "," << keys[i].value << "," << summary_values(r)
-        << "\n";
+    csv << keys[i].start << "," << ibvs::to_string(keys[i].inv) << "," << keys[i].value << ","
+        << summary_values(r) << "\n";
     std::printf("%-7s %-8s %8.3g %-10s %10.3g %10.3g %8.3f %8.2f\n", keys[i].start.c_str(),
-                ibvs::to_string(keys[i].inv), keys[i].value, verdict(r).c_str(), r.summary.final_error,
-                final_pixel_error(r), r.summary.final_pose_error.lateral, r.summary.time_to_1_percent);
+                ibvs::to_string(keys[i].inv), keys[i].value, verdict(r).c_str(),
+                r.summary.final_error, final_pixel_error(r), r.summary.final_pose_error.lateral,
+                r.summary.time_to_1_percent);
   }
   write_text(dir + "/" + name + ".csv", csv.str());
   if (!plots) return;
   // columns: 1 start, 2 inversion, 3 value, 4 verdict, 5 e0, 6 e_final, 7 pixel_error, 8 t_1pct
   std::ostringstream g;
-  g << terminal(900, 420) << "set output '" << name << ".png'\nset multiplot layout 1,2 title '" << xlabel
-    << ": final pixel error and time to 1% of the initial error'\n"
-    << "set xlabel '" << xlabel << "'\nset ylabel 'final RMS pixel error [pixel]'\nset logscale y\n"
+  g << terminal(900, 420) << "set output '" << name << ".png'\nset multiplot layout 1,2 title '"
+    << xlabel << ": final pixel error and time to 1% of the initial error'\n"
+    << "set xlabel '" << xlabel
+    << "'\nset ylabel 'final RMS pixel error [pixel]'\nset logscale y\n"
        "set format y '%.0e'\nset key below\n"
     << "f(s,i) = (strcol(1) eq s && strcol(2) eq i) ? 1 : NaN\n"
     << "plot for [st in 'behind paper'] for [inv in 'joint factored'] '" << name
@@ -266,9 +297,13 @@ inline void study_kinematics(const Options& o, bool plots) {
   std::vector<double> v;
   for (int i = -5; i <= 5; ++i) v.push_back(0.1 * i);
   sweep(o, plots, "wheel_radius", "wheel radius error (assumed/true - 1)", v,
-        [](Config& c, double f) { c.assumed.drive.wheel_radius = c.truth.drive.wheel_radius * (1 + f); });
+        [](Config& c, double f) {
+          c.assumed.drive.wheel_radius = c.truth.drive.wheel_radius * (1 + f);
+        });
   sweep(o, plots, "wheel_separation", "wheel separation error (assumed/true - 1)", v,
-        [](Config& c, double f) { c.assumed.drive.wheel_separation = c.truth.drive.wheel_separation * (1 + f); });
+        [](Config& c, double f) {
+          c.assumed.drive.wheel_separation = c.truth.drive.wheel_separation * (1 + f);
+        });
 }
 
 /// Pixel noise: residual ‖e‖ and wheel-speed jitter over the last 5 s, 3 seeds per σ.
@@ -286,9 +321,10 @@ inline void study_noise(const Options& o, bool plots) {
     }
   const auto results = run_all(configs, o.threads, "noise");
   std::ostringstream csv;
-  csv << "sigma,seed,verdict,residual_e,residual_pixel,jitter_wheel,jitter_step,lost,residual_position\n";
-  std::printf("%6s %5s %-10s %12s %12s %12s %12s %12s\n", "sigma", "seed", "verdict", "resid_e", "resid_px", "jitter",
-              "step_jitter", "resid_pos_m");
+  csv << "sigma,seed,verdict,residual_e,residual_pixel,jitter_wheel,jitter_step,lost,residual_"
+         "position\n";
+  std::printf("%6s %5s %-10s %12s %12s %12s %12s %12s\n", "sigma", "seed", "verdict", "resid_e",
+              "resid_px", "jitter", "step_jitter", "resid_pos_m");
   for (std::size_t i = 0; i < results.size(); ++i) {
     const auto& r = results[i];
     const double window = 5.0, t_end = configs[i].duration;
@@ -308,22 +344,29 @@ inline void study_noise(const Options& o, bool plots) {
       ++n;
     }
     const double mean_w = sw / n;
-    const double resid_e = std::sqrt(se / n), resid_px = std::sqrt(sp / n), resid_pose = std::sqrt(sq / n);
-    const double jitter = std::sqrt(std::max(0.0, sw2 / n - mean_w * mean_w)), step_jitter = std::sqrt(sd / (n - 1));
-    csv << configs[i].pixel_noise << "," << configs[i].seed << "," << verdict(r) << "," << resid_e << "," << resid_px
-        << "," << jitter << "," << step_jitter << "," << (r.summary.target_lost ? 1 : 0) << "," << resid_pose << "\n";
-    std::printf("%6.2f %5u %-10s %12.4g %12.4g %12.4g %12.4g %12.4g\n", configs[i].pixel_noise, configs[i].seed,
-                verdict(r).c_str(), resid_e, resid_px, jitter, step_jitter, resid_pose);
+    const double resid_e = std::sqrt(se / n), resid_px = std::sqrt(sp / n),
+                 resid_pose = std::sqrt(sq / n);
+    const double jitter = std::sqrt(std::max(0.0, sw2 / n - mean_w * mean_w)),
+                 step_jitter = std::sqrt(sd / (n - 1));
+    csv << configs[i].pixel_noise << "," << configs[i].seed << "," << verdict(r) << "," << resid_e
+        << "," << resid_px << "," << jitter << "," << step_jitter << ","
+        << (r.summary.target_lost ? 1 : 0) << "," << resid_pose << "\n";
+    std::printf("%6.2f %5u %-10s %12.4g %12.4g %12.4g %12.4g %12.4g\n", configs[i].pixel_noise,
+                configs[i].seed, verdict(r).c_str(), resid_e, resid_px, jitter, step_jitter,
+                resid_pose);
   }
   write_text(dir + "/noise.csv", csv.str());
   if (!plots) return;
   std::ostringstream g;
-  g << terminal(900, 420) << "set output 'noise.png'\nset multiplot layout 1,2 title 'Pixel noise (start behind, "
+  g << terminal(900, 420)
+    << "set output 'noise.png'\nset multiplot layout 1,2 title 'Pixel noise (start behind, "
        "last 5 s of the run, 3 seeds)'\nset xlabel 'noise sigma [pixel]'\nset key top left\n"
        "set ylabel 'RMS ||e|| (normalized)'\nset y2label 'RMS position error [mm]'\nset y2tics\n"
-       "plot 'noise.csv' skip 1 u 1:4 w p pt 7 t 'residual ||e|| (measured)', '' skip 1 u 1:($9*1000) axes x1y2 w p pt 6 "
+       "plot 'noise.csv' skip 1 u 1:4 w p pt 7 t 'residual ||e|| (measured)', '' skip 1 u "
+       "1:($9*1000) axes x1y2 w p pt 6 "
        "t 'true position error (right axis)'\nunset y2tics\nunset y2label\n"
-       "set ylabel 'wheel command jitter [rad/s]'\nplot 'noise.csv' skip 1 u 1:6 w p pt 7 t 'std of omega_r', "
+       "set ylabel 'wheel command jitter [rad/s]'\nplot 'noise.csv' skip 1 u 1:6 w p pt 7 t 'std "
+       "of omega_r', "
        "'' skip 1 u 1:7 w p pt 6 t 'RMS step change'\nunset multiplot\n";
   run_gnuplot(dir, "noise.gp", g.str());
 }
@@ -350,8 +393,9 @@ inline void study_map(const Options& o, bool plots) {
   for (std::size_t i = 0; i < results.size(); ++i) {
     const auto& c = configs[i];
     const auto& r = results[i];
-    csv << ibvs::to_string(c.law.inversion) << "," << c.start.x << "," << c.start.y << "," << c.start.theta << ","
-        << summary_values(r) << "," << r.summary.final_pose_error.distance() << "\n";
+    csv << ibvs::to_string(c.law.inversion) << "," << c.start.x << "," << c.start.y << ","
+        << c.start.theta << "," << summary_values(r) << "," << r.summary.final_pose_error.distance()
+        << "\n";
     const std::string v = verdict(r);
     for (int k = 0; k < 6; ++k)
       if (v == verdicts[k]) ++counts[c.law.inversion == ibvs::Inversion::joint ? 0 : 1][k];
@@ -363,7 +407,8 @@ inline void study_map(const Options& o, bool plots) {
     std::printf("\n");
   }
   if (!plots) return;
-  // columns: 1 inversion, 2 x0, 3 y0, 4 theta0, 5 verdict, 6 e0, 7 e_final, ..., 10 along, 11 lateral, 13 max w, 14 distance
+  // columns: 1 inversion, 2 x0, 3 y0, 4 theta0, 5 verdict, 6 e0, 7 e_final, ..., 10 along, 11
+  // lateral, 13 max w, 14 distance
   for (const std::string what : {"error", "pose"}) {
     std::ostringstream g;
     g << terminal(1100, 640) << "set output 'map_" << what << ".png'\n"
@@ -408,7 +453,9 @@ inline void run_study(const Options& o) {
   if (want("kinematics")) study_kinematics(o, o.plots);
   if (want("noise")) study_noise(o, o.plots);
   if (want("map")) study_map(o, o.plots);
-  if (!any) throw UsageError("unknown study '" + n + "' (inversion, interaction, focal, principal, kinematics, noise, map, all)");
+  if (!any)
+    throw UsageError("unknown study '" + n +
+                     "' (inversion, interaction, focal, principal, kinematics, noise, map, all)");
 }
 
 }  // namespace paper_sim

@@ -34,7 +34,9 @@ void usage(std::FILE* out) {
       "  --help                this text\n"
       "Outputs: DIR/<frame>_dots.pgm (boxes and centre crosses drawn in the inverse of the\n"
       "background) and DIR/dots.csv with columns\n"
-      "  frame,blob,u,v,binary_u,binary_v,area,box_x,box_y,box_w,box_h,semi_major,semi_minor,ellipse_fit,contrast,threshold\n"
+      "  "
+      "frame,blob,u,v,binary_u,binary_v,area,box_x,box_y,box_w,box_h,semi_major,semi_minor,ellipse_"
+      "fit,contrast,threshold\n"
       "(u, v) is the sub-pixel centre: pixel (x, y) has its centre at (x, y). Exit status 0 when\n"
       "every frame was read, 1 if some could not be, 2 on a usage error.\n",
       out);
@@ -113,7 +115,8 @@ int main(int argc, char** argv) {
   std::error_code ec;
   if (fs::is_directory(input, ec)) {
     for (const auto& entry : fs::directory_iterator(input, ec))
-      if (entry.is_regular_file() && entry.path().extension() == ".pgm") frames.push_back(entry.path());
+      if (entry.is_regular_file() && entry.path().extension() == ".pgm")
+        frames.push_back(entry.path());
     std::sort(frames.begin(), frames.end());
   } else {
     frames.push_back(input);
@@ -124,10 +127,12 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "cannot write %s\n", (fs::path(out_dir) / "dots.csv").c_str());
     return 1;
   }
-  csv << "frame,blob,u,v,binary_u,binary_v,area,box_x,box_y,box_w,box_h,semi_major,semi_minor,ellipse_fit,contrast,"
+  csv << "frame,blob,u,v,binary_u,binary_v,area,box_x,box_y,box_w,box_h,semi_major,semi_minor,"
+         "ellipse_fit,contrast,"
          "threshold\n";
   int failures = 0;
-  BlobDetector<double> detector(config, {.max_width = 8192, .max_height = 8192, .max_components = 1 << 16, .max_blobs = 256});
+  BlobDetector<double> detector(
+      config, {.max_width = 8192, .max_height = 8192, .max_components = 1 << 16, .max_blobs = 256});
   GrayImage img;
   for (const fs::path& path : frames) {
     const PgmStatus ps = read_pgm(path.string(), img);
@@ -137,15 +142,17 @@ int main(int argc, char** argv) {
       continue;
     }
     const DetectionStatus ds = detector.detect(img.view());
-    std::printf("%s: %dx%d, %s, %zu blob(s), threshold %d (-1: local)\n", path.filename().c_str(), img.width(), img.height(),
-                to_string(ds), detector.blobs().size(), detector.threshold());
+    std::printf("%s: %dx%d, %s, %zu blob(s), threshold %d (-1: local)\n", path.filename().c_str(),
+                img.width(), img.height(), to_string(ds), detector.blobs().size(),
+                detector.threshold());
     int k = 0;
     for (const Blob<double>& b : detector.blobs()) {
       char line[512];
-      std::snprintf(line, sizeof line, "%s,%d,%.4f,%.4f,%.4f,%.4f,%d,%d,%d,%d,%d,%.3f,%.3f,%.4f,%.1f,%d\n",
-                    path.filename().c_str(), k++, b.centre.x(), b.centre.y(), b.binary_centre.x(), b.binary_centre.y(),
-                    b.area, b.box.x, b.box.y, b.box.width, b.box.height, b.semi_major, b.semi_minor, b.ellipse_fit,
-                    b.contrast, detector.threshold());
+      std::snprintf(line, sizeof line,
+                    "%s,%d,%.4f,%.4f,%.4f,%.4f,%d,%d,%d,%d,%d,%.3f,%.3f,%.4f,%.1f,%d\n",
+                    path.filename().c_str(), k++, b.centre.x(), b.centre.y(), b.binary_centre.x(),
+                    b.binary_centre.y(), b.area, b.box.x, b.box.y, b.box.width, b.box.height,
+                    b.semi_major, b.semi_minor, b.ellipse_fit, b.contrast, detector.threshold());
       csv << line;
     }
     draw_annotations(img, detector.blobs(), config.polarity == Polarity::dark_on_light);

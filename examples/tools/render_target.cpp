@@ -74,27 +74,33 @@ int main(int argc, char** argv) {
   const double h = 0.15, X = 2.0, Zc = 0.3, r = 0.025;
   const std::vector<ibvs::sim::Disc<double>> discs{
       {{X, h, Zc + h}, r}, {{X, -h, Zc + h}, r}, {{X, -h, Zc - h}, r}, {{X, h, Zc - h}, r}};
-  const Eigen::Vector3d forward(std::cos(theta), std::sin(theta), 0), left(-std::sin(theta), std::cos(theta), 0);
+  const Eigen::Vector3d forward(std::cos(theta), std::sin(theta), 0),
+      left(-std::sin(theta), std::cos(theta), 0);
   Eigen::Matrix3d R;
   R << -left, -Eigen::Vector3d::UnitZ(), forward;
   R = Eigen::AngleAxisd(tilt, left) * R;
   ibvs::sim::DotRenderOptions<double> o;
-  o.background = 205, o.dot = 35, o.noise_sigma = noise, o.blur_sigma = blur, o.gradient_u = gradient;
+  o.background = 205, o.dot = 35, o.noise_sigma = noise, o.blur_sigma = blur,
+  o.gradient_u = gradient;
   ibvs::sim::DotRenderer<double> renderer(o, seed);
   const ibvs::Intrinsics<double> K{600, 600, 319.5, 239.5};
   std::vector<ibvs::sim::DotTruth<double>> truth(discs.size());
   ibvs::vision::GrayImage img(640, 480);
-  renderer.render(img.mutable_view(), K, {R, Eigen::Vector3d(x, y, 0.3)}, Eigen::Vector3d::UnitX(), discs, truth);
+  renderer.render(img.mutable_view(), K, {R, Eigen::Vector3d(x, y, 0.3)}, Eigen::Vector3d::UnitX(),
+                  discs, truth);
   if (distractor) {
     const std::vector<ibvs::sim::ImageBlob<double>> blobs{
-        {truth[1].image_centroid + Eigen::Vector2d(0, 3.2 * truth[1].semi_major), 0.8 * truth[1].semi_major, 40},
+        {truth[1].image_centroid + Eigen::Vector2d(0, 3.2 * truth[1].semi_major),
+         0.8 * truth[1].semi_major, 40},
         {truth[3].image_centroid + Eigen::Vector2d(40, -30), 1.0, 30}};
-    renderer.render(img.mutable_view(), K, {R, Eigen::Vector3d(x, y, 0.3)}, Eigen::Vector3d::UnitX(), discs, {}, blobs);
+    renderer.render(img.mutable_view(), K, {R, Eigen::Vector3d(x, y, 0.3)},
+                    Eigen::Vector3d::UnitX(), discs, {}, blobs);
   }
   std::puts("dot,projected_u,projected_v,centroid_u,centroid_v,semi_major,semi_minor");
   for (std::size_t i = 0; i < truth.size(); ++i)
-    std::printf("%zu,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f\n", i, truth[i].projected_centre.x(), truth[i].projected_centre.y(),
-                truth[i].image_centroid.x(), truth[i].image_centroid.y(), truth[i].semi_major, truth[i].semi_minor);
+    std::printf("%zu,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f\n", i, truth[i].projected_centre.x(),
+                truth[i].projected_centre.y(), truth[i].image_centroid.x(),
+                truth[i].image_centroid.y(), truth[i].semi_major, truth[i].semi_minor);
   const auto st = ibvs::vision::write_pgm(out, img.view());
   if (st != ibvs::vision::PgmStatus::ok) {
     std::fprintf(stderr, "%s: %s\n", out.c_str(), ibvs::vision::to_string(st));

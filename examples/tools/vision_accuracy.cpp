@@ -58,7 +58,8 @@ struct Rms {
 void usage() {
   std::puts(
       "usage: ibvs_vision_accuracy [--trials N] [--tilt DEG] [--seed S] [--blur SIGMA] [--timing]\n"
-      "--timing: time full-frame detection and tracking steps on a 640x480 four-dot frame instead.\n"
+      "--timing: time full-frame detection and tracking steps on a 640x480 four-dot frame "
+      "instead.\n"
       "Renders N random frames per (radius, noise) with the dot renderer (anti-aliased,\n"
       "random contrast 80-200, random sub-pixel position, tilt uniform in [0, DEG]) and prints\n"
       "the RMS error [pixel] of the detector's centre against the true image centroid"
@@ -73,8 +74,10 @@ void usage() {
 int timing() {
   using clock = std::chrono::steady_clock;
   const double h = 0.15, X = 2.0, Zc = 0.3;
-  const ibvs::sim::Disc<double> discs[4] = {
-      {{X, h, Zc + h}, 0.025}, {{X, -h, Zc + h}, 0.025}, {{X, -h, Zc - h}, 0.025}, {{X, h, Zc - h}, 0.025}};
+  const ibvs::sim::Disc<double> discs[4] = {{{X, h, Zc + h}, 0.025},
+                                            {{X, -h, Zc + h}, 0.025},
+                                            {{X, -h, Zc - h}, 0.025},
+                                            {{X, h, Zc - h}, 0.025}};
   Eigen::Matrix3d R;
   R << 0, 0, 1, -1, 0, 0, 0, -1, 0;
   ibvs::sim::DotRenderOptions<double> o;
@@ -82,10 +85,11 @@ int timing() {
   ibvs::sim::DotRenderer<double> renderer(o, 3);
   ibvs::vision::GrayImage img(640, 480);
   ibvs::sim::DotTruth<double> truth[4];
-  renderer.render(img.mutable_view(), {600, 600, 319.5, 239.5}, {R, Eigen::Vector3d(1.0, 0.02, 0.3)},
-                  Eigen::Vector3d::UnitX(), discs, truth);
+  renderer.render(img.mutable_view(), {600, 600, 319.5, 239.5},
+                  {R, Eigen::Vector3d(1.0, 0.02, 0.3)}, Eigen::Vector3d::UnitX(), discs, truth);
   const int reps = 300;
-  for (ibvs::vision::ThresholdMode mode : {ibvs::vision::ThresholdMode::otsu, ibvs::vision::ThresholdMode::local}) {
+  for (ibvs::vision::ThresholdMode mode :
+       {ibvs::vision::ThresholdMode::otsu, ibvs::vision::ThresholdMode::local}) {
     ibvs::vision::DetectorConfig c;
     c.threshold_mode = mode;
     ibvs::vision::BlobDetector<float> det(c, {.max_width = 640, .max_height = 480});
@@ -102,9 +106,11 @@ int timing() {
   if (tracker.initialise(img.view(), desired) != ibvs::vision::InitStatus::ok) return 1;
   const auto t0 = clock::now();
   int ok = 0;
-  for (int k = 0; k < reps; ++k) ok += tracker.track(img.view()) == ibvs::vision::TrackingStatus::all_tracked;
+  for (int k = 0; k < reps; ++k)
+    ok += tracker.track(img.view()) == ibvs::vision::TrackingStatus::all_tracked;
   const double ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count() / reps;
-  std::printf("tracking step (4 dots, float): %.3f ms/frame, %d/%d frames all tracked\n", ms, ok, reps);
+  std::printf("tracking step (4 dots, float): %.3f ms/frame, %d/%d frames all tracked\n", ms, ok,
+              reps);
   return 0;
 }
 
@@ -157,7 +163,8 @@ int main(int argc, char** argv) {
             ibvs::sim::render_dot_scene(random_dot_params(rng, radius, tilt, sigma, blur));
         const Eigen::Vector2d truth = scene.truth.image_centroid;
         bias.add((scene.truth.projected_centre - truth).squaredNorm());
-        if (detector.detect(scene.image.view()) == ibvs::vision::DetectionStatus::ok && detector.blobs().size() == 1) {
+        if (detector.detect(scene.image.view()) == ibvs::vision::DetectionStatus::ok &&
+            detector.blobs().size() == 1) {
           const double e = (detector.blobs()[0].centre - truth).norm();
           ours.add(e * e);
           ours_max = std::max(ours_max, e);
@@ -167,8 +174,9 @@ int main(int argc, char** argv) {
 #ifdef IBVS_HAVE_VISP
         // Seeded on the truth rounded to a pixel, as a user clicking on the dot would.
         double u = 0, v = 0;
-        if (ibvs::visp_bridge::visp_dot2_centre(scene.image.data(), scene.image.width(), scene.image.height(),
-                                          std::round(truth.x()), std::round(truth.y()), u, v)) {
+        if (ibvs::visp_bridge::visp_dot2_centre(scene.image.data(), scene.image.width(),
+                                                scene.image.height(), std::round(truth.x()),
+                                                std::round(truth.y()), u, v)) {
           const double e = std::hypot(u - truth.x(), v - truth.y());
           visp.add(e * e);
           visp_max = std::max(visp_max, e);
@@ -177,7 +185,8 @@ int main(int argc, char** argv) {
         }
 #endif
       }
-      std::printf("%6.0f  %5.0f  %8.4f  %8.4f  %9d", radius, sigma, ours.value(), ours_max, ours.failures);
+      std::printf("%6.0f  %5.0f  %8.4f  %8.4f  %9d", radius, sigma, ours.value(), ours_max,
+                  ours.failures);
 #ifdef IBVS_HAVE_VISP
       std::printf("  %10.4f  %10.4f  %11d", visp.value(), visp_max, visp.failures);
 #endif

@@ -38,9 +38,9 @@ template <class S> struct Intrinsics {
   Features<S, (N > 0 ? N : Pixels::RowsAtCompileTime / 2)> normalized_features(
       const Eigen::MatrixBase<Pixels>& pixels) const {
     constexpr int points = N > 0 ? N : Pixels::RowsAtCompileTime / 2;
-    static_assert(points > 0 && Pixels::RowsAtCompileTime == 2 * points &&
-                      Pixels::ColsAtCompileTime == 1,
-                  "pixels are a fixed-size vector (u_1, v_1, ..., u_N, v_N)");
+    static_assert(
+        points > 0 && Pixels::RowsAtCompileTime == 2 * points && Pixels::ColsAtCompileTime == 1,
+        "pixels are a fixed-size vector (u_1, v_1, ..., u_N, v_N)");
     static_assert(std::is_same_v<typename Pixels::Scalar, S>, "pixels of the intrinsics' scalar");
     Features<S, points> s;
     for (int i = 0; i < points; ++i) {
@@ -49,9 +49,7 @@ template <class S> struct Intrinsics {
     return s;
   }
 
-  template <class T> Intrinsics<T> cast() const {
-    return {T(px), T(py), T(u0), T(v0)};
-  }
+  template <class T> Intrinsics<T> cast() const { return {T(px), T(py), T(u0), T(v0)}; }
 };
 
 using Intrinsicsf = Intrinsics<float>;

@@ -8,7 +8,8 @@ namespace ibvs {
 /// λ(x) = (λ0 − λ∞)·exp(−λ'0·x / (λ0 − λ∞)) + λ∞, where x = ‖e‖∞, the largest feature error in
 /// normalized coordinates (the norm vpAdaptiveGain applies to a vector). λ0 is the gain at x = 0
 /// (near convergence), λ∞ the gain for large errors, λ'0 how fast λ leaves λ0 (dλ/dx = −λ'0 at
-/// x = 0). With λ0 = λ∞ the gain is constant. A high λ0 and a low λ∞ keep the first commands small and still finish fast.
+/// x = 0). With λ0 = λ∞ the gain is constant. A high λ0 and a low λ∞ keep the first commands small
+/// and still finish fast.
 template <class S> struct Gain {
   S at_zero = S(0.5);      ///< λ0
   S at_infinity = S(0.5);  ///< λ∞

@@ -39,20 +39,15 @@ template <class S> struct LawOptions {
   Inversion inversion = Inversion::joint;
   Gain<S> gain = Gain<S>::constant(S(0.5));
   WheelLimits<S> limits{};
-  S period = S(1) / S(30);     ///< control period [s], for the acceleration limit and smooth start
-  S smooth_start = S(0);       ///< μ [1/s] of ω − ω(0)·exp(−μt), which starts from rest; 0 is off
+  S period = S(1) / S(30);  ///< control period [s], for the acceleration limit and smooth start
+  S smooth_start = S(0);  ///< μ [1/s] of ω − ω(0)·exp(−μt), which starts from rest; 0 is off
   S rank_threshold = S(1e-6);  ///< relative σ threshold of every pseudo-inverse (as ViSP)
   FeatureCheckOptions<S> feature_check{};
 
   template <class T> LawOptions<T> cast() const {
-    return {interaction,
-            inversion,
-            gain.template cast<T>(),
-            limits.template cast<T>(),
-            T(period),
-            T(smooth_start),
-            T(rank_threshold),
-            feature_check.template cast<T>()};
+    return {
+        interaction, inversion,       gain.template cast<T>(), limits.template cast<T>(),
+        T(period),   T(smooth_start), T(rank_threshold),       feature_check.template cast<T>()};
   }
 };
 
@@ -187,9 +182,8 @@ template <class S, int N> class IbvsLaw {
                           robot_.wheel_separation > S(0);
     if (!robot_ok) return Status::invalid_robot;
     const Mat3<S> RtR = mount_.rotation.transpose() * mount_.rotation;
-    const bool mount_ok =
-        mount_.rotation.allFinite() && mount_.translation.allFinite() &&
-        (RtR - Mat3<S>::Identity()).template lpNorm<Eigen::Infinity>() < S(1e-3);
+    const bool mount_ok = mount_.rotation.allFinite() && mount_.translation.allFinite() &&
+                          (RtR - Mat3<S>::Identity()).template lpNorm<Eigen::Infinity>() < S(1e-3);
     if (!mount_ok) return Status::invalid_camera_mount;
     if (!(options_.period > S(0) && std::isfinite(options_.period))) return Status::invalid_period;
     if (!(options_.smooth_start >= S(0) && std::isfinite(options_.smooth_start)))
@@ -222,8 +216,7 @@ template <int N> using IbvsLawd = IbvsLaw<double, N>;
 
 /// An IbvsLaw for the desired features given in pixels (u_1, v_1, …, u_N, v_N), normalized with
 /// `camera` (eq 20-21), each point at `desired_depth` [m]. N comes from the pixels' type.
-template <class S, class Pixels>
-IbvsLaw<S, Pixels::RowsAtCompileTime / 2> law_from_pixels(
+template <class S, class Pixels> IbvsLaw<S, Pixels::RowsAtCompileTime / 2> law_from_pixels(
     const DiffDrive<S>& robot, const CameraMount<S>& mount, const Intrinsics<S>& camera,
     const Eigen::MatrixBase<Pixels>& desired_pixels, std::type_identity_t<S> desired_depth,
     const LawOptions<std::type_identity_t<S>>& options = {}) {
@@ -233,8 +226,7 @@ IbvsLaw<S, Pixels::RowsAtCompileTime / 2> law_from_pixels(
 }
 
 /// law_from_pixels with a depth Z*_i for each point [m].
-template <class S, class Pixels>
-IbvsLaw<S, Pixels::RowsAtCompileTime / 2> law_from_pixels(
+template <class S, class Pixels> IbvsLaw<S, Pixels::RowsAtCompileTime / 2> law_from_pixels(
     const DiffDrive<S>& robot, const CameraMount<S>& mount, const Intrinsics<S>& camera,
     const Eigen::MatrixBase<Pixels>& desired_pixels,
     const Depths<std::type_identity_t<S>, Pixels::RowsAtCompileTime / 2>& desired_depths,

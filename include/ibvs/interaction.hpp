@@ -29,7 +29,8 @@ template <class S, int N>
 Eigen::Matrix<S, 2 * N, 6> stacked_interaction(const Eigen::Matrix<S, 2 * N, 1>& s,
                                                const Eigen::Matrix<S, N, 1>& Z) {
   Eigen::Matrix<S, 2 * N, 6> l;
-  for (int i = 0; i < N; ++i) detail::write_point_interaction(s(2 * i), s(2 * i + 1), Z(i), l, 2 * i);
+  for (int i = 0; i < N; ++i)
+    detail::write_point_interaction(s(2 * i), s(2 * i + 1), Z(i), l, 2 * i);
   return l;
 }
 

@@ -16,7 +16,8 @@ enum class Inversion : std::uint8_t {
   /// 2 wheels this is not the least-squares inverse of L·V·J; it stalls with a lateral offset
   /// left (docs/math.md, docs/results.md).
   factored,
-  /// (L·V·J)⁺: the least-squares wheel speeds for ė = −λe, what ViSP's EYEINHAND_L_cVe_eJe computes.
+  /// (L·V·J)⁺: the least-squares wheel speeds for ė = −λe, what ViSP's EYEINHAND_L_cVe_eJe
+  /// computes.
   joint,
 };
 
@@ -54,12 +55,11 @@ TaskInverse<S, N> task_inverse(const Interaction<S, N>& L, const Mat6<S>& cVe,
 /// J: body-frame robot Jacobian H(0)·T, e = s − s* (eq 18). Rank-deficient factors are inverted
 /// with their small singular values dropped, so the result is always finite for finite input;
 /// use task_inverse() or IbvsLaw to be told about it.
-template <class S, int N>
-Eigen::Matrix<S, 2, 1> wheel_speeds(const Eigen::Matrix<S, 2 * N, 6>& L,
-                                    const Eigen::Matrix<S, 6, 6>& cVe,
-                                    const Eigen::Matrix<S, 6, 2>& J,
-                                    const Eigen::Matrix<S, 2 * N, 1>& e, S lambda,
-                                    Inversion inv) {
+template <class S, int N> Eigen::Matrix<S, 2, 1> wheel_speeds(const Eigen::Matrix<S, 2 * N, 6>& L,
+                                                              const Eigen::Matrix<S, 6, 6>& cVe,
+                                                              const Eigen::Matrix<S, 6, 2>& J,
+                                                              const Eigen::Matrix<S, 2 * N, 1>& e,
+                                                              S lambda, Inversion inv) {
   return -lambda * (task_inverse<S, N>(L, cVe, J, inv).matrix * e);
 }
 

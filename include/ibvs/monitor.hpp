@@ -25,10 +25,10 @@ constexpr const char* to_string(Convergence c) {
 }
 
 template <class S> struct MonitorOptions {
-  S tolerance = S(1e-3);       ///< ‖e‖ below this is converged (normalized units: ~0.5 px at f=500)
-  int window = 30;             ///< steps over which V is compared (1 s at 30 Hz)
-  S stall_ratio = S(0.98);     ///< V(end)/V(start) above this over a window: no longer decreasing
-  S diverge_ratio = S(1.05);   ///< V(end)/V(start) above this over a window: diverging
+  S tolerance = S(1e-3);  ///< ‖e‖ below this is converged (normalized units: ~0.5 px at f=500)
+  int window = 30;        ///< steps over which V is compared (1 s at 30 Hz)
+  S stall_ratio = S(0.98);    ///< V(end)/V(start) above this over a window: no longer decreasing
+  S diverge_ratio = S(1.05);  ///< V(end)/V(start) above this over a window: diverging
 };
 
 /// Watches V = eᵀe step by step. The status is judged over whole windows so that noise and the

@@ -14,7 +14,7 @@ namespace ibvs {
 template <class S, int Rows, int Cols> struct PseudoInverse {
   Eigen::Matrix<S, Cols, Rows> matrix;  ///< A⁺
   int rank = 0;                         ///< singular values kept
-  S conditioning = S(0);                ///< σ_min / σ_max over all min(Rows, Cols) values; 0 if A = 0
+  S conditioning = S(0);  ///< σ_min / σ_max over all min(Rows, Cols) values; 0 if A = 0
 };
 
 namespace detail {
@@ -36,9 +36,9 @@ template <class S, int Rows, int Cols> S rank_cutoff(S relative_threshold) {
 /// working precision ("twice is enough"), the singular values of the 2×2 triangular R in closed
 /// form, and A⁺ = R⁻¹Qᵀ. False when A is not of full column rank under rank_cutoff(); the caller
 /// then takes the SVD path, so a rank-deficient result is exactly the SVD's.
-template <class S, int Rows>
-bool pseudo_inverse_two_columns(const Eigen::Matrix<S, Rows, 2>& a, S relative_threshold,
-                                PseudoInverse<S, Rows, 2>& out) {
+template <class S, int Rows> bool pseudo_inverse_two_columns(const Eigen::Matrix<S, Rows, 2>& a,
+                                                             S relative_threshold,
+                                                             PseudoInverse<S, Rows, 2>& out) {
   using Column = Eigen::Matrix<S, Rows, 1>;
   const S r00 = a.col(0).norm();
   if (!(r00 > S(0))) return false;
@@ -53,7 +53,9 @@ bool pseudo_inverse_two_columns(const Eigen::Matrix<S, Rows, 2>& a, S relative_t
   // and σ_min = a·d/σ_max.
   const S scale = std::max(std::max(r00, r11), std::abs(r01));
   const S ra = r00 / scale, rb = r01 / scale, rd = r11 / scale;
-  const S largest = (std::sqrt((ra + rd) * (ra + rd) + rb * rb) + std::sqrt((ra - rd) * (ra - rd) + rb * rb)) / S(2);
+  const S largest =
+      (std::sqrt((ra + rd) * (ra + rd) + rb * rb) + std::sqrt((ra - rd) * (ra - rd) + rb * rb)) /
+      S(2);
   const S conditioning = ra * rd / largest / largest;
   if (!(conditioning > rank_cutoff<S, Rows, 2>(relative_threshold))) return false;
   const Column q1 = rest / r11;

@@ -14,7 +14,8 @@ template <class S> Mat3<S> skew(const Vec3<S>& t) {
 
 /// The velocity twist matrix of eq 32, V = [R, [t]×R; 0, R]. With R = ᵃR_b and t = ᵃt_b (frame b's
 /// orientation and origin expressed in frame a), it maps a twist (v, ω) expressed at b's origin in
-/// b's axes to the same rigid motion expressed at a's origin in a's axes. ViSP: vpVelocityTwistMatrix.
+/// b's axes to the same rigid motion expressed at a's origin in a's axes. ViSP:
+/// vpVelocityTwistMatrix.
 template <class S> Mat6<S> velocity_twist(const Mat3<S>& R, const Vec3<S>& t) {
   Mat6<S> v;
   v.template topLeftCorner<3, 3>() = R;

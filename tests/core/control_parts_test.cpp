@@ -31,7 +31,7 @@ TYPED_TEST(ControlParts, AdaptiveGainHasItsEndsAndSlope) {
   EXPECT_NEAR(g(S(10)), S(0.4), S(1e-4));
   const S h = sizeof(S) == 4 ? S(1e-3) : S(1e-7);
   EXPECT_NEAR((g(h) - g(S(0))) / h, S(-30), sizeof(S) == 4 ? S(0.5) : S(1e-4));  // dλ/dx(0) = −λ'0
-  for (S x = S(0); x < S(1); x += S(0.01)) EXPECT_GE(g(x), g(x + S(0.01)));  // monotone
+  for (S x = S(0); x < S(1); x += S(0.01)) EXPECT_GE(g(x), g(x + S(0.01)));      // monotone
   EXPECT_FALSE(Gain<S>::constant(std::numeric_limits<S>::quiet_NaN()).valid());
   EXPECT_FALSE(Gain<S>::adaptive(S(1), S(-1), S(1)).valid());
 }
@@ -44,7 +44,8 @@ TYPED_TEST(ControlParts, SpeedLimitScalesBothWheels) {
   limits.max_speed = S(2);
   const WheelSpeeds<S> out = limits.apply({S(8), S(-4)}, WheelSpeeds<S>::Zero(), S(0.1));
   EXPECT_TRUE(near(out, WheelSpeeds<S>(S(2), S(-1)), tolerance<S>()));
-  EXPECT_TRUE(near(limits.apply({S(1), S(0.5)}, WheelSpeeds<S>::Zero(), S(0.1)), WheelSpeeds<S>(S(1), S(0.5)), tolerance<S>()));
+  EXPECT_TRUE(near(limits.apply({S(1), S(0.5)}, WheelSpeeds<S>::Zero(), S(0.1)),
+                   WheelSpeeds<S>(S(1), S(0.5)), tolerance<S>()));
   EXPECT_FALSE((WheelLimits<S>{S(0), S(1)}.valid()));
 }
 
@@ -64,19 +65,23 @@ TEST(ControlPartsProperty, LimitsNeverExceedTheirBoundsAndKeepCurvatureWhenTheyC
     const WheelSpeeds<double> wanted = *vector_in<2>(-50, 50);
     WheelSpeeds<double> previous = *vector_in<2>(-1, 1) * max_speed;
     const bool same_line = *rc::gen::arbitrary<bool>();
-    if (same_line) previous = wanted.normalized() * *real(0, max_speed);  // reachable with one factor
+    if (same_line)
+      previous = wanted.normalized() * *real(0, max_speed);  // reachable with one factor
     for (int variant = 0; variant < 2; ++variant) {
       WheelLimits<double> limits{max_speed, max_acc};
       const WheelSpeeds<double> out = limits.apply(wanted, previous, dt);
       RC_ASSERT(out.allFinite());
       RC_ASSERT(out.cwiseAbs().maxCoeff() <= max_speed * (1 + 1e-12));
       RC_ASSERT((out - previous).cwiseAbs().maxCoeff() <= max_acc * dt * (1 + 1e-9) + 1e-12);
-      if (same_line) RC_ASSERT(std::abs(out(0) * wanted(1) - out(1) * wanted(0)) <= 1e-9 * wanted.squaredNorm());
+      if (same_line)
+        RC_ASSERT(std::abs(out(0) * wanted(1) - out(1) * wanted(0)) <= 1e-9 * wanted.squaredNorm());
       // float gives the same within its precision
       WheelLimits<float> lf{float(max_speed), float(max_acc)};
-      const WheelSpeeds<float> of = lf.apply(wanted.cast<float>(), previous.cast<float>(), float(dt));
+      const WheelSpeeds<float> of =
+          lf.apply(wanted.cast<float>(), previous.cast<float>(), float(dt));
       RC_ASSERT(of.cwiseAbs().maxCoeff() <= float(max_speed) * (1 + 1e-5f));
-      RC_ASSERT((of - previous.cast<float>()).cwiseAbs().maxCoeff() <= float(max_acc * dt) * (1 + 1e-4f) + 1e-5f);
+      RC_ASSERT((of - previous.cast<float>()).cwiseAbs().maxCoeff() <=
+                float(max_acc * dt) * (1 + 1e-4f) + 1e-5f);
     }
   }));
 }
@@ -124,17 +129,22 @@ TYPED_TEST(ControlParts, MonitorNamesEachRegime) {
   o.window = 30;
   {
     LyapunovMonitor<S> m(o);
-    EXPECT_EQ(run<S>(m, 60, [](int k) { return S(0.04) * std::exp(-S(k) / S(15)); }), Convergence::converging);
+    EXPECT_EQ(run<S>(m, 60, [](int k) { return S(0.04) * std::exp(-S(k) / S(15)); }),
+              Convergence::converging);
     EXPECT_LT(m.rate(), S(0));
-    EXPECT_EQ(run<S>(m, 200, [](int k) { return S(0.04) * std::exp(-S(k + 60) / S(15)); }), Convergence::converged);
+    EXPECT_EQ(run<S>(m, 200, [](int k) { return S(0.04) * std::exp(-S(k + 60) / S(15)); }),
+              Convergence::converged);
   }
   {
-    LyapunovMonitor<S> m(o);  // a plateau well above the tolerance: the factored law's local minimum
-    EXPECT_EQ(run<S>(m, 90, [](int k) { return S(0.09) + S(1e-5) * std::exp(-S(k)); }), Convergence::stalled);
+    LyapunovMonitor<S> m(
+        o);  // a plateau well above the tolerance: the factored law's local minimum
+    EXPECT_EQ(run<S>(m, 90, [](int k) { return S(0.09) + S(1e-5) * std::exp(-S(k)); }),
+              Convergence::stalled);
   }
   {
     LyapunovMonitor<S> m(o);
-    EXPECT_EQ(run<S>(m, 61, [](int k) { return S(0.01) * std::exp(S(k) / S(20)); }), Convergence::diverging);
+    EXPECT_EQ(run<S>(m, 61, [](int k) { return S(0.01) * std::exp(S(k) / S(20)); }),
+              Convergence::diverging);
   }
   {
     LyapunovMonitor<S> m(o);

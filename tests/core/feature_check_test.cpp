@@ -81,19 +81,15 @@ bool ratio_within_rounding_of_tolerance(const Features<S, N>& s, S tolerance) {
 /// A separation: usually log-uniform over [1e-6, 0.1], sometimes an edge case.
 template <class S> S draw_separation() {
   switch (*rc::gen::inRange(0, 16)) {
-    case 0:
-      return S(0);
-    case 1:
-      return -S(*real(1e-5, 1e-2));  // only its square counts
+    case 0: return S(0);
+    case 1: return -S(*real(1e-5, 1e-2));  // only its square counts
     case 2:
       return std::sqrt(std::numeric_limits<S>::min()) *
              S(*real(0.5, 2));  // square near the smallest normal
     case 3:
       return std::sqrt(std::numeric_limits<S>::max()) * S(*real(0.5, 2));  // square near overflow
-    case 4:
-      return S(*real(1, 30));  // larger than the whole set
-    default:
-      return S(std::pow(10.0, *real(-6, -1)));
+    case 4: return S(*real(1, 30));  // larger than the whole set
+    default: return S(std::pow(10.0, *real(-6, -1)));
   }
 }
 
@@ -233,29 +229,14 @@ template <class S, int N> bool check_features_keeps_its_verdicts() {
   return rc::check(std::string("check_features = reference, N = ") + std::to_string(N), [] {
     FeatureCheckOptions<S> o;
     switch (*rc::gen::inRange(0, 10)) {
-      case 0:
-        o.collinearity_tolerance = S(0);
-        break;
-      case 1:
-        o.collinearity_tolerance = S(-1);
-        break;
-      case 2:
-        o.collinearity_tolerance = S(*real(0.5, 1.5));
-        break;
-      case 3:
-        o.collinearity_tolerance = std::numeric_limits<S>::quiet_NaN();
-        break;
-      case 4:
-        o.min_separation = S(0);
-        break;
-      case 5:
-        o.max_coordinate = std::numeric_limits<S>::infinity();
-        break;
-      case 6:
-        o.max_coordinate = std::numeric_limits<S>::quiet_NaN();
-        break;
-      default:
-        o.collinearity_tolerance = S(std::pow(10.0, *real(-5, -1)));
+      case 0: o.collinearity_tolerance = S(0); break;
+      case 1: o.collinearity_tolerance = S(-1); break;
+      case 2: o.collinearity_tolerance = S(*real(0.5, 1.5)); break;
+      case 3: o.collinearity_tolerance = std::numeric_limits<S>::quiet_NaN(); break;
+      case 4: o.min_separation = S(0); break;
+      case 5: o.max_coordinate = std::numeric_limits<S>::infinity(); break;
+      case 6: o.max_coordinate = std::numeric_limits<S>::quiet_NaN(); break;
+      default: o.collinearity_tolerance = S(std::pow(10.0, *real(-5, -1)));
     }
     const S sep = o.min_separation;
     Features<S, N> s;

@@ -23,7 +23,7 @@ TYPED_TEST(Geometry, IntrinsicsRoundTripAndEquation45) {
   const Intrinsics<S> cam{S(610), S(590), S(322), S(241)};
   const Vec2<S> px(S(100.5), S(400.25));
   const Vec2<S> xy = cam.normalized(px);
-  EXPECT_NEAR(xy.x(), (S(100.5) - S(322)) / S(610), tolerance<S>());  // eq 20
+  EXPECT_NEAR(xy.x(), (S(100.5) - S(322)) / S(610), tolerance<S>());   // eq 20
   EXPECT_NEAR(xy.y(), (S(400.25) - S(241)) / S(590), tolerance<S>());  // eq 21
   EXPECT_TRUE(near(cam.pixel(xy), px, tolerance<S>()));
   const Vec3<S> h = cam.W() * Vec3<S>(xy.x(), xy.y(), S(1));  // eq 45-46
@@ -71,7 +71,8 @@ TYPED_TEST(Geometry, SkewIsEquation25AndTheCrossProduct) {
 
 TYPED_TEST(Geometry, VelocityTwistIsEquation32) {
   using S = TypeParam;
-  const Mat3<S> R = Eigen::AngleAxis<S>(S(0.7), Vec3<S>(S(1), S(2), S(3)).normalized()).toRotationMatrix();
+  const Mat3<S> R =
+      Eigen::AngleAxis<S>(S(0.7), Vec3<S>(S(1), S(2), S(3)).normalized()).toRotationMatrix();
   const Vec3<S> t(S(0.1), S(-0.4), S(0.25));
   const Mat6<S> v = velocity_twist(R, t);
   EXPECT_TRUE(near(v.template topLeftCorner<3, 3>(), R, tolerance<S>()));
@@ -90,13 +91,15 @@ TEST(GeometryProperty, TwistInverseCompositionAndRigidMotion) {
     RC_ASSERT(near(v.inverse(), inverse_velocity_twist<double>(v), 1e-10));
     const Mat3<float> Rf = R.cast<float>();
     const Vec3<float> tf = t.cast<float>();
-    RC_ASSERT(near(velocity_twist<float>(Rf, tf) * inverse_velocity_twist<float>(Rf, tf), Mat6<double>::Identity(), 1e-5));
+    RC_ASSERT(near(velocity_twist<float>(Rf, tf) * inverse_velocity_twist<float>(Rf, tf),
+                   Mat6<double>::Identity(), 1e-5));
   }));
   EXPECT_TRUE(rc::check("V of a composed transform is the product of the Vs", [] {
     const Eigen::Matrix3d Rab = *rotation(), Rbc = *rotation();
     const Eigen::Vector3d tab = *vector_in<3>(-2, 2), tbc = *vector_in<3>(-2, 2);
     const Mat6<double> composed = velocity_twist<double>(Rab * Rbc, Rab * tbc + tab);
-    RC_ASSERT(near(velocity_twist<double>(Rab, tab) * velocity_twist<double>(Rbc, tbc), composed, 1e-12));
+    RC_ASSERT(
+        near(velocity_twist<double>(Rab, tab) * velocity_twist<double>(Rbc, tbc), composed, 1e-12));
   }));
   EXPECT_TRUE(rc::check("a body twist mapped through V is the twist of the attached frame", [] {
     // Frame a is rigidly attached to frame b (a camera on a robot). b moves with body twist ξ_b;
@@ -110,7 +113,9 @@ TEST(GeometryProperty, TwistInverseCompositionAndRigidMotion) {
     aTb.topRightCorner<3, 1>() = tab;
     const auto motion = [&](double h) {
       Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
-      if (w.norm() > 0) m.topLeftCorner<3, 3>() = Eigen::AngleAxisd(w.norm() * h, w.normalized()).toRotationMatrix();
+      if (w.norm() > 0)
+        m.topLeftCorner<3, 3>() =
+            Eigen::AngleAxisd(w.norm() * h, w.normalized()).toRotationMatrix();
       m.topRightCorner<3, 1>() = v * h;
       return Eigen::Matrix4d(aTb * m * aTb.inverse());
     };
@@ -128,8 +133,10 @@ TYPED_TEST(Geometry, ForwardLookingMountMapsRobotMotionToTheCamera) {
   using S = TypeParam;
   const auto mount = CameraMount<S>::forward_looking(Vec3<S>(S(0.1), S(0), S(0.2)));
   // The camera's optical axis is the robot's x axis; its y axis points down.
-  EXPECT_TRUE(near(mount.rotation * Vec3<S>(S(0), S(0), S(1)), Vec3<S>(S(1), S(0), S(0)), tolerance<S>()));
-  EXPECT_TRUE(near(mount.rotation * Vec3<S>(S(0), S(1), S(0)), Vec3<S>(S(0), S(0), S(-1)), tolerance<S>()));
+  EXPECT_TRUE(
+      near(mount.rotation * Vec3<S>(S(0), S(0), S(1)), Vec3<S>(S(1), S(0), S(0)), tolerance<S>()));
+  EXPECT_TRUE(
+      near(mount.rotation * Vec3<S>(S(0), S(1), S(0)), Vec3<S>(S(0), S(0), S(-1)), tolerance<S>()));
   EXPECT_NEAR(mount.rotation.determinant(), S(1), tolerance<S>());
   const Mat6<S> cVe = mount.robot_to_camera_twist();
   // Driving forward at 1 m/s moves the camera along its own +z.
@@ -191,7 +198,8 @@ TEST(GeometryProperty, InteractionPredictsImageMotion) {
     xi << v, w;
     const double x = P.x() / P.z(), y = P.y() / P.z();
     RC_ASSERT(near(point_interaction(x, y, P.z()) * xi, rate, 1e-6));
-    const Vec2<float> rate_f = point_interaction(float(x), float(y), float(P.z())) * xi.cast<float>();
+    const Vec2<float> rate_f =
+        point_interaction(float(x), float(y), float(P.z())) * xi.cast<float>();
     RC_ASSERT(near(rate_f, rate, 1e-4));
   }));
 }

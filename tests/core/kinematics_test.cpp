@@ -40,8 +40,8 @@ TYPED_TEST(Kinematics, TurningRadiusOfEquation7) {
   const S wr = S(4), wl = S(2);
   const Vec2<S> u = robot.unicycle_from_wheels({wr, wl});
   const S vr = wr * robot.wheel_radius, vl = wl * robot.wheel_radius;
-  const S R = robot.wheel_separation / S(2) * (vl + vr) / (vr - vl);  // eq 7
-  EXPECT_NEAR(u(0), u(1) * R, tolerance<S>());                       // eq 3
+  const S R = robot.wheel_separation / S(2) * (vl + vr) / (vr - vl);            // eq 7
+  EXPECT_NEAR(u(0), u(1) * R, tolerance<S>());                                  // eq 3
   EXPECT_NEAR(u(1) * (R + robot.wheel_separation / S(2)), vr, tolerance<S>());  // eq 1
   EXPECT_NEAR(u(1) * (R - robot.wheel_separation / S(2)), vl, tolerance<S>());  // eq 2
 }

@@ -13,16 +13,17 @@ namespace {
 
 template <class S, int R, int C>
 void expect_penrose(const Eigen::Matrix<S, R, C>& a, const Eigen::Matrix<S, C, R>& p, double tol) {
-  EXPECT_TRUE(near(a * p * a, a, tol));                          // A A⁺ A = A
-  EXPECT_TRUE(near(p * a * p, p, tol));                          // A⁺ A A⁺ = A⁺
-  EXPECT_TRUE(near((a * p).transpose(), a * p, tol));            // (A A⁺)ᵀ = A A⁺
-  EXPECT_TRUE(near((p * a).transpose(), p * a, tol));            // (A⁺ A)ᵀ = A⁺ A
+  EXPECT_TRUE(near(a * p * a, a, tol));                // A A⁺ A = A
+  EXPECT_TRUE(near(p * a * p, p, tol));                // A⁺ A A⁺ = A⁺
+  EXPECT_TRUE(near((a * p).transpose(), a * p, tol));  // (A A⁺)ᵀ = A A⁺
+  EXPECT_TRUE(near((p * a).transpose(), p * a, tol));  // (A⁺ A)ᵀ = A⁺ A
 }
 
 /// A⁺ = (AᵀA)⁻¹Aᵀ of a full-column-rank A: a reference that shares no code with the SVD and the
 /// two-column QR of pseudo_inverse(), and is exact enough for well-conditioned matrices (the
 /// tests below compute it in double).
-template <class S, int R, int C> Eigen::Matrix<S, C, R> normal_equations_inverse(const Eigen::Matrix<S, R, C>& a) {
+template <class S, int R, int C>
+Eigen::Matrix<S, C, R> normal_equations_inverse(const Eigen::Matrix<S, R, C>& a) {
   return (a.transpose() * a).inverse() * a.transpose();
 }
 
@@ -101,7 +102,8 @@ TYPED_TEST(Law, JointSolvesTheLeastSquaresNormalEquations) {
   const Vec2<S> residual = A.transpose() * (A * w + lambda * t.e);
   EXPECT_LT(residual.norm(), (sizeof(S) == 4 ? 1e-4 : 1e-12) * (A.norm() * lambda * t.e.norm()));
   // And equals −λ(AᵀA)⁻¹Aᵀe, solved in double.
-  const Eigen::Matrix<double, 2, 8> reference = normal_equations_inverse<double, 8, 2>(A.template cast<double>());
+  const Eigen::Matrix<double, 2, 8> reference =
+      normal_equations_inverse<double, 8, 2>(A.template cast<double>());
   EXPECT_TRUE(near(w, (-double(lambda) * reference * t.e.template cast<double>()).eval(),
                    sizeof(S) == 4 ? 1e-4 : 1e-11));
 }
@@ -112,12 +114,15 @@ TYPED_TEST(Law, FactoredIsEquation37BuiltStepByStep) {
   const S lambda = S(0.7);
   const WheelSpeeds<S> w = wheel_speeds<S, 4>(t.L, t.cVe, t.J, t.e, lambda, Inversion::factored);
   // Each factor from its own reference, in double.
-  const Eigen::Matrix<double, 6, 8> L_pinv = normal_equations_inverse<double, 8, 6>(t.L.template cast<double>());
-  const Eigen::Matrix<double, 2, 6> J_pinv = normal_equations_inverse<double, 6, 2>(t.J.template cast<double>());
+  const Eigen::Matrix<double, 6, 8> L_pinv =
+      normal_equations_inverse<double, 8, 6>(t.L.template cast<double>());
+  const Eigen::Matrix<double, 2, 6> J_pinv =
+      normal_equations_inverse<double, 6, 2>(t.J.template cast<double>());
   const Mat6<double> V_inv = t.cVe.template cast<double>().inverse();
-  const Twist<double> camera_twist = -double(lambda) * L_pinv * t.e.template cast<double>();  // L⁺ e
-  const Twist<double> robot_twist = V_inv * camera_twist;     // [V_d^c]⁻¹: in the robot frame
-  const WheelSpeeds<double> expected = J_pinv * robot_twist;  // Ĵ⁺: wheels
+  const Twist<double> camera_twist =
+      -double(lambda) * L_pinv * t.e.template cast<double>();  // L⁺ e
+  const Twist<double> robot_twist = V_inv * camera_twist;      // [V_d^c]⁻¹: in the robot frame
+  const WheelSpeeds<double> expected = J_pinv * robot_twist;   // Ĵ⁺: wheels
   EXPECT_TRUE(near(w, expected, sizeof(S) == 4 ? 1e-4 : 1e-10));
 }
 
@@ -127,7 +132,8 @@ TYPED_TEST(Law, FactoredAndJointDifferWithEightFeaturesAndTwoWheels) {
   using S = TypeParam;
   const Task<S> t;
   const WheelSpeeds<S> joint = wheel_speeds<S, 4>(t.L, t.cVe, t.J, t.e, S(1), Inversion::joint);
-  const WheelSpeeds<S> factored = wheel_speeds<S, 4>(t.L, t.cVe, t.J, t.e, S(1), Inversion::factored);
+  const WheelSpeeds<S> factored =
+      wheel_speeds<S, 4>(t.L, t.cVe, t.J, t.e, S(1), Inversion::factored);
   // About 4 % apart at this first step; over a run the difference decides where the robot ends
   // (docs/results.md).
   EXPECT_GT((joint - factored).norm(), S(0.02) * joint.norm());
@@ -165,7 +171,8 @@ TYPED_TEST(Law, DrivesTowardsTheTarget) {
     const WheelSpeeds<S> w = wheel_speeds<S, 4>(L, cVe, J, behind, S(0.5), inv);
     EXPECT_GT(w(0), S(0)) << to_string(inv);
     EXPECT_NEAR(w(0), w(1), S(1e-4) * std::abs(w(0))) << to_string(inv);
-    const Features<S, 4> turned_right = scene.features({S(0), S(0), S(-0.1)}) - scene.features(goal);
+    const Features<S, 4> turned_right =
+        scene.features({S(0), S(0), S(-0.1)}) - scene.features(goal);
     const WheelSpeeds<S> t = wheel_speeds<S, 4>(L, cVe, J, turned_right, S(0.5), inv);
     EXPECT_GT(t(0), t(1)) << to_string(inv);
   }

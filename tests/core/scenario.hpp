@@ -16,7 +16,8 @@ template <class S> struct WallScene {
 
   Vec3<S> dot(int i) const {
     const S h = S(0.1);
-    const S ys[4] = {h, -h, -h, h};  // seen from the robot: top-left, top-right, bottom-right, bottom-left
+    const S ys[4] = {h, -h, -h,
+                     h};  // seen from the robot: top-left, top-right, bottom-right, bottom-left
     const S zs[4] = {S(0.2) + h, S(0.2) + h, S(0.2) - h, S(0.2) - h};
     return {wall_x, ys[i], zs[i]};
   }

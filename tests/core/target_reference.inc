@@ -1,4 +1,4 @@
-    {Inversion::joint, InteractionModel::desired, 4.7075470646673203, 5.179380578984734},
+{Inversion::joint, InteractionModel::desired, 4.7075470646673203, 5.179380578984734},
     {Inversion::joint, InteractionModel::current, 8.8991402691933494, 9.5138985124866249},
     {Inversion::joint, InteractionModel::mean, 6.2445718364851199, 6.7666653563057189},
     {Inversion::factored, InteractionModel::desired, 4.8614686793202546, 5.0254589643318841},

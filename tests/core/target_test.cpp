@@ -44,8 +44,10 @@ TEST(Target, LoopScalarAgreesWithReferenceComputedOnX86InDouble) {
     const Command<LoopScalar> cmd = law.step(scene.features(start), scene.depths(start));
     ASSERT_TRUE(cmd.ok());
     const double tol = std::is_same_v<LoopScalar, float> ? 2e-4 : 1e-12;
-    EXPECT_NEAR(cmd.wheels(0), c.right, tol * std::max(1.0, std::abs(c.right))) << to_string(c.inversion) << " " << to_string(c.model);
-    EXPECT_NEAR(cmd.wheels(1), c.left, tol * std::max(1.0, std::abs(c.left))) << to_string(c.inversion) << " " << to_string(c.model);
+    EXPECT_NEAR(cmd.wheels(0), c.right, tol * std::max(1.0, std::abs(c.right)))
+        << to_string(c.inversion) << " " << to_string(c.model);
+    EXPECT_NEAR(cmd.wheels(1), c.left, tol * std::max(1.0, std::abs(c.left)))
+        << to_string(c.inversion) << " " << to_string(c.model);
   }
 }
 

@@ -30,7 +30,8 @@ inline std::size_t fuzz_decoder_once(const std::uint8_t* data, std::size_t size)
     if (p::check_fields(f, limit) != p::FrameCheck::ok) __builtin_trap();
     p::FrameBytes again{};
     if (p::encode(f, again) != p::FrameCheck::ok) __builtin_trap();
-    if (std::memcmp(again.data(), data + i + 1 - p::frame_size, p::frame_size) != 0) __builtin_trap();
+    if (std::memcmp(again.data(), data + i + 1 - p::frame_size, p::frame_size) != 0)
+      __builtin_trap();
     if (decoder.pending() != 0) __builtin_trap();
   }
   if (decoder.stats().frames != frames) __builtin_trap();
@@ -38,7 +39,8 @@ inline std::size_t fuzz_decoder_once(const std::uint8_t* data, std::size_t size)
   // The other direction: the input read as a frame's fields either encodes to bytes a fresh
   // decoder gives back unchanged, or is refused by both.
   if (size >= 8) {
-    p::Frame f{p::FrameType(data[1]), data[2], data[3], std::int16_t(std::uint16_t(data[4] | (data[5] << 8))),
+    p::Frame f{p::FrameType(data[1]), data[2], data[3],
+               std::int16_t(std::uint16_t(data[4] | (data[5] << 8))),
                std::int16_t(std::uint16_t(data[6] | (data[7] << 8)))};
     p::FrameBytes bytes{};
     const p::FrameCheck c = p::encode(f, bytes);

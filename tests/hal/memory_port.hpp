@@ -15,7 +15,8 @@ namespace ibvs::test {
 
 class MemoryPort {
  public:
-  MemoryPort(std::shared_ptr<std::deque<std::uint8_t>> in, std::shared_ptr<std::deque<std::uint8_t>> out)
+  MemoryPort(std::shared_ptr<std::deque<std::uint8_t>> in,
+             std::shared_ptr<std::deque<std::uint8_t>> out)
       : in_(std::move(in)), out_(std::move(out)) {}
 
   hal::IoResult write(std::span<const std::uint8_t> bytes, std::chrono::nanoseconds) {

@@ -26,7 +26,9 @@ std::vector<p::Frame> feed(p::Decoder& d, const std::uint8_t* bytes, std::size_t
   }
   return out;
 }
-std::vector<p::Frame> feed(p::Decoder& d, const std::vector<std::uint8_t>& bytes) { return feed(d, bytes.data(), bytes.size()); }
+std::vector<p::Frame> feed(p::Decoder& d, const std::vector<std::uint8_t>& bytes) {
+  return feed(d, bytes.data(), bytes.size());
+}
 
 p::FrameBytes bytes_of(const p::Frame& f) {
   p::FrameBytes b{};
@@ -36,7 +38,8 @@ p::FrameBytes bytes_of(const p::Frame& f) {
 
 p::Frame random_command(std::mt19937& rng) {
   std::uniform_int_distribution<int> speed(-p::max_raw_speed, p::max_raw_speed), byte(0, 255);
-  return {p::FrameType::wheel_command, std::uint8_t(byte(rng)), 0, std::int16_t(speed(rng)), std::int16_t(speed(rng))};
+  return {p::FrameType::wheel_command, std::uint8_t(byte(rng)), 0, std::int16_t(speed(rng)),
+          std::int16_t(speed(rng))};
 }
 
 TEST(Crc16, MatchesTheCcittFalseCheckValue) {
@@ -62,7 +65,8 @@ static_assert(round_trips_at_compile_time());
 TEST(Protocol, FrameBytesAreTheOnesInTheDocs) {
   // docs/protocol.md, "Example": sequence 7, ω_r = +1.5 rad/s, ω_l = −0.25 rad/s.
   const p::FrameBytes b = bytes_of({p::FrameType::wheel_command, 7, 0, 1500, -250});
-  const p::FrameBytes expected{0xA5, 0x5A, 0x01, 0x06, 0x07, 0x00, 0xDC, 0x05, 0x06, 0xFF, 0x00, 0x00};
+  const p::FrameBytes expected{0xA5, 0x5A, 0x01, 0x06, 0x07, 0x00,
+                               0xDC, 0x05, 0x06, 0xFF, 0x00, 0x00};
   for (std::size_t i = 0; i < 10; ++i) EXPECT_EQ(b[i], expected[i]) << "byte " << i;
   const std::uint16_t crc = p::crc16(std::span<const std::uint8_t>(b.data() + 2, 8));
   EXPECT_EQ(b[10], crc & 0xFF);
@@ -74,16 +78,20 @@ TEST(Protocol, FrameBytesAreTheOnesInTheDocs) {
   // binascii.crc_hqx(bytes, 0xFFFF), an independent CRC-16/CCITT-FALSE).
   p::FrameBytes stop{};
   p::encode_stop(8, stop);
-  EXPECT_EQ(stop, (p::FrameBytes{0xA5, 0x5A, 0x01, 0x06, 0x08, 0x01, 0x00, 0x00, 0x00, 0x00, 0xDB, 0x70}));
-  const p::FrameBytes telemetry = bytes_of({p::FrameType::telemetry, 7, p::flag::watchdog_tripped, 1500, -250});
-  EXPECT_EQ(telemetry, (p::FrameBytes{0xA5, 0x5A, 0x02, 0x06, 0x07, 0x02, 0xDC, 0x05, 0x06, 0xFF, 0xE8, 0x2B}));
+  EXPECT_EQ(stop, (p::FrameBytes{0xA5, 0x5A, 0x01, 0x06, 0x08, 0x01, 0x00, 0x00, 0x00, 0x00, 0xDB,
+                                 0x70}));
+  const p::FrameBytes telemetry =
+      bytes_of({p::FrameType::telemetry, 7, p::flag::watchdog_tripped, 1500, -250});
+  EXPECT_EQ(telemetry, (p::FrameBytes{0xA5, 0x5A, 0x02, 0x06, 0x07, 0x02, 0xDC, 0x05, 0x06, 0xFF,
+                                      0xE8, 0x2B}));
 }
 
 TEST(Protocol, EveryRawSpeedRoundTripsThroughTheDecoder) {
   p::Decoder d;
   std::size_t decoded = 0;
   for (int v = -p::max_raw_speed; v <= p::max_raw_speed; ++v) {
-    const p::Frame f{p::FrameType(1 + (v & 1)), std::uint8_t(v & 0xFF), 0, std::int16_t(v), std::int16_t(-v / 3)};
+    const p::Frame f{p::FrameType(1 + (v & 1)), std::uint8_t(v & 0xFF), 0, std::int16_t(v),
+                     std::int16_t(-v / 3)};
     const p::FrameBytes b = bytes_of(f);
     p::Frame out;
     bool got = false;
@@ -125,13 +133,21 @@ TYPED_TEST(ProtocolScalar, SpeedsRoundTripToTheNearestMilliradianOverTheWholeRan
 
 TYPED_TEST(ProtocolScalar, EncoderRefusesWhatTheWireCannotCarry) {
   using S = TypeParam;
-  const S bad[] = {std::numeric_limits<S>::quiet_NaN(), std::numeric_limits<S>::infinity(),
-                   -std::numeric_limits<S>::infinity(), S(32.768), S(-32.768), S(1e6)};
+  const S bad[] = {std::numeric_limits<S>::quiet_NaN(),
+                   std::numeric_limits<S>::infinity(),
+                   -std::numeric_limits<S>::infinity(),
+                   S(32.768),
+                   S(-32.768),
+                   S(1e6)};
   for (const S v : bad) {
     p::FrameBytes b{};
     b.fill(0xEE);
-    EXPECT_EQ(p::encode_wheel_command<S>(1, WheelSpeeds<S>(v, S(0)), b), p::FrameCheck::out_of_range) << v;
-    EXPECT_EQ(p::encode_wheel_command<S>(1, WheelSpeeds<S>(S(0), v), b), p::FrameCheck::out_of_range) << v;
+    EXPECT_EQ(p::encode_wheel_command<S>(1, WheelSpeeds<S>(v, S(0)), b),
+              p::FrameCheck::out_of_range)
+        << v;
+    EXPECT_EQ(p::encode_wheel_command<S>(1, WheelSpeeds<S>(S(0), v), b),
+              p::FrameCheck::out_of_range)
+        << v;
     for (const std::uint8_t byte : b) EXPECT_EQ(byte, 0xEE);  // nothing written
   }
   std::int16_t raw = 0;
@@ -150,7 +166,8 @@ TYPED_TEST(ProtocolScalar, EncodeAndDecodeAllocateNothing) {
     AllocationCounter counter;
     for (int i = 0; i < 1000; ++i) {
       p::FrameBytes b{};
-      p::encode_wheel_command<S>(std::uint8_t(i), WheelSpeeds<S>(S(i) * S(0.01), -S(i) * S(0.02)), b);
+      p::encode_wheel_command<S>(std::uint8_t(i), WheelSpeeds<S>(S(i) * S(0.01), -S(i) * S(0.02)),
+                                 b);
       b[3] = (i % 7 == 0) ? 0x09 : b[3];  // some bad frames on the way
       p::Frame f;
       for (const std::uint8_t byte : b) frames += d.push(byte, f) ? 1 : 0;
@@ -170,7 +187,8 @@ TEST(Decoder, FindsEveryFrameBetweenRandomGarbage) {
     std::vector<std::uint8_t> stream;
     std::vector<p::Frame> sent;
     for (int i = 0; i < count; ++i) {
-      const auto garbage = *rc::gen::container<std::vector<std::uint8_t>>(*rc::gen::inRange(0, 40), rc::gen::arbitrary<std::uint8_t>());
+      const auto garbage = *rc::gen::container<std::vector<std::uint8_t>>(
+          *rc::gen::inRange(0, 40), rc::gen::arbitrary<std::uint8_t>());
       stream.insert(stream.end(), garbage.begin(), garbage.end());
       const p::Frame f = random_command(rng);
       const p::FrameBytes b = bytes_of(f);
@@ -245,7 +263,8 @@ TEST(Decoder, DetectsEveryDoubleBitErrorAndEveryBurstUpTo16Bits) {
             if (b == start || b == start + length - 1 || (rng() & 1))
               bad[b / 8] = std::uint8_t(bad[b / 8] ^ (1u << (b % 8)));
           p::Decoder d;
-          ASSERT_TRUE(feed(d, bad.data(), bad.size()).empty()) << "burst at " << start << " of " << length;
+          ASSERT_TRUE(feed(d, bad.data(), bad.size()).empty())
+              << "burst at " << start << " of " << length;
           ++patterns;
         }
   }
@@ -264,7 +283,8 @@ TEST(Decoder, RejectsEachKindOfBadFrameByName) {
     p::FrameBytes bytes;
     p::FrameCheck why;
   };
-  p::FrameBytes type = good, length = good, crc = good, minimum = good, reserved = good, stop_moving = good;
+  p::FrameBytes type = good, length = good, crc = good, minimum = good, reserved = good,
+                stop_moving = good;
   type[2] = 0x03;
   length[3] = 0x07;
   crc[11] ^= 0x01;
@@ -272,9 +292,12 @@ TEST(Decoder, RejectsEachKindOfBadFrameByName) {
   minimum[7] = 0x80;
   reserved[5] = 0x80;
   stop_moving[5] = p::flag::stop;  // stop with ω_r = 10, ω_l = 20
-  const Case cases[] = {{type, p::FrameCheck::unknown_type},           {length, p::FrameCheck::bad_length},
-                        {crc, p::FrameCheck::bad_crc},                 {resealed(minimum), p::FrameCheck::out_of_range},
-                        {resealed(reserved), p::FrameCheck::bad_flags}, {resealed(stop_moving), p::FrameCheck::bad_flags}};
+  const Case cases[] = {{type, p::FrameCheck::unknown_type},
+                        {length, p::FrameCheck::bad_length},
+                        {crc, p::FrameCheck::bad_crc},
+                        {resealed(minimum), p::FrameCheck::out_of_range},
+                        {resealed(reserved), p::FrameCheck::bad_flags},
+                        {resealed(stop_moving), p::FrameCheck::bad_flags}};
   for (const Case& c : cases) {
     p::Decoder d;
     EXPECT_TRUE(feed(d, c.bytes.data(), c.bytes.size()).empty()) << p::to_string(c.why);

@@ -113,8 +113,9 @@ TEST_F(PtyFixture, ConfiguresRaw8N1AtTheBaudRate) {
 // one back as B0, whatever the program set (docs/bbb.md). On the board and natively this runs.
 TEST_F(PtyFixture, ConfiguresRatesAbove460800) {
   uart.close();
-  for (const auto& [baud, code] : {std::pair{500000, speed_t(B500000)}, std::pair{921600, speed_t(B921600)},
-                                   std::pair{2000000, speed_t(B2000000)}}) {
+  for (const auto& [baud, code] :
+       {std::pair{500000, speed_t(B500000)}, std::pair{921600, speed_t(B921600)},
+        std::pair{2000000, speed_t(B2000000)}}) {
     UartPort other;
     ASSERT_EQ(other.open(pty.slave_path().c_str(), baud), IoStatus::ok) << baud;
     termios t{};
@@ -127,7 +128,8 @@ TEST_F(PtyFixture, ConfiguresRatesAbove460800) {
 TEST_F(PtyFixture, EveryByteValueArrivesIntactInBothDirections) {
   std::vector<std::uint8_t> pattern;
   for (int round = 0; round < 8; ++round)
-    for (int b = 0; b < 256; ++b) pattern.push_back(std::uint8_t(b ^ (round * 37)));  // incl. \n \r ^C ^D XON XOFF DEL
+    for (int b = 0; b < 256; ++b)
+      pattern.push_back(std::uint8_t(b ^ (round * 37)));  // incl. \n \r ^C ^D XON XOFF DEL
   ASSERT_EQ(uart.write(pattern, kPatience).status, IoStatus::ok);
   EXPECT_EQ(read_exactly(pty.master(), pattern.size()), pattern);
   const hal::IoResult w = pty.master().write(pattern, kPatience);
@@ -210,7 +212,8 @@ TYPED_TEST(OverPty, CommandsReachTheSimulatedMotorController) {
   ASSERT_EQ(driver.send(WheelSpeeds<S>(S(1), S(1))), IoStatus::ok);
   ASSERT_EQ(mcu.wait_for_command(0ns, kPatience), IoStatus::ok);
   EXPECT_FALSE(mcu.stopped());
-  EXPECT_EQ(driver.send(WheelSpeeds<S>(std::numeric_limits<S>::quiet_NaN(), S(1))), IoStatus::invalid_argument);
+  EXPECT_EQ(driver.send(WheelSpeeds<S>(std::numeric_limits<S>::quiet_NaN(), S(1))),
+            IoStatus::invalid_argument);
   ASSERT_EQ(mcu.wait_for_command(0ns, kPatience), IoStatus::ok);
   EXPECT_TRUE(mcu.stopped());
   EXPECT_EQ(mcu.target(), WheelSpeeds<S>::Zero());
@@ -295,7 +298,8 @@ TYPED_TEST(OverPty, TheWatchdogIsNotFedByDamagedFrames) {
     bad[std::size_t(k) + 4] ^= 0x10;
     ASSERT_EQ(this->uart.write(bad, kPatience).status, IoStatus::ok);
     const auto deadline = std::chrono::steady_clock::now() + kPatience;
-    while (mcu.decoder_stats().rejected() < std::uint32_t(k) && std::chrono::steady_clock::now() < deadline)
+    while (mcu.decoder_stats().rejected() < std::uint32_t(k) &&
+           std::chrono::steady_clock::now() < deadline)
       ASSERT_EQ(mcu.receive(k * 50ms, 100ms), IoStatus::ok);
     mcu.advance(k * 50ms);
   }
@@ -396,7 +400,8 @@ TYPED_TEST(MotorController, RefusesCommandsBeyondItsMotorsAndCountsSequenceGaps)
   ASSERT_EQ(driver.send(WheelSpeeds<S>(S(9), S(-9))), IoStatus::ok);
   ASSERT_EQ(mcu.step(0ns), IoStatus::ok);
   EXPECT_NEAR(double(mcu.target()(0)), 9.0, 1e-6);
-  ASSERT_EQ(driver.send(WheelSpeeds<S>(S(11), S(0))), IoStatus::ok);  // fine on the wire, too fast here
+  ASSERT_EQ(driver.send(WheelSpeeds<S>(S(11), S(0))),
+            IoStatus::ok);  // fine on the wire, too fast here
   ASSERT_EQ(mcu.step(10ms), IoStatus::ok);
   EXPECT_NEAR(double(mcu.target()(0)), 9.0, 1e-6) << "a refused frame changes nothing";
   EXPECT_EQ(mcu.decoder_stats().out_of_range, 1u);

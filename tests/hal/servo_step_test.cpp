@@ -32,7 +32,8 @@ struct ScriptedCamera {
   std::uint32_t step = 0;
   IoStatus next_frame(std::chrono::nanoseconds, hal::CameraFrame& frame) {
     const IoStatus s = step < script.size() ? script[step] : IoStatus::timeout;
-    frame = {vision::GrayImageView(pixels.data(), 4, 4), std::chrono::milliseconds(33) * step, step};
+    frame = {vision::GrayImageView(pixels.data(), 4, 4), std::chrono::milliseconds(33) * step,
+             step};
     ++step;
     return s;
   }
@@ -54,16 +55,22 @@ static_assert(loop::FeatureExtractor<ScriptedDots<float>, float, 4>);
 static_assert(!loop::FeatureExtractor<ScriptedDots<float>, double, 4>);
 static_assert(loop::ServoLaw<IbvsLaw<double, 4>>);
 static_assert(hal::WheelDriver<loop::NoWheelsf>);
-static_assert(std::is_same_v<hal::ProtocolWheelDriverd<MemoryPort>, hal::ProtocolWheelDriver<double, MemoryPort>>);
-static_assert(std::is_same_v<sim::SimulatedMotorControllerf<MemoryPort>::Config, sim::MotorControllerConfigf>);
+static_assert(std::is_same_v<hal::ProtocolWheelDriverd<MemoryPort>,
+                             hal::ProtocolWheelDriver<double, MemoryPort>>);
+static_assert(std::is_same_v<sim::SimulatedMotorControllerf<MemoryPort>::Config,
+                             sim::MotorControllerConfigf>);
 
 template <class S> struct Setup {
   Intrinsics<S> camera{S(600), S(600), S(320), S(240)};
   Features<S, 4> desired_pixels, seen_pixels;
   IbvsLaw<S, 4> law;
-  Setup() : desired_pixels(pixels(260, 180, 380, 300)), seen_pixels(pixels(250, 195, 340, 285)),
-            law(DiffDrive<S>{S(0.03), S(0.2)}, CameraMount<S>::forward_looking(Vec3<S>(S(0.1), S(0), S(0.2))),
-                camera.template normalized_features<4>(desired_pixels), Depths<S, 4>::Constant(S(1)), options()) {}
+  Setup()
+      : desired_pixels(pixels(260, 180, 380, 300)),
+        seen_pixels(pixels(250, 195, 340, 285)),
+        law(DiffDrive<S>{S(0.03), S(0.2)},
+            CameraMount<S>::forward_looking(Vec3<S>(S(0.1), S(0), S(0.2))),
+            camera.template normalized_features<4>(desired_pixels), Depths<S, 4>::Constant(S(1)),
+            options()) {}
   static Features<S, 4> pixels(S u0, S v0, S u1, S v1) {
     Features<S, 4> f;
     f << u0, v0, u1, v0, u1, v1, u0, v1;
@@ -91,7 +98,8 @@ TYPED_TEST(ServoStep, StopsInTheSamePeriodWhenDotsCameraOrLawFail) {
 
   Features<S, 4> nan = setup.seen();
   nan(3) = std::numeric_limits<S>::quiet_NaN();
-  ScriptedCamera camera{{IoStatus::ok, IoStatus::ok, IoStatus::timeout, IoStatus::ok, IoStatus::ok, IoStatus::disconnected}};
+  ScriptedCamera camera{{IoStatus::ok, IoStatus::ok, IoStatus::timeout, IoStatus::ok, IoStatus::ok,
+                         IoStatus::disconnected}};
   ScriptedDots<S> dots{{setup.seen(), setup.seen(), setup.seen(), setup.seen(), nan, setup.seen()},
                        {true, false, true, true, true, true}};
   auto period = [&](int k) {
@@ -105,7 +113,8 @@ TYPED_TEST(ServoStep, StopsInTheSamePeriodWhenDotsCameraOrLawFail) {
   EXPECT_TRUE(r.command.ok());
   EXPECT_GT(r.command.wheels.norm(), S(0));
   EXPECT_FALSE(mcu.stopped());
-  EXPECT_LE((mcu.target() - r.command.wheels).cwiseAbs().maxCoeff(), S(0.0005) + S(1e-6)) << "the law's command reached the wheels";
+  EXPECT_LE((mcu.target() - r.command.wheels).cwiseAbs().maxCoeff(), S(0.0005) + S(1e-6))
+      << "the law's command reached the wheels";
 
   r = period(1);  // a dot hidden
   EXPECT_EQ(r.outcome, StepOutcome::dots_lost);
@@ -154,7 +163,10 @@ TYPED_TEST(ServoStep, ADryRunDrivesNothingAndAllocatesNothing) {
   {
     AllocationCounter counter;
     for (int k = 0; k < 100; ++k)
-      driving += loop::servo_step(camera, dots, setup.law, wheels, 10ms).outcome == StepOutcome::driving ? 1 : 0;
+      driving +=
+          loop::servo_step(camera, dots, setup.law, wheels, 10ms).outcome == StepOutcome::driving
+              ? 1
+              : 0;
     allocations = counter.count();
   }
   EXPECT_EQ(allocations, 0u);

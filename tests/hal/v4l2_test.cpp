@@ -109,7 +109,8 @@ TEST(V4l2Capabilities, NeedVideoCaptureAndStreaming) {
   EXPECT_EQ(linux_hal::check_capabilities(cap), IoStatus::not_a_capture_device);
   // With DEVICE_CAPS the node's own capabilities count, not the whole driver's: a metadata
   // node of a UVC webcam (/dev/video1) is not a capture device though the driver is.
-  cap.capabilities = V4L2_CAP_VIDEO_CAPTURE | V4L2_CAP_META_CAPTURE | V4L2_CAP_STREAMING | V4L2_CAP_DEVICE_CAPS;
+  cap.capabilities =
+      V4L2_CAP_VIDEO_CAPTURE | V4L2_CAP_META_CAPTURE | V4L2_CAP_STREAMING | V4L2_CAP_DEVICE_CAPS;
   cap.device_caps = V4L2_CAP_META_CAPTURE | V4L2_CAP_STREAMING;
   EXPECT_EQ(linux_hal::check_capabilities(cap), IoStatus::not_a_capture_device);
   cap.device_caps = V4L2_CAP_VIDEO_CAPTURE | V4L2_CAP_STREAMING;
@@ -123,14 +124,17 @@ TEST(V4l2Format, AcceptsOnlyTheAskedFormatAndSize) {
   got.pixelformat = V4L2_PIX_FMT_YUYV;
   got.bytesperline = 1280;
   EXPECT_TRUE(linux_hal::format_accepted(got, V4L2_PIX_FMT_YUYV, 640, 480));
-  EXPECT_FALSE(linux_hal::format_accepted(got, V4L2_PIX_FMT_GREY, 640, 480)) << "the driver substituted a format";
-  EXPECT_FALSE(linux_hal::format_accepted(got, V4L2_PIX_FMT_YUYV, 320, 240)) << "the driver changed the size";
+  EXPECT_FALSE(linux_hal::format_accepted(got, V4L2_PIX_FMT_GREY, 640, 480))
+      << "the driver substituted a format";
+  EXPECT_FALSE(linux_hal::format_accepted(got, V4L2_PIX_FMT_YUYV, 320, 240))
+      << "the driver changed the size";
   got.bytesperline = 640;  // too short for 2 bytes a pixel
   EXPECT_FALSE(linux_hal::format_accepted(got, V4L2_PIX_FMT_YUYV, 640, 480));
   got.pixelformat = V4L2_PIX_FMT_GREY;
   EXPECT_TRUE(linux_hal::format_accepted(got, V4L2_PIX_FMT_GREY, 640, 480));
   got.pixelformat = V4L2_PIX_FMT_MJPEG;
-  EXPECT_FALSE(linux_hal::format_accepted(got, V4L2_PIX_FMT_MJPEG, 640, 480)) << "compressed formats are not decoded here";
+  EXPECT_FALSE(linux_hal::format_accepted(got, V4L2_PIX_FMT_MJPEG, 640, 480))
+      << "compressed formats are not decoded here";
 }
 
 TEST(YuyvToGray, KeepsTheLumaOfEveryPixelAndSkipsRowPadding) {
@@ -139,7 +143,7 @@ TEST(YuyvToGray, KeepsTheLumaOfEveryPixelAndSkipsRowPadding) {
   std::vector<std::uint8_t> yuyv(std::size_t(stride * h), 0xEE);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
-      yuyv[std::size_t(y * stride + 2 * x)] = std::uint8_t(10 * y + x);      // Y
+      yuyv[std::size_t(y * stride + 2 * x)] = std::uint8_t(10 * y + x);       // Y
       yuyv[std::size_t(y * stride + 2 * x + 1)] = std::uint8_t(200 + x % 2);  // U or V
     }
   std::vector<std::uint8_t> gray(std::size_t(w * h), 0);
@@ -151,7 +155,8 @@ TEST(YuyvToGray, KeepsTheLumaOfEveryPixelAndSkipsRowPadding) {
   }
   EXPECT_EQ(allocations, 0u);
   for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) EXPECT_EQ(gray[std::size_t(y * w + x)], 10 * y + x) << x << "," << y;
+    for (int x = 0; x < w; ++x)
+      EXPECT_EQ(gray[std::size_t(y * w + x)], 10 * y + x) << x << "," << y;
 }
 
 }  // namespace

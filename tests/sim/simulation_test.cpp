@@ -107,7 +107,8 @@ TYPED_TEST(Sim, StraightBehindConvergesExponentially) {
   EXPECT_TRUE(r.summary.converged);
   EXPECT_FALSE(r.summary.target_lost);
   for (std::size_t k = 1; k < r.log.size(); ++k)
-    ASSERT_LE(r.log[k].error_norm, r.log[k - 1].error_norm * (S(1) + S(1e-6)) + S(1e-7)) << "step " << k;
+    ASSERT_LE(r.log[k].error_norm, r.log[k - 1].error_norm * (S(1) + S(1e-6)) + S(1e-7))
+        << "step " << k;
   // Least-squares slope of ln‖e‖ over the steps where ‖e‖ is between 5 % and 0.1 % of its
   // start and the limits are off (the tail, where L(s) ≈ L(s*)).
   const S e0 = r.summary.initial_error, lambda = S(0.5);
@@ -157,8 +158,11 @@ TYPED_TEST(Sim, LateralOffsetJointSettlesFactoredStalls) {
 // (docs/results.md) keep convergence.
 TYPED_TEST(Sim, CalibrationErrorInsideTheBandKeepsConvergence) {
   using S = TypeParam;
-  struct Case { S focal, du; };
-  for (const Case k : {Case{S(-0.4), S(0)}, Case{S(0.8), S(0)}, Case{S(0), S(40)}, Case{S(0.3), S(20)}}) {
+  struct Case {
+    S focal, du;
+  };
+  for (const Case k :
+       {Case{S(-0.4), S(0)}, Case{S(0.8), S(0)}, Case{S(0), S(40)}, Case{S(0.3), S(20)}}) {
     auto c = scenario<S>({S(-1), S(0), S(0)}, Inversion::joint, S(25));
     c.assumed.intrinsics.px *= S(1) + k.focal;
     c.assumed.intrinsics.py *= S(1) + k.focal;
@@ -166,15 +170,19 @@ TYPED_TEST(Sim, CalibrationErrorInsideTheBandKeepsConvergence) {
     c.assumed.intrinsics.v0 += k.du;
     const auto r = run<S, 4>(c);
     EXPECT_TRUE(r.summary.converged) << "focal " << k.focal << " du " << k.du;
-    EXPECT_LT(r.summary.final_pose_error.distance(), S(0.01)) << "focal " << k.focal << " du " << k.du;
+    EXPECT_LT(r.summary.final_pose_error.distance(), S(0.01))
+        << "focal " << k.focal << " du " << k.du;
   }
 }
 
 template <class S> bool same_bits(const StepRecord<S, 4>& a, const StepRecord<S, 4>& b) {
-  auto eq = [](const auto& x, const auto& y) { return std::memcmp(x.data(), y.data(), sizeof(S) * x.size()) == 0; };
+  auto eq = [](const auto& x, const auto& y) {
+    return std::memcmp(x.data(), y.data(), sizeof(S) * x.size()) == 0;
+  };
   const S pa[3] = {a.pose.x, a.pose.y, a.pose.theta}, pb[3] = {b.pose.x, b.pose.y, b.pose.theta};
-  return std::memcmp(pa, pb, sizeof pa) == 0 && eq(a.pixels, b.pixels) && eq(a.command, b.command) &&
-         eq(a.wheels, b.wheels) && eq(a.e, b.e) && a.outcome == b.outcome && a.monitor == b.monitor;
+  return std::memcmp(pa, pb, sizeof pa) == 0 && eq(a.pixels, b.pixels) &&
+         eq(a.command, b.command) && eq(a.wheels, b.wheels) && eq(a.e, b.e) &&
+         a.outcome == b.outcome && a.monitor == b.monitor;
 }
 
 TYPED_TEST(Sim, SameSeedSameRunBitForBit) {
@@ -184,7 +192,8 @@ TYPED_TEST(Sim, SameSeedSameRunBitForBit) {
   c.seed = 7;
   const auto a = run<S, 4>(c), b = run<S, 4>(c);
   ASSERT_EQ(a.log.size(), b.log.size());
-  for (std::size_t k = 0; k < a.log.size(); ++k) ASSERT_TRUE(same_bits<S>(a.log[k], b.log[k])) << "step " << k;
+  for (std::size_t k = 0; k < a.log.size(); ++k)
+    ASSERT_TRUE(same_bits<S>(a.log[k], b.log[k])) << "step " << k;
   c.seed = 8;
   const auto other = run<S, 4>(c);
   EXPECT_FALSE(same_bits<S>(a.log[10], other.log[10]));
@@ -265,9 +274,12 @@ TYPED_TEST(Sim, CsvHasTheDocumentedHeaderAndOneRowPerStep) {
   std::getline(f, header);
   const std::string documented =
       "step,t,x,y,theta,v,omega,wr,wl,wr_cmd,wl_cmd,wr_applied,wl_applied,u1,v1,u2,v2,u3,v3,u4,v4,"
-      "s1,s2,s3,s4,s5,s6,s7,s8,e1,e2,e3,e4,e5,e6,e7,e8,e_norm,V,V_rate,visible,limited,outcome,law_status,monitor";
+      "s1,s2,s3,s4,s5,s6,s7,s8,e1,e2,e3,e4,e5,e6,e7,e8,e_norm,V,V_rate,visible,limited,outcome,law_"
+      "status,monitor";
   EXPECT_EQ(header, documented);
-  const auto fields = [](const std::string& line) { return std::count(line.begin(), line.end(), ',') + 1; };
+  const auto fields = [](const std::string& line) {
+    return std::count(line.begin(), line.end(), ',') + 1;
+  };
   std::string line;
   std::size_t rows = 0;
   while (std::getline(f, line)) {

@@ -10,7 +10,7 @@ namespace ibvs::test {
 void eigen_assert_failed(const char* condition, const char* file, int line);
 }  // namespace ibvs::test
 
-#define eigen_assert(x) \
-  do {                  \
+#define eigen_assert(x)                                                  \
+  do {                                                                   \
     if (!(x)) ::ibvs::test::eigen_assert_failed(#x, __FILE__, __LINE__); \
   } while (false)

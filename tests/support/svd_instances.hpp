@@ -8,12 +8,18 @@
 
 #include "ibvs/pseudo_inverse.hpp"
 
-#define IBVS_TEST_LAW_SVDS(PREFIX)                                                                \
-  PREFIX class Eigen::JacobiSVD<Eigen::Matrix<float, 8, 6>, ibvs::detail::kPseudoInverseSvdPreconditioner>; \
-  PREFIX class Eigen::JacobiSVD<Eigen::Matrix<float, 8, 2>, ibvs::detail::kPseudoInverseSvdPreconditioner>; \
-  PREFIX class Eigen::JacobiSVD<Eigen::Matrix<float, 6, 2>, ibvs::detail::kPseudoInverseSvdPreconditioner>; \
-  PREFIX class Eigen::JacobiSVD<Eigen::Matrix<double, 8, 6>, ibvs::detail::kPseudoInverseSvdPreconditioner>;\
-  PREFIX class Eigen::JacobiSVD<Eigen::Matrix<double, 8, 2>, ibvs::detail::kPseudoInverseSvdPreconditioner>;\
-  PREFIX class Eigen::JacobiSVD<Eigen::Matrix<double, 6, 2>, ibvs::detail::kPseudoInverseSvdPreconditioner>;
+#define IBVS_TEST_LAW_SVDS(PREFIX)                                              \
+  PREFIX class Eigen::JacobiSVD<Eigen::Matrix<float, 8, 6>,                     \
+                                ibvs::detail::kPseudoInverseSvdPreconditioner>; \
+  PREFIX class Eigen::JacobiSVD<Eigen::Matrix<float, 8, 2>,                     \
+                                ibvs::detail::kPseudoInverseSvdPreconditioner>; \
+  PREFIX class Eigen::JacobiSVD<Eigen::Matrix<float, 6, 2>,                     \
+                                ibvs::detail::kPseudoInverseSvdPreconditioner>; \
+  PREFIX class Eigen::JacobiSVD<Eigen::Matrix<double, 8, 6>,                    \
+                                ibvs::detail::kPseudoInverseSvdPreconditioner>; \
+  PREFIX class Eigen::JacobiSVD<Eigen::Matrix<double, 8, 2>,                    \
+                                ibvs::detail::kPseudoInverseSvdPreconditioner>; \
+  PREFIX class Eigen::JacobiSVD<Eigen::Matrix<double, 6, 2>,                    \
+                                ibvs::detail::kPseudoInverseSvdPreconditioner>;
 
 IBVS_TEST_LAW_SVDS(extern template)

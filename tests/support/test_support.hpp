@@ -17,8 +17,10 @@ using Scalars = ::testing::Types<float, double>;
 
 /// A relative tolerance for results of a few dozen operations on O(1) values.
 template <class S> constexpr S tolerance() {
-  if constexpr (sizeof(S) == sizeof(float)) return S(2e-4);
-  else return S(1e-10);
+  if constexpr (sizeof(S) == sizeof(float))
+    return S(2e-4);
+  else
+    return S(1e-10);
 }
 
 /// A uniformly drawn real in [lo, hi], resolved to 1e-7 of the range.
@@ -28,16 +30,17 @@ inline rc::Gen<double> real(double lo, double hi) {
 }
 
 template <int N> rc::Gen<Eigen::Matrix<double, N, 1>> vector_in(double lo, double hi) {
-  return rc::gen::map(rc::gen::container<std::vector<double>>(N, real(lo, hi)),
-                      [](const std::vector<double>& v) {
-                        return Eigen::Matrix<double, N, 1>(Eigen::Map<const Eigen::Matrix<double, N, 1>>(v.data()));
-                      });
+  return rc::gen::map(
+      rc::gen::container<std::vector<double>>(N, real(lo, hi)), [](const std::vector<double>& v) {
+        return Eigen::Matrix<double, N, 1>(Eigen::Map<const Eigen::Matrix<double, N, 1>>(v.data()));
+      });
 }
 
 /// A rotation drawn from a random unit quaternion.
 inline rc::Gen<Eigen::Matrix3d> rotation() {
   return rc::gen::map(vector_in<4>(-1.0, 1.0), [](const Eigen::Vector4d& q) {
-    Eigen::Vector4d u = q.norm() > 1e-3 ? Eigen::Vector4d(q.normalized()) : Eigen::Vector4d(1, 0, 0, 0);
+    Eigen::Vector4d u =
+        q.norm() > 1e-3 ? Eigen::Vector4d(q.normalized()) : Eigen::Vector4d(1, 0, 0, 0);
     return Eigen::Quaterniond(u(0), u(1), u(2), u(3)).toRotationMatrix();
   });
 }

@@ -24,8 +24,10 @@ namespace {
 struct Scenario {
   DiffDrive<double> robot{0.03, 0.20};
   CameraMount<double> mount = CameraMount<double>::forward_looking(Eigen::Vector3d(0.1, 0, 0.2));
-  std::array<sim::Disc<double>, 4> discs{{{{1.1, 0.1, 0.3}, 0.02}, {{1.1, -0.1, 0.3}, 0.02},
-                                          {{1.1, -0.1, 0.1}, 0.02}, {{1.1, 0.1, 0.1}, 0.02}}};
+  std::array<sim::Disc<double>, 4> discs{{{{1.1, 0.1, 0.3}, 0.02},
+                                          {{1.1, -0.1, 0.3}, 0.02},
+                                          {{1.1, -0.1, 0.1}, 0.02},
+                                          {{1.1, 0.1, 0.1}, 0.02}}};
   Pose2<double> start{-1, 0.25, -0.2};
   Pose2<double> goal{0, 0, 0};
   double rate = 30;
@@ -54,7 +56,8 @@ template <class S> LoopResult run_loop(const Scenario& sc, bool from_frames) {
   std::array<sim::DotTruth<double>, 4> truth{};
 
   // Teach by showing: the desired features are measured the same way at the goal.
-  renderer.render(frame.mutable_view(), K, camera_in_world(sc, sc.goal), Eigen::Vector3d::UnitX(), sc.discs, truth);
+  renderer.render(frame.mutable_view(), K, camera_in_world(sc, sc.goal), Eigen::Vector3d::UnitX(),
+                  sc.discs, truth);
   std::array<Vec2<S>, 4> ideal_goal{};
   for (std::size_t i = 0; i < 4; ++i) ideal_goal[i] = truth[i].projected_centre.cast<S>();
   vision::DotTracker<S, 4> tracker({}, 640);
@@ -79,7 +82,8 @@ template <class S> LoopResult run_loop(const Scenario& sc, bool from_frames) {
   IbvsLaw<S, 4> law(sc.robot.cast<S>(), sc.mount.cast<S>(), s_star, Z_star, lo);
   EXPECT_EQ(law.configuration_problem(), Status::ok);
 
-  renderer.render(frame.mutable_view(), K, camera_in_world(sc, sc.start), Eigen::Vector3d::UnitX(), sc.discs, truth);
+  renderer.render(frame.mutable_view(), K, camera_in_world(sc, sc.start), Eigen::Vector3d::UnitX(),
+                  sc.discs, truth);
   if (from_frames) {
     std::array<Vec2<S>, 4> desired_order{};
     for (std::size_t i = 0; i < 4; ++i) desired_order[i] = ideal_goal[i];
@@ -91,8 +95,8 @@ template <class S> LoopResult run_loop(const Scenario& sc, bool from_frames) {
   const double dt = 1.0 / sc.rate;
   vision::GrayImage tiny(1, 1);  // the ideal loop needs the truth only, not the pixels
   for (int k = 0; k < int(20 * sc.rate); ++k) {
-    renderer.render(from_frames ? frame.mutable_view() : tiny.mutable_view(), K, camera_in_world(sc, pose),
-                    Eigen::Vector3d::UnitX(), sc.discs, truth);
+    renderer.render(from_frames ? frame.mutable_view() : tiny.mutable_view(), K,
+                    camera_in_world(sc, pose), Eigen::Vector3d::UnitX(), sc.discs, truth);
     Features<S, 4> pixels;
     if (from_frames) {
       if (tracker.track(frame.view()) != vision::TrackingStatus::all_tracked) {
@@ -101,7 +105,8 @@ template <class S> LoopResult run_loop(const Scenario& sc, bool from_frames) {
       }
       pixels = tracker.pixels();
     } else {
-      for (int i = 0; i < 4; ++i) pixels.template segment<2>(2 * i) = truth[std::size_t(i)].projected_centre.cast<S>();
+      for (int i = 0; i < 4; ++i)
+        pixels.template segment<2>(2 * i) = truth[std::size_t(i)].projected_centre.cast<S>();
     }
     const Features<S, 4> s = Ks.template normalized_features<4>(pixels);
     const Command<S> cmd = law.step(s);
@@ -136,9 +141,12 @@ TYPED_TEST(ClosedLoop, RenderedFramesThroughTheTrackerConvergeLikeIdealProjectio
   EXPECT_NEAR(seen.final_pose.x, ideal.final_pose.x, 0.01);
   EXPECT_NEAR(seen.final_pose.y, ideal.final_pose.y, 0.01);
   EXPECT_NEAR(seen.final_pose.theta, ideal.final_pose.theta, 0.01);
-  std::printf("ideal: pose (%.4f, %.4f, %.4f) |e| %.2e -> %.2e; rendered: pose (%.4f, %.4f, %.4f) |e| %.2e -> %.2e\n",
-              ideal.final_pose.x, ideal.final_pose.y, ideal.final_pose.theta, ideal.first_error, ideal.final_error,
-              seen.final_pose.x, seen.final_pose.y, seen.final_pose.theta, seen.first_error, seen.final_error);
+  std::printf(
+      "ideal: pose (%.4f, %.4f, %.4f) |e| %.2e -> %.2e; rendered: pose (%.4f, %.4f, %.4f) |e| %.2e "
+      "-> %.2e\n",
+      ideal.final_pose.x, ideal.final_pose.y, ideal.final_pose.theta, ideal.first_error,
+      ideal.final_error, seen.final_pose.x, seen.final_pose.y, seen.final_pose.theta,
+      seen.first_error, seen.final_error);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // Gray images, PGM, Otsu, blob detection: exact moments on hand-drawn blobs, sub-pixel accuracy
-// against the renderer's truth over random poses, sizes, contrasts and positions, degenerate frames.
+// against the renderer's truth over random poses, sizes, contrasts and positions, degenerate
+// frames.
 #include <array>
 #include <cmath>
 #include <sstream>
@@ -117,7 +118,9 @@ TYPED_TEST(Detector, ExactMomentsOfARectangleAndOfAnLShape) {
   GrayImage img = filled(40, 30, 220);
   for (int y = 5; y < 12; ++y)
     for (int x = 8; x < 19; ++x) img.at(x, y) = 20;  // 11 × 7 rectangle
-  BlobDetector<S> det({.threshold_mode = ThresholdMode::fixed, .threshold = 128, .min_ellipse_fit = 0.5}, {.max_width = 64});
+  BlobDetector<S> det(
+      {.threshold_mode = ThresholdMode::fixed, .threshold = 128, .min_ellipse_fit = 0.5},
+      {.max_width = 64});
   ASSERT_EQ(det.detect(img.view()), DetectionStatus::ok);
   ASSERT_EQ(det.blobs().size(), 1u);
   const Blob<S>& b = det.blobs()[0];
@@ -143,8 +146,11 @@ TYPED_TEST(Detector, RunsThatMeetLowerDownAreOneComponent) {
   for (int y = 3; y < 12; ++y) img.at(4, y) = img.at(5, y) = img.at(12, y) = img.at(13, y) = 0;
   for (int x = 4; x < 14; ++x) img.at(x, 12) = img.at(x, 13) = 0;
   for (int k = 0; k < 4; ++k) img.at(20 + k, 4 + k) = img.at(21 + k, 4 + k) = 0;
-  BlobDetector<S> det({.threshold_mode = ThresholdMode::fixed, .min_area = 1, .max_aspect = 100,
-                       .min_ellipse_fit = 0.0}, {.max_width = 64});
+  BlobDetector<S> det({.threshold_mode = ThresholdMode::fixed,
+                       .min_area = 1,
+                       .max_aspect = 100,
+                       .min_ellipse_fit = 0.0},
+                      {.max_width = 64});
   ASSERT_EQ(det.detect(img.view()), DetectionStatus::ok);
   ASSERT_EQ(det.blobs().size(), 2u);
   int areas[2] = {det.blobs()[0].area, det.blobs()[1].area};
@@ -159,7 +165,7 @@ TYPED_TEST(Detector, LightOnDarkAndShapeFilters) {
   for (int y = 10; y < 20; ++y)
     for (int x = 5; x < 15; ++x)
       if ((x - 9.5) * (x - 9.5) + (y - 14.5) * (y - 14.5) <= 20) img.at(x, y) = 240;  // a disc
-  for (int x = 25; x < 55; ++x) img.at(x, 30) = img.at(x, 31) = 240;  // a long bar
+  for (int x = 25; x < 55; ++x) img.at(x, 30) = img.at(x, 31) = 240;                  // a long bar
   BlobDetector<S> det({.polarity = Polarity::light_on_dark}, {.max_width = 64});
   ASSERT_EQ(det.detect(img.view()), DetectionStatus::ok);
   ASSERT_EQ(det.blobs().size(), 1u);  // the bar fails the aspect filter
@@ -170,8 +176,8 @@ TYPED_TEST(Detector, LightOnDarkAndShapeFilters) {
 
 // The accuracy targets of issue 4, over random tilts up to 45°, radii, contrasts 80-140 gray
 // levels and sub-pixel positions. Each property is an RMS over a batch of 12 frames.
-template <class S> double batch_rms(const std::vector<DotSceneParams>& batch, double noise, double blur = 0,
-                                    double gradient = 0) {
+template <class S> double batch_rms(const std::vector<DotSceneParams>& batch, double noise,
+                                    double blur = 0, double gradient = 0) {
   DetectorConfig config;
   config.refine_margin = 2 + int(std::ceil(2 * blur));
   BlobDetector<S> det(config, {.max_width = 128});
@@ -181,7 +187,8 @@ template <class S> double batch_rms(const std::vector<DotSceneParams>& batch, do
     const DetectionStatus st = det.detect(scene.image.view());
     RC_ASSERT(st == DetectionStatus::ok);
     RC_ASSERT(det.blobs().size() == 1u);
-    sum += (det.blobs()[0].centre.template cast<double>() - scene.truth.image_centroid).squaredNorm();
+    sum +=
+        (det.blobs()[0].centre.template cast<double>() - scene.truth.image_centroid).squaredNorm();
   }
   return std::sqrt(sum / double(batch.size()));
 }
@@ -233,14 +240,16 @@ TYPED_TEST(Detector, OtsuSplitsTheForegroundAgainWhenItsFirstSplitCutsAShadedBac
   Histogram h;
   histogram(img.view(), img.view().bounds(), h);
   const OtsuSplit first = otsu(h);
-  ASSERT_GT(first.threshold, 160);  // Otsu alone splits the background: the disc joins its shaded half
+  ASSERT_GT(first.threshold,
+            160);  // Otsu alone splits the background: the disc joins its shaded half
   BlobDetector<S> det({}, {.max_width = 64});
   ASSERT_EQ(det.detect(img.view()), DetectionStatus::ok);
   ASSERT_EQ(det.blobs().size(), 1u);
   EXPECT_LT(det.threshold(), 160);  // the second split: under every background pixel
   EXPECT_NEAR(double(det.blobs()[0].centre.x()), 15, 0.05);
   EXPECT_NEAR(double(det.blobs()[0].centre.y()), 30, 0.05);
-  // detect_single() does not split again: it says the foreground is not one dot, not that there is none.
+  // detect_single() does not split again: it says the foreground is not one dot, not that there is
+  // none.
   EXPECT_EQ(det.detect_single(img.view()), DetectionStatus::not_one_dot);
   // The same frame in negative, a light dot: the light class is split again.
   GrayImage negative = img;
@@ -273,7 +282,8 @@ TYPED_TEST(Detector, OtsuSplitsAgainNeitherADotCutByTheEdgeNorABareGradient) {
   for (int y = 0; y < 64; ++y)
     for (int x = 0; x < 64; ++x) ramp.at(x, y) = std::uint8_t(100 + 2 * x);
   const DetectionStatus st = det.detect(ramp.view());
-  EXPECT_TRUE(st == DetectionStatus::no_blob || st == DetectionStatus::uniform_region) << to_string(st);
+  EXPECT_TRUE(st == DetectionStatus::no_blob || st == DetectionStatus::uniform_region)
+      << to_string(st);
   EXPECT_TRUE(det.blobs().empty());
 }
 
@@ -284,8 +294,10 @@ TYPED_TEST(Detector, DegenerateFramesGiveAClearStatus) {
   EXPECT_EQ(det.detect(black.view()), DetectionStatus::uniform_region);
   EXPECT_EQ(det.detect(white.view()), DetectionStatus::uniform_region);
   EXPECT_TRUE(det.blobs().empty());
-  BlobDetector<S> fixed({.threshold_mode = ThresholdMode::fixed}, {.max_width = 64, .max_components = 16});
-  EXPECT_EQ(fixed.detect(black.view()), DetectionStatus::no_blob);  // one component touching the border
+  BlobDetector<S> fixed({.threshold_mode = ThresholdMode::fixed},
+                        {.max_width = 64, .max_components = 16});
+  EXPECT_EQ(fixed.detect(black.view()),
+            DetectionStatus::no_blob);  // one component touching the border
   EXPECT_EQ(fixed.detect(white.view()), DetectionStatus::no_blob);
   GrayImage single = filled(32, 24, 255);
   single.at(10, 10) = 0;
@@ -293,7 +305,8 @@ TYPED_TEST(Detector, DegenerateFramesGiveAClearStatus) {
   EXPECT_EQ(det.detect(GrayImageView(nullptr, 32, 24, 32)), DetectionStatus::invalid_image);
   EXPECT_EQ(det.detect(GrayImageView(white.data(), 32, 24, 16)), DetectionStatus::invalid_image);
   EXPECT_EQ(det.detect(white.view(), Rect{100, 100, 10, 10}), DetectionStatus::empty_region);
-  EXPECT_EQ(BlobDetector<S>({}, {.max_width = 16}).detect(white.view()), DetectionStatus::region_too_wide);
+  EXPECT_EQ(BlobDetector<S>({}, {.max_width = 16}).detect(white.view()),
+            DetectionStatus::region_too_wide);
   GrayImage checker = filled(32, 24, 255);
   for (int y = 0; y < 24; y += 2)
     for (int x = 0; x < 32; x += 2) checker.at(x, y) = 0;
@@ -325,7 +338,8 @@ TYPED_TEST(Detector, TheSubPixelCentreIsTheSameWhetherTheImageEndsAtTheDotOrGoes
   using S = TypeParam;
   int cut_short = 0;
   for (double radius = 4.0; radius < 12.0; radius += 0.35) {
-    const DotScene scene = render_dot_scene({radius, 0.3, 1.0, 0.5, 0.2, -0.1, 200, 110, 7}, 2.0, 0.5, 0.004);
+    const DotScene scene =
+        render_dot_scene({radius, 0.3, 1.0, 0.5, 0.2, -0.1, 200, 110, 7}, 2.0, 0.5, 0.004);
     DetectorConfig config;
     config.threshold_mode = ThresholdMode::fixed;
     config.threshold = 145;
@@ -366,13 +380,15 @@ TYPED_TEST(Detector, LocalThresholdSurvivesAnIlluminationGradientThatDefeatsOtsu
   const auto target = wall_target();
   std::array<sim::DotTruth<double>, 4> truth{};
   vision::GrayImage img(640, 480);
-  sim::DotRenderer<double>(o).render(img.mutable_view(), vga_intrinsics(), robot_camera(0.5, 0.05, 0),
-                                     Eigen::Vector3d::UnitX(), target, truth);
+  sim::DotRenderer<double>(o).render(img.mutable_view(), vga_intrinsics(),
+                                     robot_camera(0.5, 0.05, 0), Eigen::Vector3d::UnitX(), target,
+                                     truth);
   const auto dots_found = [&](const BlobDetector<S>& det) {
     int n = 0;
     for (const auto& t : truth) {
       double best = 1e9;
-      for (const Blob<S>& b : det.blobs()) best = std::min(best, (b.centre.template cast<double>() - t.image_centroid).norm());
+      for (const Blob<S>& b : det.blobs())
+        best = std::min(best, (b.centre.template cast<double>() - t.image_centroid).norm());
       n += best < 0.1;
     }
     return n;
@@ -381,11 +397,14 @@ TYPED_TEST(Detector, LocalThresholdSurvivesAnIlluminationGradientThatDefeatsOtsu
   otsu_detector.detect(img.view());
   // Otsu splits the shaded background instead: not exactly the four dots.
   EXPECT_TRUE(otsu_detector.blobs().size() != 4u || dots_found(otsu_detector) < 4);
-  BlobDetector<S> local({.threshold_mode = ThresholdMode::local}, {.max_width = 640, .max_height = 480});
+  BlobDetector<S> local({.threshold_mode = ThresholdMode::local},
+                        {.max_width = 640, .max_height = 480});
   ASSERT_EQ(local.detect(img.view()), DetectionStatus::ok);
   EXPECT_EQ(local.blobs().size(), 4u);
   EXPECT_EQ(dots_found(local), 4);
-  EXPECT_EQ((BlobDetector<S>({.threshold_mode = ThresholdMode::local}, {.max_width = 640, .max_height = 200}).detect(img.view())),
+  EXPECT_EQ((BlobDetector<S>({.threshold_mode = ThresholdMode::local},
+                             {.max_width = 640, .max_height = 200})
+                 .detect(img.view())),
             DetectionStatus::region_too_tall);
 }
 
@@ -396,18 +415,22 @@ TYPED_TEST(Detector, LocalThresholdSurvivesAnIlluminationGradientThatDefeatsOtsu
 TYPED_TEST(Detector, RunsAreExactAtEveryOffsetLengthAndThreshold) {
   using S = TypeParam;
   constexpr int kWidth = 37, kRows = 3 * 40;
-  const DetectorConfig shapeless{.threshold_mode = ThresholdMode::fixed, .min_area = 1, .max_aspect = 1e9,
+  const DetectorConfig shapeless{.threshold_mode = ThresholdMode::fixed,
+                                 .min_area = 1,
+                                 .max_aspect = 1e9,
                                  .min_ellipse_fit = 0.0};
   int checked = 0;
   for (const Polarity polarity : {Polarity::dark_on_light, Polarity::light_on_dark})
     for (const int t : {0, 1, 2, 7, 8, 9, 127, 128, 129, 200, 254, 255}) {
       const bool dark = polarity == Polarity::dark_on_light;
       if (dark ? t < 1 : t > 254) continue;  // no byte is below (above) it
-      // The levels nearest the threshold on each side: dark foreground < t ≤ background, light foreground > t ≥ background.
+      // The levels nearest the threshold on each side: dark foreground < t ≤ background, light
+      // foreground > t ≥ background.
       const std::uint8_t fg = std::uint8_t(dark ? t - 1 : t + 1), bg = std::uint8_t(t);
       GrayImage img(kWidth, kRows, bg);
       std::vector<Rect> runs;
-      for (int k = 0; k < kRows / 3; ++k) {  // row 3k + 1: run [a, a + n), within columns 1 .. kWidth − 2
+      for (int k = 0; k < kRows / 3;
+           ++k) {  // row 3k + 1: run [a, a + n), within columns 1 .. kWidth − 2
         const int a = 1 + (7 * k + t) % 20, n = 1 + (11 * k + 3 * t) % (kWidth - 1 - a);
         for (int x = a; x < a + n; ++x) img.at(x, 3 * k + 1) = fg;
         runs.push_back({a, 3 * k + 1, n, 1});
@@ -427,12 +450,15 @@ TYPED_TEST(Detector, RunsAreExactAtEveryOffsetLengthAndThreshold) {
       for (std::size_t k = 0; k < runs.size(); ++k) {
         const Rect& r = runs[k];
         const int x0 = std::max(0, r.x - 1 - int(k % 3));
-        const Rect whole{0, r.y - 1, kWidth, 3}, part{x0, r.y - 1, r.x + r.width + 1 + int(k % 5) - x0, 3};
+        const Rect whole{0, r.y - 1, kWidth, 3},
+            part{x0, r.y - 1, r.x + r.width + 1 + int(k % 5) - x0, 3};
         for (const Rect& region : {whole, part}) {
-          ASSERT_EQ(single.detect_single(img.view(), region), DetectionStatus::ok) << t << " " << r.x << " " << region.x;
+          ASSERT_EQ(single.detect_single(img.view(), region), DetectionStatus::ok)
+              << t << " " << r.x << " " << region.x;
           EXPECT_EQ(single.blobs()[0].box.x, r.x);
           EXPECT_EQ(single.blobs()[0].area, r.width);
-          ASSERT_EQ(det.detect(img.view(), region), DetectionStatus::ok) << t << " " << r.x << " " << region.x;
+          ASSERT_EQ(det.detect(img.view(), region), DetectionStatus::ok)
+              << t << " " << r.x << " " << region.x;
           EXPECT_EQ(det.blobs()[0].area, r.width);
         }
         ++checked;
@@ -465,18 +491,20 @@ TYPED_TEST(Detector, DetectSingleMatchesDetectOrRefuses) {
     int accepted = 0;
     for (const DotSceneParams& p : batch) {
       const DotScene scene = render_dot_scene(p, noise, blur);
-      const DetectorConfig config{.threshold_mode = otsu ? ThresholdMode::otsu : ThresholdMode::fixed,
-                                  .threshold = int(std::lround(p.background - 0.5 * p.contrast))};
+      const DetectorConfig config{
+          .threshold_mode = otsu ? ThresholdMode::otsu : ThresholdMode::fixed,
+          .threshold = int(std::lround(p.background - 0.5 * p.contrast))};
       BlobDetector<S> labelled(config, {.max_width = 128}), single(config, {.max_width = 128});
       const double half = p.radius_px * 1.6 + 4;
       for (const double off : {2.0, 10.0}) {
-        const Vec2<double> at = scene.truth.image_centroid + Vec2<double>(*test::real(-off, off), *test::real(-off, off));
-        const Rect window{int(std::floor(at.x() - half)), int(std::floor(at.y() - half)), int(2 * half) + 2,
-                          int(2 * half) + 2};
+        const Vec2<double> at = scene.truth.image_centroid +
+                                Vec2<double>(*test::real(-off, off), *test::real(-off, off));
+        const Rect window{int(std::floor(at.x() - half)), int(std::floor(at.y() - half)),
+                          int(2 * half) + 2, int(2 * half) + 2};
         const DetectionStatus s = single.detect_single(scene.image.view(), window);
         const DetectionStatus d = labelled.detect(scene.image.view(), window);
-        RC_ASSERT(s == DetectionStatus::ok || s == DetectionStatus::no_blob || s == DetectionStatus::not_one_dot ||
-                  s == DetectionStatus::uniform_region);
+        RC_ASSERT(s == DetectionStatus::ok || s == DetectionStatus::no_blob ||
+                  s == DetectionStatus::not_one_dot || s == DetectionStatus::uniform_region);
         if (s == DetectionStatus::not_one_dot) continue;
         RC_ASSERT(d == s);
         if (s != DetectionStatus::ok) continue;
@@ -488,7 +516,8 @@ TYPED_TEST(Detector, DetectSingleMatchesDetectOrRefuses) {
         RC_ASSERT(a.centre == b.centre);
         RC_ASSERT(a.binary_centre == b.binary_centre);
         RC_ASSERT(a.area == b.area);
-        RC_ASSERT((a.box.x == b.box.x && a.box.y == b.box.y && a.box.width == b.box.width && a.box.height == b.box.height));
+        RC_ASSERT((a.box.x == b.box.x && a.box.y == b.box.y && a.box.width == b.box.width &&
+                   a.box.height == b.box.height));
         RC_ASSERT((a.mu20 == b.mu20 && a.mu11 == b.mu11 && a.mu02 == b.mu02));
         RC_ASSERT((a.contrast == b.contrast && a.background == b.background));
         RC_ASSERT((scene.truth.image_centroid - a.centre.template cast<double>()).norm() < 0.3);
@@ -505,7 +534,8 @@ TYPED_TEST(Detector, DetectSingleRefusesWhatIsNotOneDot) {
       for (int x = 0; x < img.width(); ++x)
         if ((x - cx) * (x - cx) + (y - cy) * (y - cy) <= r * r) img.at(x, y) = 30;
   };
-  BlobDetector<S> det({.threshold_mode = ThresholdMode::fixed}, {.max_width = 64, .max_height = 48});
+  BlobDetector<S> det({.threshold_mode = ThresholdMode::fixed},
+                      {.max_width = 64, .max_height = 48});
   GrayImage img = filled(64, 48, 220);
   disc(img, 20, 20, 6);
   const Rect window{8, 8, 25, 25};
@@ -521,7 +551,8 @@ TYPED_TEST(Detector, DetectSingleRefusesWhatIsNotOneDot) {
   speck.at(20, 29) = 30;
   EXPECT_EQ(det.detect_single(speck.view(), window), DetectionStatus::not_one_dot);
 
-  GrayImage diagonal = img;  // rows whose runs do not touch: (20, 27) is 8-connected to the dot, (23, 28) is not
+  GrayImage diagonal =
+      img;  // rows whose runs do not touch: (20, 27) is 8-connected to the dot, (23, 28) is not
   diagonal.at(20, 27) = 30, diagonal.at(23, 28) = 30;
   EXPECT_EQ(det.detect_single(diagonal.view(), window), DetectionStatus::not_one_dot);
 
@@ -537,7 +568,9 @@ TYPED_TEST(Detector, DetectSingleRefusesWhatIsNotOneDot) {
   EXPECT_EQ(det.detect_single(img.view(), Rect{36, 8, 20, 25}), DetectionStatus::no_blob);
   EXPECT_EQ(det.detect_single(img.view(), Rect{100, 8, 20, 25}), DetectionStatus::empty_region);
   EXPECT_EQ(det.detect_single(GrayImageView(), window), DetectionStatus::invalid_image);
-  EXPECT_EQ((BlobDetector<S>({.threshold_mode = ThresholdMode::fixed}, {.max_width = 64, .max_height = 20}).detect_single(img.view(), window)),
+  EXPECT_EQ((BlobDetector<S>({.threshold_mode = ThresholdMode::fixed},
+                             {.max_width = 64, .max_height = 20})
+                 .detect_single(img.view(), window)),
             DetectionStatus::region_too_tall);
   EXPECT_STREQ(to_string(DetectionStatus::not_one_dot), "not_one_dot");
 }
@@ -550,7 +583,8 @@ TYPED_TEST(Detector, DetectionAllocatesNothing) {
   BlobDetector<S> local({.threshold_mode = ThresholdMode::local}, {.max_width = 128});
   AllocationCounter counter;
   for (int k = 0; k < 10; ++k)
-    det.detect(scene.image.view()), local.detect(scene.image.view()), det.detect_single(scene.image.view());
+    det.detect(scene.image.view()), local.detect(scene.image.view()),
+        det.detect_single(scene.image.view());
   EXPECT_EQ(counter.count(), 0u);
   EXPECT_EQ(local.blobs().size(), 1u);
 }

@@ -31,7 +31,8 @@ TYPED_TEST(Renderer, FrontoParallelDiscHasItsProjectedCentreAsCentroid) {
   sim::DotRenderer<S> renderer;
   vision::GrayImage img(64, 64);
   const Intrinsics<S> K{S(500), S(500), S(31.3), S(32.8)};
-  const sim::CameraPose<S> pose{Mat3<S>::Identity(), Vec3<S>(S(0), S(0), S(-1))};  // 1 m in front of z = 0
+  const sim::CameraPose<S> pose{Mat3<S>::Identity(),
+                                Vec3<S>(S(0), S(0), S(-1))};  // 1 m in front of z = 0
   const sim::Disc<S> disc{Vec3<S>(S(0.01), S(-0.004), S(0)), S(0.02)};
   sim::DotTruth<S> truth;
   ASSERT_EQ(renderer.render(img.mutable_view(), K, pose, Vec3<S>::UnitZ(), {&disc, 1}, {&truth, 1}),
@@ -61,13 +62,15 @@ TYPED_TEST(Renderer, TiltedDiscCoverageCentroidIsTheEllipseCentreNotTheProjected
     const DotScene scene = render_dot_scene(p, 0.0);
     const Eigen::Vector2d c = coverage_centroid(scene.image, 200);
     RC_ASSERT((c - scene.truth.image_centroid).norm() < 0.02);
-    // Perspective moves the centroid off the projected centre, by far more than the rendering error.
+    // Perspective moves the centroid off the projected centre, by far more than the rendering
+    // error.
     RC_ASSERT((scene.truth.image_centroid - scene.truth.projected_centre).norm() > 0.05);
   }));
 }
 
 TYPED_TEST(Renderer, PerspectiveBiasGrowsWithTheSquareOfTheRadius) {
-  // Same pose, disc radius halved: the centroid's offset from the projected centre is divided by ~4.
+  // Same pose, disc radius halved: the centroid's offset from the projected centre is divided by
+  // ~4.
   using S = TypeParam;
   sim::DotRenderer<S> renderer;
   vision::GrayImage img(200, 200);
@@ -122,7 +125,7 @@ TYPED_TEST(Renderer, DistractorsBlurAndGradientAreDrawn) {
   EXPECT_LT(img.at(0, 40), img.at(79, 40));  // brighter to the right
   o.blur_sigma = S(1.5);
   sim::DotRenderer<S>(o).render(img.mutable_view(), K, pose, Vec3<S>::UnitZ(), {}, {}, {&blob, 1});
-  EXPECT_GT(img.at(10, 10), 20);  // blurred: the centre is no longer black
+  EXPECT_GT(img.at(10, 10), 20);   // blurred: the centre is no longer black
   EXPECT_LT(img.at(10, 14), 190);  // and the edge has spread
 }
 
@@ -139,12 +142,16 @@ TYPED_TEST(Renderer, DiscBehindTheCameraAndBadInputAreReported) {
             sim::RenderStatus::ok);
   EXPECT_FALSE(truth.in_front);
   for (int i = 0; i < 40 * 30; ++i) EXPECT_EQ(img.data()[i], 200);
-  EXPECT_EQ(renderer.render({}, K, pose, Vec3<S>::UnitZ(), {}, {}), sim::RenderStatus::invalid_image);
-  EXPECT_EQ(renderer.render(img.mutable_view(), Intrinsics<S>{S(0), S(1), S(0), S(0)}, pose, Vec3<S>::UnitZ(), {}, {}),
+  EXPECT_EQ(renderer.render({}, K, pose, Vec3<S>::UnitZ(), {}, {}),
+            sim::RenderStatus::invalid_image);
+  EXPECT_EQ(renderer.render(img.mutable_view(), Intrinsics<S>{S(0), S(1), S(0), S(0)}, pose,
+                            Vec3<S>::UnitZ(), {}, {}),
             sim::RenderStatus::invalid_intrinsics);
   const sim::CameraPose<S> bad{Mat3<S>::Identity() * S(2), Vec3<S>::Zero()};
-  EXPECT_EQ(renderer.render(img.mutable_view(), K, bad, Vec3<S>::UnitZ(), {}, {}), sim::RenderStatus::invalid_pose);
-  EXPECT_EQ(renderer.render(img.mutable_view(), K, pose, Vec3<S>::Zero(), {}, {}), sim::RenderStatus::invalid_pose);
+  EXPECT_EQ(renderer.render(img.mutable_view(), K, bad, Vec3<S>::UnitZ(), {}, {}),
+            sim::RenderStatus::invalid_pose);
+  EXPECT_EQ(renderer.render(img.mutable_view(), K, pose, Vec3<S>::Zero(), {}, {}),
+            sim::RenderStatus::invalid_pose);
 }
 
 }  // namespace

@@ -24,8 +24,8 @@ TYPED_TEST_SUITE(Ordering, Scalars);
 TYPED_TEST(Ordering, RecoversTheDesiredOrderOfARotatedScaledShuffledSet) {
   using S = TypeParam;
   EXPECT_TRUE(rc::check([] {
-    const std::array<Vec2<S>, 4> desired{Vec2<S>(S(200), S(140)), Vec2<S>(S(420), S(150)), Vec2<S>(S(410), S(330)),
-                                         Vec2<S>(S(220), S(340))};
+    const std::array<Vec2<S>, 4> desired{Vec2<S>(S(200), S(140)), Vec2<S>(S(420), S(150)),
+                                         Vec2<S>(S(410), S(330)), Vec2<S>(S(220), S(340))};
     const double angle = *test::real(-0.6, 0.6);  // < 45°: the ordering's assumption for a square
     const double scale = *test::real(0.3, 3.0);
     const Eigen::Vector2d shift = *vector_in<2>(-200, 200);
@@ -36,9 +36,9 @@ TYPED_TEST(Ordering, RecoversTheDesiredOrderOfARotatedScaledShuffledSet) {
     std::array<Vec2<S>, 4> seen{};
     const Eigen::Rotation2D<double> rot(angle);
     for (std::size_t j = 0; j < 4; ++j) {
-      const Eigen::Vector2d p = scale * (rot * (desired[j].template cast<double>() - Eigen::Vector2d(310, 240))) +
-                                Eigen::Vector2d(310, 240) + shift +
-                                Eigen::Vector2d(noise[2 * j], noise[2 * j + 1]);
+      const Eigen::Vector2d p =
+          scale * (rot * (desired[j].template cast<double>() - Eigen::Vector2d(310, 240))) +
+          Eigen::Vector2d(310, 240) + shift + Eigen::Vector2d(noise[2 * j], noise[2 * j + 1]);
       seen[std::size_t(perm[j])] = p.cast<S>();
     }
     const std::array<int, 4> order = order_by_angle<S, 4>(seen, desired);
@@ -48,7 +48,8 @@ TYPED_TEST(Ordering, RecoversTheDesiredOrderOfARotatedScaledShuffledSet) {
 
 TYPED_TEST(Ordering, SimilarityFitIsExactOnASimilarity) {
   using S = TypeParam;
-  const std::array<Vec2<S>, 4> ref{Vec2<S>(S(0), S(0)), Vec2<S>(S(10), S(0)), Vec2<S>(S(10), S(10)), Vec2<S>(S(0), S(10))};
+  const std::array<Vec2<S>, 4> ref{Vec2<S>(S(0), S(0)), Vec2<S>(S(10), S(0)), Vec2<S>(S(10), S(10)),
+                                   Vec2<S>(S(0), S(10))};
   std::array<Vec2<S>, 4> cur{};
   const std::complex<S> a = std::polar(S(1.7), S(0.4)), b(S(5), S(-3));
   for (std::size_t i = 0; i < 4; ++i) {
@@ -89,7 +90,8 @@ Sequence render(const std::vector<Shot>& shots, double noise = 2.0) {
     const sim::CameraPose<double> pose = robot_camera(s.x, s.y, s.theta, s.roll);
     // Truth first, of every disc; then the frame without the hidden ones.
     vision::GrayImage img(640, 480);
-    renderer.render(img.mutable_view(), vga_intrinsics(), pose, Eigen::Vector3d::UnitX(), discs, truth);
+    renderer.render(img.mutable_view(), vga_intrinsics(), pose, Eigen::Vector3d::UnitX(), discs,
+                    truth);
     for (std::size_t i = 0; i < 4; ++i)
       if (s.hidden[i]) discs[i].radius = 0;
     std::vector<sim::ImageBlob<double>> distractors;
@@ -98,7 +100,8 @@ Sequence render(const std::vector<Shot>& shots, double noise = 2.0) {
       distractors.push_back({truth[1].image_centroid + Eigen::Vector2d(0, 3.2 * r), 0.8 * r, 40});
     }
     std::array<sim::DotTruth<double>, 4> unused{};
-    renderer.render(img.mutable_view(), vga_intrinsics(), pose, Eigen::Vector3d::UnitX(), discs, unused, distractors);
+    renderer.render(img.mutable_view(), vga_intrinsics(), pose, Eigen::Vector3d::UnitX(), discs,
+                    unused, distractors);
     seq.frames.push_back(std::move(img));
     seq.truth.push_back(truth);
   }
@@ -120,8 +123,8 @@ template <class S> std::array<Vec2<S>, 4> desired_pixels() {
 /// Runs the tracker on the sequence and checks each frame: a tracked dot is its own dot (within
 /// `tol` of its truth), a hidden or cut dot is lost. Returns the statuses per frame.
 template <class S>
-std::vector<std::array<DotStatus, 4>> run(DotTracker<S, 4>& tracker, const Sequence& seq, const std::vector<Shot>& shots,
-                                          double tol = 0.3) {
+std::vector<std::array<DotStatus, 4>> run(DotTracker<S, 4>& tracker, const Sequence& seq,
+                                          const std::vector<Shot>& shots, double tol = 0.3) {
   std::vector<std::array<DotStatus, 4>> statuses;
   EXPECT_EQ(tracker.initialise(seq.frames[0].view(), desired_pixels<S>()), InitStatus::ok);
   for (std::size_t f = 0; f < seq.frames.size(); ++f) {
@@ -130,9 +133,12 @@ std::vector<std::array<DotStatus, 4>> run(DotTracker<S, 4>& tracker, const Seque
     for (std::size_t i = 0; i < 4; ++i) {
       st[i] = tracker.dot(int(i)).status;
       if (st[i] == DotStatus::tracked) {
-        EXPECT_FALSE(shots[f].hidden[i]) << "frame " << f << " dot " << i << " is hidden but reported tracked";
+        EXPECT_FALSE(shots[f].hidden[i])
+            << "frame " << f << " dot " << i << " is hidden but reported tracked";
         EXPECT_TRUE(seq.truth[f][i].inside_image) << "frame " << f << " dot " << i;
-        const double e = (tracker.dot(int(i)).centre.template cast<double>() - seq.truth[f][i].image_centroid).norm();
+        const double e =
+            (tracker.dot(int(i)).centre.template cast<double>() - seq.truth[f][i].image_centroid)
+                .norm();
         EXPECT_LT(e, tol) << "frame " << f << " dot " << i;
       }
     }
@@ -194,7 +200,8 @@ TYPED_TEST(Tracking, TheFirstLookChangesNoCentreAndFollowsOnlyAPredictionThatHel
   DotTracker<S, 4> tight({}, 640), full(without, 640);
   ASSERT_EQ(tight.initialise(seq.frames[0].view(), desired_pixels<S>()), InitStatus::ok);
   ASSERT_EQ(full.initialise(seq.frames[0].view(), desired_pixels<S>()), InitStatus::ok);
-  for (int i = 0; i < 4; ++i) EXPECT_EQ(tight.dot(i).status, DotStatus::tracked) << i;  // as status() says
+  for (int i = 0; i < 4; ++i)
+    EXPECT_EQ(tight.dot(i).status, DotStatus::tracked) << i;  // as status() says
   for (std::size_t f = 0; f < seq.frames.size(); ++f) {
     EXPECT_EQ(tight.track(seq.frames[f].view()), full.track(seq.frames[f].view())) << f;
     for (int i = 0; i < 4; ++i) {
@@ -228,7 +235,8 @@ TYPED_TEST(Tracking, ADistractorNearADotIsNotTakenForIt) {
   using S = TypeParam;
   std::vector<Shot> shots = approach(40);
   for (Shot& s : shots) s.distractor_near_dot1 = true;
-  for (int k = 15; k < 25; ++k) shots[std::size_t(k)].hidden[1] = true;  // the dot goes, its neighbour stays
+  for (int k = 15; k < 25; ++k)
+    shots[std::size_t(k)].hidden[1] = true;  // the dot goes, its neighbour stays
   const Sequence seq = render(shots);
   DotTracker<S, 4> tracker({}, 640);
   const auto statuses = run(tracker, seq, shots);
@@ -266,18 +274,23 @@ TYPED_TEST(Tracking, DegenerateFramesGiveAClearStatus) {
   EXPECT_EQ(tracker.track(white.view()), TrackingStatus::all_lost);
   EXPECT_EQ(tracker.track(tiny.view()), TrackingStatus::all_lost);  // smaller than any window
   EXPECT_EQ(tracker.track(GrayImageView(nullptr, 640, 480, 640)), TrackingStatus::invalid_image);
-  EXPECT_EQ(tracker.track(GrayImageView(white.data(), 640, 480, 320)), TrackingStatus::invalid_image);
+  EXPECT_EQ(tracker.track(GrayImageView(white.data(), 640, 480, 320)),
+            TrackingStatus::invalid_image);
   for (int i = 0; i < 4; ++i) EXPECT_EQ(tracker.dot(i).status, DotStatus::lost);
   // Everything lost: the next good frame is re-detected in full and matched to the last set.
   EXPECT_EQ(tracker.track(seq.frames[1].view()), TrackingStatus::all_tracked);
   for (std::size_t i = 0; i < 4; ++i)
-    EXPECT_LT((tracker.dot(int(i)).centre.template cast<double>() - seq.truth[1][i].image_centroid).norm(), 0.3);
+    EXPECT_LT((tracker.dot(int(i)).centre.template cast<double>() - seq.truth[1][i].image_centroid)
+                  .norm(),
+              0.3);
   DotTracker<S, 4> narrow({}, 320);
-  EXPECT_EQ(narrow.initialise(seq.frames[0].view(), desired_pixels<S>()), InitStatus::frame_too_wide);
+  EXPECT_EQ(narrow.initialise(seq.frames[0].view(), desired_pixels<S>()),
+            InitStatus::frame_too_wide);
   // A frame with three dots cannot start the tracker.
   std::vector<Shot> three = approach(1);
   three[0].hidden[3] = true;
-  EXPECT_EQ(tracker.initialise(render(three).frames[0].view(), desired_pixels<S>()), InitStatus::too_few_dots);
+  EXPECT_EQ(tracker.initialise(render(three).frames[0].view(), desired_pixels<S>()),
+            InitStatus::too_few_dots);
 }
 
 TYPED_TEST(Tracking, StrideLargerThanWidthTracksTheSame) {
@@ -288,7 +301,8 @@ TYPED_TEST(Tracking, StrideLargerThanWidthTracksTheSame) {
   ASSERT_EQ(a.initialise(seq.frames[0].view(), desired_pixels<S>()), InitStatus::ok);
   std::vector<std::uint8_t> padded(700 * 480, 0);  // dark padding: it would be a blob if read
   for (const vision::GrayImage& f : seq.frames) {
-    for (int y = 0; y < 480; ++y) std::copy(f.data() + y * 640, f.data() + (y + 1) * 640, padded.data() + y * 700);
+    for (int y = 0; y < 480; ++y)
+      std::copy(f.data() + y * 640, f.data() + (y + 1) * 640, padded.data() + y * 700);
     const GrayImageView v(padded.data(), 640, 480, 700);
     if (!b.initialised()) {
       ASSERT_EQ(b.initialise(v, desired_pixels<S>()), InitStatus::ok);
@@ -302,14 +316,16 @@ TYPED_TEST(Tracking, StrideLargerThanWidthTracksTheSame) {
 TYPED_TEST(Tracking, ATrackingStepAllocatesNothing) {
   using S = TypeParam;
   std::vector<Shot> shots = approach(30);
-  for (int k = 10; k < 15; ++k) shots[std::size_t(k)].hidden[0] = true;  // the re-detection path too
-  shots[20].hidden = {true, true, true, false};                          // and the full-frame one
+  for (int k = 10; k < 15; ++k)
+    shots[std::size_t(k)].hidden[0] = true;      // the re-detection path too
+  shots[20].hidden = {true, true, true, false};  // and the full-frame one
   const Sequence seq = render(shots);
   DotTracker<S, 4> tracker({}, 640);
   ASSERT_EQ(tracker.initialise(seq.frames[0].view(), desired_pixels<S>()), InitStatus::ok);
   AllocationCounter counter;
   int all = 0;
-  for (const vision::GrayImage& f : seq.frames) all += tracker.track(f.view()) == TrackingStatus::all_tracked;
+  for (const vision::GrayImage& f : seq.frames)
+    all += tracker.track(f.view()) == TrackingStatus::all_tracked;
   EXPECT_EQ(counter.count(), 0u);
   EXPECT_EQ(all, 30 - 5 - 1);
 }

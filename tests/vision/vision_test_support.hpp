@@ -20,8 +20,8 @@ namespace ibvs::test {
 
 /// What a random single-dot scene is made of; drawn by rapidcheck.
 struct DotSceneParams {
-  double radius_px;   ///< image radius for a fronto-parallel view
-  double tilt;        ///< [rad] optical axis to plane normal
+  double radius_px;  ///< image radius for a fronto-parallel view
+  double tilt;       ///< [rad] optical axis to plane normal
   double azimuth, roll;
   double du, dv;      ///< sub-pixel principal point offset [pixel]
   double background;  ///< gray level
@@ -31,18 +31,19 @@ struct DotSceneParams {
 
 inline rc::Gen<DotSceneParams> dot_scene_params(double rmin, double rmax, double max_tilt_deg) {
   return rc::gen::apply(
-      [](double r, double tilt, double az, double roll, double du, double dv, double bg, double c, std::uint32_t seed) {
-        return DotSceneParams{r, tilt, az, roll, du, dv, bg, c, seed};
-      },
-      real(rmin, rmax), real(0, max_tilt_deg * M_PI / 180), real(0, 2 * M_PI), real(0, 2 * M_PI), real(-0.5, 0.5),
-      real(-0.5, 0.5), real(150, 230), real(80, 140), rc::gen::arbitrary<std::uint32_t>());
+      [](double r, double tilt, double az, double roll, double du, double dv, double bg, double c,
+         std::uint32_t seed) { return DotSceneParams{r, tilt, az, roll, du, dv, bg, c, seed}; },
+      real(rmin, rmax), real(0, max_tilt_deg * M_PI / 180), real(0, 2 * M_PI), real(0, 2 * M_PI),
+      real(-0.5, 0.5), real(-0.5, 0.5), real(150, 230), real(80, 140),
+      rc::gen::arbitrary<std::uint32_t>());
 }
 
 /// How rapidcheck prints a failing case: the scene's parameters, with angles in degrees.
 inline void showValue(const DotSceneParams& p, std::ostream& os) {
-  os << "{radius " << p.radius_px << " px, tilt " << p.tilt * 180 / M_PI << "°, azimuth " << p.azimuth * 180 / M_PI
-     << "°, roll " << p.roll * 180 / M_PI << "°, offset (" << p.du << ", " << p.dv << ") px, background " << p.background
-     << ", contrast " << p.contrast << ", noise seed " << p.seed << "}";
+  os << "{radius " << p.radius_px << " px, tilt " << p.tilt * 180 / M_PI << "°, azimuth "
+     << p.azimuth * 180 / M_PI << "°, roll " << p.roll * 180 / M_PI << "°, offset (" << p.du << ", "
+     << p.dv << ") px, background " << p.background << ", contrast " << p.contrast
+     << ", noise seed " << p.seed << "}";
 }
 
 /// `n` scenes for a batch property. Not shrunk: each step of shrinking renders and detects the
@@ -50,7 +51,8 @@ inline void showValue(const DotSceneParams& p, std::ostream& os) {
 /// drawn, and its seed reproduces it.
 inline rc::Gen<std::vector<DotSceneParams>> dot_scene_batch(std::size_t n, double rmin, double rmax,
                                                             double max_tilt_deg) {
-  return rc::gen::noShrink(rc::gen::container<std::vector<DotSceneParams>>(n, dot_scene_params(rmin, rmax, max_tilt_deg)));
+  return rc::gen::noShrink(rc::gen::container<std::vector<DotSceneParams>>(
+      n, dot_scene_params(rmin, rmax, max_tilt_deg)));
 }
 
 using sim::DotScene;
@@ -84,7 +86,8 @@ inline std::array<sim::Disc<double>, 4> wall_target() {
 /// The camera on a robot at (x, y, θ) looking forward at height 0.3 m, rolled by `roll` about
 /// its optical axis: rotation columns are the camera's x right, y down, z forward in the world.
 inline sim::CameraPose<double> robot_camera(double x, double y, double theta, double roll = 0) {
-  const Eigen::Vector3d forward(std::cos(theta), std::sin(theta), 0), left(-std::sin(theta), std::cos(theta), 0);
+  const Eigen::Vector3d forward(std::cos(theta), std::sin(theta), 0),
+      left(-std::sin(theta), std::cos(theta), 0);
   Eigen::Matrix3d R;
   R << -left, -Eigen::Vector3d::UnitZ(), forward;
   R = R * Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitZ()).toRotationMatrix();

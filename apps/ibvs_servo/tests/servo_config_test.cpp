@@ -46,7 +46,8 @@ TEST(ServoConfig, TheExampleFileReadsAsDocumented) {
   EXPECT_EQ(c.target_depths, (Depths<double, 4>::Constant(1.0)));
   EXPECT_EQ(c.baud, 115200u);
   // The law accepts it.
-  const IbvsLaw<double, 4> law(c.robot, c.mount(), c.intrinsics.normalized_features<4>(c.target_pixels),
+  const IbvsLaw<double, 4> law(c.robot, c.mount(),
+                               c.intrinsics.normalized_features<4>(c.target_pixels),
                                c.target_depths, c.law_options());
   EXPECT_EQ(law.configuration_problem(), Status::ok);
   EXPECT_NEAR(c.law_options().period, 1.0 / 30.0, 1e-15);
@@ -54,14 +55,16 @@ TEST(ServoConfig, TheExampleFileReadsAsDocumented) {
 
 TEST(ServoConfig, MountTiltRotatesTheOpticalAxisDown) {
   ServoConfig c;
-  EXPECT_TRUE(near(c.mount().rotation, CameraMount<double>::forward_looking(c.mount_position).rotation, 1e-15));
+  EXPECT_TRUE(near(c.mount().rotation,
+                   CameraMount<double>::forward_looking(c.mount_position).rotation, 1e-15));
   c.mount_tilt = 0.3;
   const Mat3<double> R = c.mount().rotation;
   EXPECT_TRUE(near(R.transpose() * R, Mat3<double>::Identity(), 1e-12));
   EXPECT_NEAR(R.determinant(), 1.0, 1e-12);
   const Vec3<double> optical_axis = R.col(2);  // z_c in the robot frame
   EXPECT_TRUE(near(optical_axis, Vec3<double>(std::cos(0.3), 0.0, -std::sin(0.3)), 1e-12));
-  EXPECT_TRUE(near(Vec3<double>(R.col(0)), Vec3<double>(0, -1, 0), 1e-12)) << "image x stays to the robot's right";
+  EXPECT_TRUE(near(Vec3<double>(R.col(0)), Vec3<double>(0, -1, 0), 1e-12))
+      << "image x stays to the robot's right";
 }
 
 TEST(ServoConfig, EveryConfigurationReadsBackExactly) {
@@ -76,9 +79,12 @@ TEST(ServoConfig, EveryConfigurationReadsBackExactly) {
     c.intrinsics = {*real(100, 2000), *real(100, 2000), *real(0, 99), *real(0, 99)};
     c.mount_position = Vec3<double>(*real(-1, 1), *real(-1, 1), *real(0, 1));
     c.mount_tilt = *real(-0.5, 0.5);
-    c.interaction = *rc::gen::element(InteractionModel::desired, InteractionModel::current, InteractionModel::mean);
+    c.interaction = *rc::gen::element(InteractionModel::desired, InteractionModel::current,
+                                      InteractionModel::mean);
     c.inversion = *rc::gen::element(Inversion::joint, Inversion::factored);
-    c.gain = *rc::gen::element(0, 1) ? Gain<double>::constant(*real(0, 3)) : Gain<double>::adaptive(*real(2, 4), *real(0.1, 1), *real(0, 30));
+    c.gain = *rc::gen::element(0, 1)
+                 ? Gain<double>::constant(*real(0, 3))
+                 : Gain<double>::adaptive(*real(2, 4), *real(0.1, 1), *real(0, 30));
     c.smooth_start = *real(0, 10);
     c.has_target = *rc::gen::arbitrary<bool>();
     for (int i = 0; i < 8; ++i) c.target_pixels(i) = *real(0, 99);
@@ -105,21 +111,21 @@ TEST(ServoConfig, MistakesAreErrorsWithTheirLine) {
   const ConfigResult r = servo::parse_config(
       "[robot]\n"
       "wheel_radius = 0.03\n"
-      "wheel_radus = 0.03\n"             // 3: typo
-      "wheel_separation = twenty\n"      // 4: not a number
-      "wheel_radius = 0.04\n"            // 5: twice
-      "[wheels]\n"                       // 6: unknown section
-      "speed = 3\n"                      // 7: ignored, its section was reported
+      "wheel_radus = 0.03\n"         // 3: typo
+      "wheel_separation = twenty\n"  // 4: not a number
+      "wheel_radius = 0.04\n"        // 5: twice
+      "[wheels]\n"                   // 6: unknown section
+      "speed = 3\n"                  // 7: ignored, its section was reported
       "[law]\n"
-      "inversion = pseudo\n"             // 9
-      "gain\n"                           // 10: no '='
+      "inversion = pseudo\n"  // 9
+      "gain\n"                // 10: no '='
       "[target]\n"
-      "dots = 1 2 3\n"                   // 12: too few
-      "depth = 1 2\n"                    // 13: neither 1 nor 4
+      "dots = 1 2 3\n"  // 12: too few
+      "depth = 1 2\n"   // 13: neither 1 nor 4
       "[camera]\n"
-      "fps = -30\n"                      // 15
-      "px = nan\n"                       // 16
-      "[link\n");                        // 17
+      "fps = -30\n"  // 15
+      "px = nan\n"   // 16
+      "[link\n");    // 17
   EXPECT_FALSE(r.ok());
   EXPECT_TRUE(has_error(r, 3, "unknown key 'wheel_radus' in [robot]"));
   EXPECT_TRUE(has_error(r, 4, "'robot.wheel_separation' wants one number"));
@@ -137,17 +143,23 @@ TEST(ServoConfig, MistakesAreErrorsWithTheirLine) {
 }
 
 TEST(ServoConfig, ValuesThatParseButCannotWorkAreRefused) {
-  EXPECT_TRUE(has_error(servo::parse_config("[robot]\nwheel_radius = 0\n"), 0, "wheel_radius must be > 0"));
-  EXPECT_TRUE(has_error(servo::parse_config("[robot]\nmax_wheel_speed = -1\n"), 0, "max_wheel_speed"));
+  EXPECT_TRUE(
+      has_error(servo::parse_config("[robot]\nwheel_radius = 0\n"), 0, "wheel_radius must be > 0"));
+  EXPECT_TRUE(
+      has_error(servo::parse_config("[robot]\nmax_wheel_speed = -1\n"), 0, "max_wheel_speed"));
   EXPECT_TRUE(servo::parse_config("[robot]\nmax_wheel_speed = inf\n").ok());
-  EXPECT_TRUE(has_error(servo::parse_config("[robot]\nwheel_radius = inf\n"), 2, "wants one number"));
+  EXPECT_TRUE(
+      has_error(servo::parse_config("[robot]\nwheel_radius = inf\n"), 2, "wants one number"));
   EXPECT_TRUE(has_error(servo::parse_config("[law]\ngain = -0.5\n"), 0, "gain"));
-  EXPECT_TRUE(has_error(servo::parse_config("[target]\ndots = 0 0 1 1 2 2 640 3\n"), 0, "dot 4 lies outside"));
-  EXPECT_TRUE(has_error(servo::parse_config("[target]\ndepth = 0\n"), 0, "target.depth must be > 0"));
+  EXPECT_TRUE(has_error(servo::parse_config("[target]\ndots = 0 0 1 1 2 2 640 3\n"), 0,
+                        "dot 4 lies outside"));
+  EXPECT_TRUE(
+      has_error(servo::parse_config("[target]\ndepth = 0\n"), 0, "target.depth must be > 0"));
   EXPECT_TRUE(has_error(servo::parse_config("wheel_radius = 1\n"), 1, "outside any section"));
   EXPECT_TRUE(has_error(servo::load_config("/nonexistent/ibvs.ini"), 0, "cannot read"));
   // Comments and blank lines are nothing.
-  const ConfigResult r = servo::parse_config("# a comment\n\n  [robot]  ; another\n  wheel_radius=0.05   # r\n");
+  const ConfigResult r =
+      servo::parse_config("# a comment\n\n  [robot]  ; another\n  wheel_radius=0.05   # r\n");
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(r.config.robot.wheel_radius, 0.05);
 }
@@ -166,8 +178,8 @@ TEST(ServoCli, DefaultsRunAnywhereInSimulation) {
 }
 
 TEST(ServoCli, ReadsEveryOptionInBothSpellings) {
-  const auto r = cli({"--camera", "/dev/video0", "--serial=/dev/ttyS1", "--config", "robot.ini", "--log=run.csv",
-                      "--dry-run", "--print-config"});
+  const auto r = cli({"--camera", "/dev/video0", "--serial=/dev/ttyS1", "--config", "robot.ini",
+                      "--log=run.csv", "--dry-run", "--print-config"});
   ASSERT_TRUE(r.ok()) << r.error;
   EXPECT_EQ(r.options.camera, "/dev/video0");
   EXPECT_EQ(r.options.serial, "/dev/ttyS1");
@@ -185,7 +197,8 @@ TEST(ServoCli, RefusesWhatItCannotDo) {
   EXPECT_NE(cli({"--serial="}).error.find("non-empty"), std::string::npos);
   EXPECT_NE(cli({"--dry-run=yes"}).error.find("takes no value"), std::string::npos);
   EXPECT_NE(cli({"--teach"}).error.find("give one"), std::string::npos);
-  EXPECT_NE(cli({"--teach", "--config", "r.ini", "--dry-run"}).error.find("exclude"), std::string::npos);
+  EXPECT_NE(cli({"--teach", "--config", "r.ini", "--dry-run"}).error.find("exclude"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -58,24 +58,27 @@ template <class S> struct Pipeline {
   std::optional<loop::TrackedFeatures<S, kDots>> dots;
   std::atomic<bool> stop{false};
 
-  explicit Pipeline(double drop_probability = 0, servo::ServoConfig c = small_camera_config()) : config(c) {
+  explicit Pipeline(double drop_probability = 0, servo::ServoConfig c = small_camera_config())
+      : config(c) {
     std::string why;
     const auto target = servo::world_target(config, why);
     EXPECT_TRUE(target.has_value()) << why;
     EXPECT_EQ(link.open(config), IoStatus::ok);
     camera.emplace(config.intrinsics, config.mount(), *target,
-                   servo::simulated_camera_options(config, drop_probability), servo::PoseOf<servo::SimulatedMotorLink>{&link});
+                   servo::simulated_camera_options(config, drop_probability),
+                   servo::PoseOf<servo::SimulatedMotorLink>{&link});
     EXPECT_EQ(uart.open(link.device().c_str(), config.baud), IoStatus::ok);
     wheels.emplace(uart, 20ms);
     K = config.intrinsics.cast<S>();
     s_star = K.template normalized_features<kDots>(config.target_pixels.cast<S>());
-    law.emplace(config.robot.cast<S>(), config.mount().cast<S>(), s_star, config.target_depths.cast<S>(),
-                config.law_options().cast<S>());
+    law.emplace(config.robot.cast<S>(), config.mount().cast<S>(), s_star,
+                config.target_depths.cast<S>(), config.law_options().cast<S>());
     EXPECT_EQ(law->configuration_problem(), Status::ok);
     dots.emplace(K, config.target_pixels.cast<S>(), config.width, config.height);
   }
 
-  template <class Observer> servo::LoopSummary run(const servo::LoopOptions& o, Observer&& observe) {
+  template <class Observer>
+  servo::LoopSummary run(const servo::LoopOptions& o, Observer&& observe) {
     return servo::run_servo(*camera, *dots, *law, *wheels, K, s_star, o, stop, observe);
   }
   servo::LoopSummary run(const servo::LoopOptions& o) {
@@ -135,7 +138,8 @@ TYPED_TEST(ServoPipeline, ConvergesWithTenPercentOfTheFramesDropped) {
   Pipeline<TypeParam> p(0.10);
   const servo::LoopSummary sum = p.run(until_goal(40));
   EXPECT_EQ(sum.end, LoopEnd::goal) << "rms " << sum.rms_px << " px after " << sum.time << " s";
-  const double dropped = double(p.camera->frames_dropped()) / double(p.camera->frames_dropped() + sum.periods);
+  const double dropped =
+      double(p.camera->frames_dropped()) / double(p.camera->frames_dropped() + sum.periods);
   EXPECT_NEAR(dropped, 0.10, 0.04);
   // A dropped frame is a longer period, not a timeout (three in a row would be one).
   EXPECT_EQ(sum.camera_stopped, 0);
@@ -167,7 +171,8 @@ TYPED_TEST(ServoPipeline, AHiddenDotStopsTheWheelsInTheSameFrame) {
     if (r.outcome == StepOutcome::driving) ++driving_after;
     if (!first_lost && r.outcome == StepOutcome::dots_lost) first_lost = t.time;
     // The stop went out in the lost frame; the controller holds zero from the next one on.
-    if (!stop_seen && first_lost && t.time > *first_lost && p.link.controller().target().isZero()) stop_seen = t.time;
+    if (!stop_seen && first_lost && t.time > *first_lost && p.link.controller().target().isZero())
+      stop_seen = t.time;
   };
   servo::LoopOptions o;
   o.duration = 3;
@@ -224,7 +229,8 @@ TYPED_TEST(ServoPipeline, NothingAllocatesAfterTheFirstFrame) {
     EXPECT_EQ(sum.end, LoopEnd::duration);
   }
   EXPECT_GT(periods, 30);
-  EXPECT_EQ(allocations, 0u) << "over " << periods << " periods (render, track, law, limits, encode, write, decode)";
+  EXPECT_EQ(allocations, 0u) << "over " << periods
+                             << " periods (render, track, law, limits, encode, write, decode)";
 }
 
 }  // namespace

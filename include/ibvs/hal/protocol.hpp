@@ -30,9 +30,10 @@ enum class FrameType : std::uint8_t {
 
 /// Flag bits. Bits not listed must be zero.
 namespace flag {
-inline constexpr std::uint8_t stop = 0x01;              ///< wheel_command: stop now (speeds must be 0)
-inline constexpr std::uint8_t stopped = 0x01;           ///< telemetry: a stop command holds the wheels
-inline constexpr std::uint8_t watchdog_tripped = 0x02;  ///< telemetry: the watchdog stopped the wheels
+inline constexpr std::uint8_t stop = 0x01;     ///< wheel_command: stop now (speeds must be 0)
+inline constexpr std::uint8_t stopped = 0x01;  ///< telemetry: a stop command holds the wheels
+inline constexpr std::uint8_t watchdog_tripped =
+    0x02;  ///< telemetry: the watchdog stopped the wheels
 inline constexpr std::uint8_t command_mask = stop;
 inline constexpr std::uint8_t telemetry_mask = stopped | watchdog_tripped;
 }  // namespace flag
@@ -82,22 +83,26 @@ constexpr std::uint16_t crc16(std::span<const std::uint8_t> bytes) {
   for (const std::uint8_t b : bytes) {
     crc = static_cast<std::uint16_t>(crc ^ (std::uint16_t(b) << 8));
     for (int bit = 0; bit < 8; ++bit)
-      crc = (crc & 0x8000) ? static_cast<std::uint16_t>((crc << 1) ^ 0x1021) : static_cast<std::uint16_t>(crc << 1);
+      crc = (crc & 0x8000) ? static_cast<std::uint16_t>((crc << 1) ^ 0x1021)
+                           : static_cast<std::uint16_t>(crc << 1);
   }
   return crc;
 }
 
 constexpr bool known_type(std::uint8_t type) {
-  return type == std::uint8_t(FrameType::wheel_command) || type == std::uint8_t(FrameType::telemetry);
+  return type == std::uint8_t(FrameType::wheel_command) ||
+         type == std::uint8_t(FrameType::telemetry);
 }
 
 /// Checks the fields of a frame; |speed| above max_abs (in counts) is out of range.
 constexpr FrameCheck check_fields(const Frame& f, std::int16_t max_abs = max_raw_speed) {
   if (!known_type(std::uint8_t(f.type))) return FrameCheck::unknown_type;
-  const std::uint8_t mask = f.type == FrameType::wheel_command ? flag::command_mask : flag::telemetry_mask;
+  const std::uint8_t mask =
+      f.type == FrameType::wheel_command ? flag::command_mask : flag::telemetry_mask;
   if ((f.flags & ~mask) != 0) return FrameCheck::bad_flags;
   const int limit = max_abs < 0 ? 0 : max_abs;
-  if (f.right < -limit || f.right > limit || f.left < -limit || f.left > limit) return FrameCheck::out_of_range;
+  if (f.right < -limit || f.right > limit || f.left < -limit || f.left > limit)
+    return FrameCheck::out_of_range;
   if (f.type == FrameType::wheel_command && (f.flags & flag::stop) && (f.right != 0 || f.left != 0))
     return FrameCheck::bad_flags;
   return FrameCheck::ok;
@@ -118,7 +123,8 @@ constexpr FrameCheck encode(const Frame& f, std::span<std::uint8_t, frame_size> 
   out[7] = std::uint8_t(r >> 8);
   out[8] = std::uint8_t(l & 0xFF);
   out[9] = std::uint8_t(l >> 8);
-  const std::uint16_t crc = crc16(std::span<const std::uint8_t>(out.data() + 2, header_size - 2 + payload_size));
+  const std::uint16_t crc =
+      crc16(std::span<const std::uint8_t>(out.data() + 2, header_size - 2 + payload_size));
   out[10] = std::uint8_t(crc & 0xFF);
   out[11] = std::uint8_t(crc >> 8);
   return FrameCheck::ok;
@@ -138,11 +144,12 @@ template <class S> S from_counts(std::int16_t raw) { return S(raw) / S(counts_pe
 
 /// Encodes a wheel command (ω_r, ω_l) [rad/s]. On out_of_range nothing is written: the caller
 /// sends encode_stop() instead.
-template <class S>
-FrameCheck encode_wheel_command(std::uint8_t sequence, const WheelSpeeds<S>& speeds,
-                                std::span<std::uint8_t, frame_size> out) {
+template <class S> FrameCheck encode_wheel_command(std::uint8_t sequence,
+                                                   const WheelSpeeds<S>& speeds,
+                                                   std::span<std::uint8_t, frame_size> out) {
   Frame f{FrameType::wheel_command, sequence, 0, 0, 0};
-  if (!to_counts(speeds(0), f.right) || !to_counts(speeds(1), f.left)) return FrameCheck::out_of_range;
+  if (!to_counts(speeds(0), f.right) || !to_counts(speeds(1), f.left))
+    return FrameCheck::out_of_range;
   return encode(f, out);
 }
 
@@ -161,7 +168,9 @@ struct DecoderStats {
   std::uint32_t out_of_range = 0;
   std::uint32_t bad_flags = 0;
 
-  std::uint32_t rejected() const { return unknown_type + bad_length + bad_crc + out_of_range + bad_flags; }
+  std::uint32_t rejected() const {
+    return unknown_type + bad_length + bad_crc + out_of_range + bad_flags;
+  }
 };
 
 /// Finds frames in a byte stream, one byte at a time. Holds at most one frame's bytes. After a
@@ -180,15 +189,34 @@ class Decoder {
     buffer_[count_++] = byte;
     for (;;) {
       if (count_ == 0) return false;
-      if (buffer_[0] != start_byte_0) { ++stats_.garbage_bytes; drop_first(); continue; }
+      if (buffer_[0] != start_byte_0) {
+        ++stats_.garbage_bytes;
+        drop_first();
+        continue;
+      }
       if (count_ < 2) return false;
-      if (buffer_[1] != start_byte_1) { ++stats_.garbage_bytes; drop_first(); continue; }
+      if (buffer_[1] != start_byte_1) {
+        ++stats_.garbage_bytes;
+        drop_first();
+        continue;
+      }
       if (count_ < 3) return false;
-      if (!known_type(buffer_[2])) { ++stats_.unknown_type; last_ = FrameCheck::unknown_type; drop_first(); continue; }
+      if (!known_type(buffer_[2])) {
+        ++stats_.unknown_type;
+        last_ = FrameCheck::unknown_type;
+        drop_first();
+        continue;
+      }
       if (count_ < 4) return false;
-      if (buffer_[3] != payload_size) { ++stats_.bad_length; last_ = FrameCheck::bad_length; drop_first(); continue; }
+      if (buffer_[3] != payload_size) {
+        ++stats_.bad_length;
+        last_ = FrameCheck::bad_length;
+        drop_first();
+        continue;
+      }
       if (count_ < frame_size) return false;
-      const std::uint16_t crc = crc16(std::span<const std::uint8_t>(buffer_.data() + 2, header_size - 2 + payload_size));
+      const std::uint16_t crc =
+          crc16(std::span<const std::uint8_t>(buffer_.data() + 2, header_size - 2 + payload_size));
       if (buffer_[10] != std::uint8_t(crc & 0xFF) || buffer_[11] != std::uint8_t(crc >> 8)) {
         ++stats_.bad_crc;
         last_ = FrameCheck::bad_crc;
@@ -200,8 +228,16 @@ class Decoder {
                     static_cast<std::int16_t>(std::uint16_t(buffer_[8] | (buffer_[9] << 8)))};
       count_ = 0;  // the bytes are authentic (CRC): a refused frame is dropped whole
       const FrameCheck c = check_fields(f, max_abs_);
-      if (c == FrameCheck::out_of_range) { ++stats_.out_of_range; last_ = c; return false; }
-      if (c != FrameCheck::ok) { ++stats_.bad_flags; last_ = c; return false; }
+      if (c == FrameCheck::out_of_range) {
+        ++stats_.out_of_range;
+        last_ = c;
+        return false;
+      }
+      if (c != FrameCheck::ok) {
+        ++stats_.bad_flags;
+        last_ = c;
+        return false;
+      }
       ++stats_.frames;
       out = f;
       return true;

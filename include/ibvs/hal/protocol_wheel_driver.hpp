@@ -16,10 +16,10 @@ namespace ibvs::hal {
 
 /// What the motor controller reports in a telemetry frame.
 template <class S> struct Telemetry {
-  std::uint8_t sequence = 0;     ///< sequence number of the last command it accepted
+  std::uint8_t sequence = 0;  ///< sequence number of the last command it accepted
   WheelSpeeds<S> measured = WheelSpeeds<S>::Zero();  ///< (ω_r, ω_l) from the encoders [rad/s]
-  bool stopped = false;          ///< a stop command holds the wheels
-  bool watchdog_tripped = false; ///< no valid command within the watchdog time: wheels stopped
+  bool stopped = false;                              ///< a stop command holds the wheels
+  bool watchdog_tripped = false;  ///< no valid command within the watchdog time: wheels stopped
 };
 
 /// Satisfies WheelDriver. Each send() or stop() writes one frame with the next sequence number.
@@ -29,8 +29,8 @@ template <class S, SerialPort Port> class ProtocolWheelDriver {
  public:
   using Scalar = S;
 
-  explicit ProtocolWheelDriver(Port& port,
-                               std::chrono::nanoseconds write_timeout = std::chrono::milliseconds(20))
+  explicit ProtocolWheelDriver(
+      Port& port, std::chrono::nanoseconds write_timeout = std::chrono::milliseconds(20))
       : port_(&port), write_timeout_(write_timeout) {}
 
   IoStatus send(const WheelSpeeds<S>& speeds) {
@@ -55,7 +55,8 @@ template <class S, SerialPort Port> class ProtocolWheelDriver {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     for (;;) {
       std::array<std::uint8_t, 64> chunk{};
-      const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - std::chrono::steady_clock::now());
+      const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(
+          deadline - std::chrono::steady_clock::now());
       const IoResult r = port_->read(chunk, left.count() > 0 ? left : std::chrono::nanoseconds(0));
       if (r.status != IoStatus::ok) return r.status;
       bool got = false;
@@ -63,7 +64,8 @@ template <class S, SerialPort Port> class ProtocolWheelDriver {
         protocol::Frame f;
         if (decoder_.push(chunk[i], f) && f.type == protocol::FrameType::telemetry) {
           out.sequence = f.sequence;
-          out.measured = WheelSpeeds<S>(protocol::from_counts<S>(f.right), protocol::from_counts<S>(f.left));
+          out.measured =
+              WheelSpeeds<S>(protocol::from_counts<S>(f.right), protocol::from_counts<S>(f.left));
           out.stopped = (f.flags & protocol::flag::stopped) != 0;
           out.watchdog_tripped = (f.flags & protocol::flag::watchdog_tripped) != 0;
           got = true;

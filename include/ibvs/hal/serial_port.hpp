@@ -19,8 +19,8 @@ namespace ibvs::hal {
 /// Either returns IoStatus::disconnected when the device or the far end went away.
 /// Implementations: linux::UartPort (termios), linux::FdPort (e.g. a pty master).
 template <class P>
-concept SerialPort = requires(P& port, std::span<const std::uint8_t> out, std::span<std::uint8_t> in,
-                              std::chrono::nanoseconds timeout) {
+concept SerialPort = requires(P& port, std::span<const std::uint8_t> out,
+                              std::span<std::uint8_t> in, std::chrono::nanoseconds timeout) {
   { port.write(out, timeout) } -> std::same_as<IoResult>;
   { port.read(in, timeout) } -> std::same_as<IoResult>;
 };

@@ -13,10 +13,12 @@ namespace ibvs::hal {
 /// status other than ok means the command may not have reached the wheels.
 /// Implementation: hal::ProtocolWheelDriver over any SerialPort.
 template <class D>
-concept WheelDriver = requires { typename D::Scalar; } &&
-                      requires(D& driver, const WheelSpeeds<typename D::Scalar>& speeds) {
-                        { driver.send(speeds) } -> std::same_as<IoStatus>;
-                        { driver.stop() } -> std::same_as<IoStatus>;
-                      };
+concept WheelDriver = requires {
+  typename D::Scalar;
+}
+&&requires(D& driver, const WheelSpeeds<typename D::Scalar>& speeds) {
+  { driver.send(speeds) } -> std::same_as<IoStatus>;
+  { driver.stop() } -> std::same_as<IoStatus>;
+};
 
 }  // namespace ibvs::hal

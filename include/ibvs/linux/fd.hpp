@@ -77,14 +77,16 @@ inline IoStatus status_from_io_errno(int e) {
 using Deadline = std::chrono::steady_clock::time_point;
 
 inline Deadline deadline_after(std::chrono::nanoseconds timeout) {
-  return std::chrono::steady_clock::now() + (timeout.count() > 0 ? timeout : std::chrono::nanoseconds(0));
+  return std::chrono::steady_clock::now() +
+         (timeout.count() > 0 ? timeout : std::chrono::nanoseconds(0));
 }
 
 /// Waits until `fd` has one of `events` or the deadline passes. Returns the revents (0 on
 /// timeout) or −1 with errno set. EINTR restarts with the time left.
 inline int wait_until(int fd, short events, Deadline deadline) {
   for (;;) {
-    const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - std::chrono::steady_clock::now());
+    const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(
+        deadline - std::chrono::steady_clock::now());
     const long long n = left.count() > 0 ? left.count() : 0;
     timespec ts{static_cast<time_t>(n / 1000000000LL), static_cast<long>(n % 1000000000LL)};
     pollfd p{fd, events, 0};

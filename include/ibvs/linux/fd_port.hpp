@@ -37,7 +37,10 @@ class FdPort {
     std::size_t done = 0;
     while (done < bytes.size()) {
       const ssize_t n = ::write(fd_.get(), bytes.data() + done, bytes.size() - done);
-      if (n > 0) { done += std::size_t(n); continue; }
+      if (n > 0) {
+        done += std::size_t(n);
+        continue;
+      }
       if (n < 0 && errno == EINTR) continue;
       if (n < 0 && errno != EAGAIN) return {status_from_io_errno(errno), done};
       const int ev = wait_until(fd_.get(), POLLOUT, deadline);

@@ -75,10 +75,12 @@ class UartPort {
     if (::fstat(fd.get(), &st) != 0) return IoStatus::io_error;
     if (!S_ISCHR(st.st_mode)) return IoStatus::not_a_device;
     termios t{};
-    if (::tcgetattr(fd.get(), &t) != 0) return errno == ENOTTY ? IoStatus::not_a_tty : status_from_io_errno(errno);
+    if (::tcgetattr(fd.get(), &t) != 0)
+      return errno == ENOTTY ? IoStatus::not_a_tty : status_from_io_errno(errno);
     // Advisory lock (honoured by other users of this class and by most serial tools), then
     // exclusive mode: further open()s fail with EBUSY (except for root).
-    if (::flock(fd.get(), LOCK_EX | LOCK_NB) != 0) return errno == EWOULDBLOCK ? IoStatus::busy : IoStatus::io_error;
+    if (::flock(fd.get(), LOCK_EX | LOCK_NB) != 0)
+      return errno == EWOULDBLOCK ? IoStatus::busy : IoStatus::io_error;
     ::ioctl(fd.get(), TIOCEXCL);
     make_raw_8n1(t, speed);
     if (::tcsetattr(fd.get(), TCSANOW, &t) != 0) return status_from_io_errno(errno);
@@ -111,7 +113,8 @@ class UartPort {
     const Deadline deadline = deadline_after(timeout);
     for (;;) {
       int queued = 0;
-      if (::ioctl(port_.native_handle(), TIOCOUTQ, &queued) != 0) return status_from_io_errno(errno);
+      if (::ioctl(port_.native_handle(), TIOCOUTQ, &queued) != 0)
+        return status_from_io_errno(errno);
       if (queued == 0) return IoStatus::ok;
       if (std::chrono::steady_clock::now() >= deadline) return IoStatus::timeout;
       ::usleep(500);

@@ -45,7 +45,8 @@ inline int xioctl(int fd, unsigned long request, void* arg) {
 
 /// The capabilities this driver needs: video capture, streaming I/O.
 inline IoStatus check_capabilities(const v4l2_capability& cap) {
-  const std::uint32_t caps = (cap.capabilities & V4L2_CAP_DEVICE_CAPS) ? cap.device_caps : cap.capabilities;
+  const std::uint32_t caps =
+      (cap.capabilities & V4L2_CAP_DEVICE_CAPS) ? cap.device_caps : cap.capabilities;
   if (!(caps & V4L2_CAP_VIDEO_CAPTURE)) return IoStatus::not_a_capture_device;
   if (!(caps & V4L2_CAP_STREAMING)) return IoStatus::no_streaming;
   return IoStatus::ok;
@@ -53,7 +54,8 @@ inline IoStatus check_capabilities(const v4l2_capability& cap) {
 
 /// Whether the format the driver answered to VIDIOC_S_FMT is what was asked: the same pixel
 /// format (GREY or YUYV) and exactly the asked size (the intrinsics were calibrated at a size).
-inline bool format_accepted(const v4l2_pix_format& got, std::uint32_t asked_format, int width, int height) {
+inline bool format_accepted(const v4l2_pix_format& got, std::uint32_t asked_format, int width,
+                            int height) {
   if (got.pixelformat != asked_format) return false;
   if (asked_format != V4L2_PIX_FMT_GREY && asked_format != V4L2_PIX_FMT_YUYV) return false;
   if (int(got.width) != width || int(got.height) != height) return false;
@@ -62,7 +64,8 @@ inline bool format_accepted(const v4l2_pix_format& got, std::uint32_t asked_form
 }
 
 /// Y (luma) of a YUYV (Y0 U Y1 V) image into a packed gray image of width×height.
-inline void yuyv_to_gray(const std::uint8_t* yuyv, std::ptrdiff_t stride, int width, int height, std::uint8_t* gray) {
+inline void yuyv_to_gray(const std::uint8_t* yuyv, std::ptrdiff_t stride, int width, int height,
+                         std::uint8_t* gray) {
   for (int y = 0; y < height; ++y) {
     const std::uint8_t* row = yuyv + y * stride;
     std::uint8_t* out = gray + std::ptrdiff_t(y) * width;
@@ -89,7 +92,8 @@ class V4l2Camera {
 
   IoStatus open(const char* path, const CaptureConfig& config = {}) {
     stop();
-    if (config.width <= 0 || config.height <= 0 || config.frames_per_second < 0) return IoStatus::invalid_argument;
+    if (config.width <= 0 || config.height <= 0 || config.frames_per_second < 0)
+      return IoStatus::invalid_argument;
     UniqueFd fd(::open(path, O_RDWR | O_NONBLOCK | O_CLOEXEC));
     if (!fd.valid()) return status_from_open_errno(errno);
     struct stat st {};
@@ -103,7 +107,8 @@ class V4l2Camera {
 
     // Format: GREY first (handed out without a copy), then YUYV (nearly every UVC webcam).
     bool negotiated = false;
-    for (const std::uint32_t pixel_format : {std::uint32_t(V4L2_PIX_FMT_GREY), std::uint32_t(V4L2_PIX_FMT_YUYV)}) {
+    for (const std::uint32_t pixel_format :
+         {std::uint32_t(V4L2_PIX_FMT_GREY), std::uint32_t(V4L2_PIX_FMT_YUYV)}) {
       v4l2_format fmt{};
       fmt.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
       fmt.fmt.pix.width = std::uint32_t(config.width);
@@ -128,7 +133,8 @@ class V4l2Camera {
     if (config.frames_per_second > 0) {  // best effort: many drivers fix the rate themselves
       v4l2_streamparm parm{};
       parm.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-      if (xioctl(fd.get(), VIDIOC_G_PARM, &parm) == 0 && (parm.parm.capture.capability & V4L2_CAP_TIMEPERFRAME)) {
+      if (xioctl(fd.get(), VIDIOC_G_PARM, &parm) == 0 &&
+          (parm.parm.capture.capability & V4L2_CAP_TIMEPERFRAME)) {
         parm.parm.capture.timeperframe.numerator = 1;
         parm.parm.capture.timeperframe.denominator = std::uint32_t(config.frames_per_second);
         xioctl(fd.get(), VIDIOC_S_PARM, &parm);
@@ -139,7 +145,8 @@ class V4l2Camera {
     req.count = std::uint32_t(std::clamp(config.buffer_count, 2, max_buffers));
     req.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
     req.memory = V4L2_MEMORY_MMAP;
-    if (xioctl(fd.get(), VIDIOC_REQBUFS, &req) != 0) return errno == EINVAL ? IoStatus::no_streaming : status_from_io_errno(errno);
+    if (xioctl(fd.get(), VIDIOC_REQBUFS, &req) != 0)
+      return errno == EINVAL ? IoStatus::no_streaming : status_from_io_errno(errno);
     if (req.count < 2) return IoStatus::no_streaming;
     fd_ = std::move(fd);  // from here on stop() undoes what is done
     const int count = std::min(int(req.count), max_buffers);
@@ -149,14 +156,17 @@ class V4l2Camera {
       buf.memory = V4L2_MEMORY_MMAP;
       buf.index = std::uint32_t(i);
       if (xioctl(fd_.get(), VIDIOC_QUERYBUF, &buf) != 0) return fail(status_from_io_errno(errno));
-      if (std::size_t(buf.length) < std::size_t(stride_) * std::size_t(height_)) return fail(IoStatus::format_not_supported);
-      void* p = ::mmap(nullptr, buf.length, PROT_READ | PROT_WRITE, MAP_SHARED, fd_.get(), buf.m.offset);
+      if (std::size_t(buf.length) < std::size_t(stride_) * std::size_t(height_))
+        return fail(IoStatus::format_not_supported);
+      void* p =
+          ::mmap(nullptr, buf.length, PROT_READ | PROT_WRITE, MAP_SHARED, fd_.get(), buf.m.offset);
       if (p == MAP_FAILED) return fail(IoStatus::io_error);
       buffers_[std::size_t(i)] = {static_cast<std::uint8_t*>(p), buf.length};
       buffer_count_ = i + 1;
       if (xioctl(fd_.get(), VIDIOC_QBUF, &buf) != 0) return fail(status_from_io_errno(errno));
     }
-    if (pixel_format_ == V4L2_PIX_FMT_YUYV) gray_.assign(std::size_t(width_) * std::size_t(height_), 0);
+    if (pixel_format_ == V4L2_PIX_FMT_YUYV)
+      gray_.assign(std::size_t(width_) * std::size_t(height_), 0);
     v4l2_buf_type type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
     if (xioctl(fd_.get(), VIDIOC_STREAMON, &type) != 0) return fail(status_from_io_errno(errno));
     streaming_ = true;
@@ -184,8 +194,10 @@ class V4l2Camera {
       buf.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
       buf.memory = V4L2_MEMORY_MMAP;
       if (xioctl(fd_.get(), VIDIOC_DQBUF, &buf) != 0) {
-        if (errno == EAGAIN && !(ev & POLLERR)) continue;  // woken without a frame: wait for the time left
-        if (errno == EAGAIN) return IoStatus::io_error;    // an error condition and no frame: do not spin
+        if (errno == EAGAIN && !(ev & POLLERR))
+          continue;  // woken without a frame: wait for the time left
+        if (errno == EAGAIN)
+          return IoStatus::io_error;         // an error condition and no frame: do not spin
         return status_from_io_errno(errno);  // ENODEV: unplugged → disconnected
       }
       if ((buf.flags & V4L2_BUF_FLAG_ERROR) || buf.index >= std::uint32_t(buffer_count_)) {
@@ -200,7 +212,8 @@ class V4l2Camera {
       } else {
         frame.image = vision::GrayImageView(pixels, width_, height_, std::ptrdiff_t(stride_));
       }
-      frame.timestamp = std::chrono::seconds(buf.timestamp.tv_sec) + std::chrono::microseconds(buf.timestamp.tv_usec);
+      frame.timestamp = std::chrono::seconds(buf.timestamp.tv_sec) +
+                        std::chrono::microseconds(buf.timestamp.tv_usec);
       frame.sequence = buf.sequence;
       return IoStatus::ok;
     }
@@ -213,7 +226,8 @@ class V4l2Camera {
         v4l2_buf_type type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
         xioctl(fd_.get(), VIDIOC_STREAMOFF, &type);
       }
-      for (int i = 0; i < buffer_count_; ++i) ::munmap(buffers_[std::size_t(i)].data, buffers_[std::size_t(i)].length);
+      for (int i = 0; i < buffer_count_; ++i)
+        ::munmap(buffers_[std::size_t(i)].data, buffers_[std::size_t(i)].length);
       v4l2_requestbuffers req{};
       req.count = 0;
       req.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;

@@ -27,10 +27,13 @@ concept FeatureExtractor = requires(E& extract, const hal::CameraFrame& frame, F
 
 /// A control law with IbvsLaw's per-image call.
 template <class L>
-concept ServoLaw = requires { typename L::Scalar; L::points; } &&
-                   requires(L& law, const Features<typename L::Scalar, L::points>& s) {
-                     { law.step(s) } -> std::same_as<Command<typename L::Scalar>>;
-                   };
+concept ServoLaw = requires {
+  typename L::Scalar;
+  L::points;
+}
+&&requires(L& law, const Features<typename L::Scalar, L::points>& s) {
+  { law.step(s) } -> std::same_as<Command<typename L::Scalar>>;
+};
 
 enum class StepOutcome : std::uint8_t {
   driving,         ///< wheel speeds from the law were sent
@@ -55,19 +58,20 @@ template <class S, int N> struct StepReport {
   StepOutcome outcome = StepOutcome::camera_stopped;
   hal::IoStatus camera = hal::IoStatus::ok;  ///< what next_frame() said
   hal::IoStatus link = hal::IoStatus::ok;    ///< what send() or stop() said
-  Status law_status = Status::ok;  ///< the law's status (ok unless it ran and refused)
-  Command<S> command{};            ///< what the law computed (zero unless driving)
+  Status law_status = Status::ok;            ///< the law's status (ok unless it ran and refused)
+  Command<S> command{};                      ///< what the law computed (zero unless driving)
   Features<S, N> features = Features<S, N>::Zero();  ///< valid unless camera_stopped / dots_lost
-  hal::CameraFrame frame{};                ///< the frame used (valid until the source's next call)
+  hal::CameraFrame frame{};  ///< the frame used (valid until the source's next call)
 };
 
 /// One period. Allocates nothing beyond what the four parts do.
 template <class Source, class Extract, class Law, class Driver>
-  requires hal::FrameSource<Source> && ServoLaw<Law> && hal::WheelDriver<Driver> &&
-           std::same_as<typename Law::Scalar, typename Driver::Scalar> &&
-           FeatureExtractor<Extract, typename Law::Scalar, Law::points>
-StepReport<typename Law::Scalar, Law::points> servo_step(Source& source, Extract& extract, Law& law, Driver& driver,
-                                                         std::chrono::nanoseconds camera_timeout) {
+requires hal::FrameSource<Source> && ServoLaw<Law> && hal::WheelDriver<Driver> &&
+    std::same_as<typename Law::Scalar, typename Driver::Scalar> &&
+    FeatureExtractor<Extract, typename Law::Scalar, Law::points>
+        StepReport<typename Law::Scalar, Law::points> servo_step(
+            Source& source, Extract& extract, Law& law, Driver& driver,
+            std::chrono::nanoseconds camera_timeout) {
   StepReport<typename Law::Scalar, Law::points> r;
   auto stop_because = [&](StepOutcome why) {
     if constexpr (requires { law.reset(); }) law.reset();  // the next good step starts from rest

@@ -22,10 +22,14 @@ template <class S, int N> class TrackedFeatures {
  public:
   /// `desired_pixels`: s* in pixels, for the order of the dots when they are first found.
   /// `reacquire_after`: frames with every dot lost after which the whole frame is searched anew.
-  TrackedFeatures(const Intrinsics<S>& camera, const Features<S, N>& desired_pixels, int max_width, int max_height,
-                  const vision::TrackerConfig<S>& config = {}, int reacquire_after = 3)
-      : camera_(camera), tracker_(config, max_width, max_height), reacquire_after_(reacquire_after) {
-    for (std::size_t i = 0; i < M; ++i) desired_[i] = desired_pixels.template segment<2>(2 * Eigen::Index(i));
+  TrackedFeatures(const Intrinsics<S>& camera, const Features<S, N>& desired_pixels, int max_width,
+                  int max_height, const vision::TrackerConfig<S>& config = {},
+                  int reacquire_after = 3)
+      : camera_(camera),
+        tracker_(config, max_width, max_height),
+        reacquire_after_(reacquire_after) {
+    for (std::size_t i = 0; i < M; ++i)
+      desired_[i] = desired_pixels.template segment<2>(2 * Eigen::Index(i));
   }
 
   /// True with `s` filled when all N dots were measured in `frame`. Allocates nothing.

@@ -24,8 +24,8 @@ struct ImageSize {
 template <class S, int N> struct Frame {
   Features<S, N> pixels = Features<S, N>::Zero();
   Depths<S, N> depths = Depths<S, N>::Zero();
-  int visible = 0;          ///< how many of the N points are in front of the camera and in the image
-  std::uint32_t lost = 0;   ///< bit i set: point i is behind the camera or out of the image
+  int visible = 0;         ///< how many of the N points are in front of the camera and in the image
+  std::uint32_t lost = 0;  ///< bit i set: point i is behind the camera or out of the image
 
   bool all_visible() const { return visible == N; }
 };
@@ -43,20 +43,24 @@ Vec3<S> world_to_camera(const Vec3<S>& P, const Pose2<S>& pose, const CameraMoun
 template <class S> struct CameraSensorOptions {
   Intrinsics<S> intrinsics{S(600), S(600), S(320), S(240)};  ///< the true K of eq 45
   ImageSize image{};
-  S pixel_noise = S(0);      ///< σ [pixel] of the Gaussian noise added to u and v
-  S min_depth = S(0.01);     ///< closer than this [m] counts as behind the camera
+  S pixel_noise = S(0);   ///< σ [pixel] of the Gaussian noise added to u and v
+  S min_depth = S(0.01);  ///< closer than this [m] counts as behind the camera
 };
 
 /// Deterministic: the noise comes from a std::mt19937 seeded once, so a seed fixes every frame.
 template <class S, int N> class CameraSensor {
   static_assert(N >= 1 && N <= 32, "the lost-point mask has 32 bits");
+
  public:
   CameraSensor(const CameraSensorOptions<S>& options, std::uint32_t seed)
-      : options_(options), rng_(seed), noise_(S(0), options.pixel_noise > S(0) ? options.pixel_noise : S(1)) {}
+      : options_(options),
+        rng_(seed),
+        noise_(S(0), options.pixel_noise > S(0) ? options.pixel_noise : S(1)) {}
 
   /// The frame the camera on `mount` takes from `pose`. No noise is drawn for lost points, so
   /// the sequence of draws depends only on what is seen.
-  Frame<S, N> capture(const Target<S, N>& target, const Pose2<S>& pose, const CameraMount<S>& mount) {
+  Frame<S, N> capture(const Target<S, N>& target, const Pose2<S>& pose,
+                      const CameraMount<S>& mount) {
     Frame<S, N> f = ideal(target, pose, mount);
     if (options_.pixel_noise > S(0))
       for (int i = 0; i < N; ++i)
@@ -68,7 +72,8 @@ template <class S, int N> class CameraSensor {
   }
 
   /// The noise-free frame (no random draw).
-  Frame<S, N> ideal(const Target<S, N>& target, const Pose2<S>& pose, const CameraMount<S>& mount) const {
+  Frame<S, N> ideal(const Target<S, N>& target, const Pose2<S>& pose,
+                    const CameraMount<S>& mount) const {
     Frame<S, N> f;
     for (int i = 0; i < N; ++i) {
       const Vec3<S> p = world_to_camera<S>(target.point(i), pose, mount);
@@ -81,8 +86,10 @@ template <class S, int N> class CameraSensor {
         seen = uv.x() >= S(0) && uv.x() <= S(options_.image.width) && uv.y() >= S(0) &&
                uv.y() <= S(options_.image.height);
       }
-      if (seen) ++f.visible;
-      else f.lost |= 1u << i;
+      if (seen)
+        ++f.visible;
+      else
+        f.lost |= 1u << i;
     }
     return f;
   }

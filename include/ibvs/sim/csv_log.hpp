@@ -30,23 +30,25 @@ template <int N> std::string csv_header() {
 template <class S, int N> bool write_csv(std::FILE* out, const std::vector<StepRecord<S, N>>& log) {
   if (std::fprintf(out, "%s\n", csv_header<N>().c_str()) < 0) return false;
   for (const auto& r : log) {
-    std::fprintf(out, "%ld,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g", r.step, double(r.t),
-                 double(r.pose.x), double(r.pose.y), double(r.pose.theta), double(r.v), double(r.omega),
-                 double(r.wheels(0)), double(r.wheels(1)), double(r.command(0)), double(r.command(1)),
-                 double(r.applied(0)), double(r.applied(1)));
+    std::fprintf(out, "%ld,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g", r.step,
+                 double(r.t), double(r.pose.x), double(r.pose.y), double(r.pose.theta), double(r.v),
+                 double(r.omega), double(r.wheels(0)), double(r.wheels(1)), double(r.command(0)),
+                 double(r.command(1)), double(r.applied(0)), double(r.applied(1)));
     for (int i = 0; i < 2 * N; ++i) std::fprintf(out, ",%.9g", double(r.pixels(i)));
     for (int i = 0; i < 2 * N; ++i) std::fprintf(out, ",%.9g", double(r.s(i)));
     for (int i = 0; i < 2 * N; ++i) std::fprintf(out, ",%.9g", double(r.e(i)));
-    if (std::fprintf(out, ",%.9g,%.9g,%.9g,%d,%d,%s,%s,%s\n", double(r.error_norm), double(r.V),
-                     double(r.V_rate), r.visible, r.limited ? 1 : 0, to_string(r.outcome),
-                     r.outcome == StepOutcome::target_lost ? "target_lost" : to_string(r.law_status),
-                     to_string(r.monitor)) < 0)
+    if (std::fprintf(
+            out, ",%.9g,%.9g,%.9g,%d,%d,%s,%s,%s\n", double(r.error_norm), double(r.V),
+            double(r.V_rate), r.visible, r.limited ? 1 : 0, to_string(r.outcome),
+            r.outcome == StepOutcome::target_lost ? "target_lost" : to_string(r.law_status),
+            to_string(r.monitor)) < 0)
       return false;
   }
   return std::fflush(out) == 0;
 }
 
-template <class S, int N> bool write_csv(const std::string& path, const std::vector<StepRecord<S, N>>& log) {
+template <class S, int N>
+bool write_csv(const std::string& path, const std::vector<StepRecord<S, N>>& log) {
   std::FILE* f = std::fopen(path.c_str(), "w");
   if (!f) return false;
   const bool ok = write_csv<S, N>(f, log);

@@ -38,9 +38,9 @@ template <class S, int N> S feature_spread(const Features<S, N>& s) {
 /// image whose size scales as 1/Z, so Z ≈ mean(Z*)·spread(s*)/spread(s). Exact for a
 /// fronto-parallel target; for a slanted view it is the depth of the target's centre to first
 /// order. Returns a non-positive depth (which the law rejects) when the spread is zero.
-template <class S, int N>
-Depths<S, N> apparent_size_depths(const Features<S, N>& s, const Features<S, N>& s_star,
-                                  const Depths<S, N>& Z_star) {
+template <class S, int N> Depths<S, N> apparent_size_depths(const Features<S, N>& s,
+                                                            const Features<S, N>& s_star,
+                                                            const Depths<S, N>& Z_star) {
   const S spread = feature_spread<S, N>(s);
   const S z = spread > S(0) ? Z_star.mean() * feature_spread<S, N>(s_star) / spread : S(0);
   return Depths<S, N>::Constant(z);

@@ -1,6 +1,7 @@
 // Rendering circular dots on a plane into 8-bit gray frames, with the ground truth the detector is
 // measured against. Plain geometry in, so it depends on nothing but the camera model:
-//   - intrinsics K (eq 45: u = u0 + px·X/Z, v = v0 + py·Y/Z; pixel (x, y) has its centre at (x, y)),
+//   - intrinsics K (eq 45: u = u0 + px·X/Z, v = v0 + py·Y/Z; pixel (x, y) has its centre at (x,
+//   y)),
 //   - the camera pose in the target frame: X_target = R·X_camera + t (R's columns are the camera's
 //     x right, y down, z forward axes; t is the optical centre),
 //   - the discs: centres on one plane, the plane normal, radii.
@@ -56,23 +57,23 @@ template <class S> struct CameraPose {
 };
 
 template <class S> struct DotRenderOptions {
-  S background = S(200);        ///< gray level of the target plane and beyond it
-  S dot = S(40);                ///< gray level of the discs
-  int supersampling = 8;        ///< n: n×n rays per pixel (1-16); 4 leaves ~0.015 px of centroid error
-  S gradient_u = S(0);          ///< illumination gain change per pixel along u (0.001 = 0.1 %/px)
-  S gradient_v = S(0);          ///< ... along v; the gain is 1 at the image centre
-  S blur_sigma = S(0);          ///< Gaussian blur σ [pixel], 0 for none
-  S noise_sigma = S(0);         ///< Gaussian noise σ [gray level], 0 for none
+  S background = S(200);  ///< gray level of the target plane and beyond it
+  S dot = S(40);          ///< gray level of the discs
+  int supersampling = 8;  ///< n: n×n rays per pixel (1-16); 4 leaves ~0.015 px of centroid error
+  S gradient_u = S(0);    ///< illumination gain change per pixel along u (0.001 = 0.1 %/px)
+  S gradient_v = S(0);    ///< ... along v; the gain is 1 at the image centre
+  S blur_sigma = S(0);    ///< Gaussian blur σ [pixel], 0 for none
+  S noise_sigma = S(0);   ///< Gaussian noise σ [gray level], 0 for none
 };
 
 /// Ground truth of one disc (see the header comment for which one the law should get).
 template <class S> struct DotTruth {
   Vec2<S> projected_centre = Vec2<S>::Zero();  ///< image of the disc's 3D centre [pixel]
   Vec2<S> image_centroid = Vec2<S>::Zero();    ///< centre of the disc's image ellipse [pixel]
-  S semi_major = S(0);                          ///< the ellipse's semi-axes [pixel]
+  S semi_major = S(0);                         ///< the ellipse's semi-axes [pixel]
   S semi_minor = S(0);
-  bool in_front = false;       ///< every point of the disc is in front of the camera
-  bool inside_image = false;   ///< the whole ellipse lies inside the frame
+  bool in_front = false;      ///< every point of the disc is in front of the camera
+  bool inside_image = false;  ///< the whole ellipse lies inside the frame
 };
 
 enum class RenderStatus : std::uint8_t { ok, invalid_image, invalid_intrinsics, invalid_pose };
@@ -100,12 +101,14 @@ template <class S> class DotRenderer {
 
   /// Draws the frame into `image`; writes the truth of disc i into truth[i] when truth is large
   /// enough (it may be empty).
-  RenderStatus render(const vision::MutableGrayImageView& image, const Intrinsics<S>& K, const CameraPose<S>& pose,
-                      const Vec3<S>& plane_normal, std::span<const Disc<S>> discs, std::span<DotTruth<S>> truth,
+  RenderStatus render(const vision::MutableGrayImageView& image, const Intrinsics<S>& K,
+                      const CameraPose<S>& pose, const Vec3<S>& plane_normal,
+                      std::span<const Disc<S>> discs, std::span<DotTruth<S>> truth,
                       std::span<const ImageBlob<S>> distractors = {}) {
     if (!image.valid()) return RenderStatus::invalid_image;
     const double px = double(K.px), py = double(K.py), u0 = double(K.u0), v0 = double(K.v0);
-    if (!(px > 0) || !(py > 0) || !std::isfinite(px) || !std::isfinite(py) || !std::isfinite(u0) || !std::isfinite(v0))
+    if (!(px > 0) || !(py > 0) || !std::isfinite(px) || !std::isfinite(py) || !std::isfinite(u0) ||
+        !std::isfinite(v0))
       return RenderStatus::invalid_intrinsics;
     const Eigen::Matrix3d R = pose.rotation.template cast<double>();
     const Eigen::Vector3d t = pose.translation.template cast<double>();
@@ -120,10 +123,12 @@ template <class S> class DotRenderer {
     stride_of_buffer_ = static_cast<std::size_t>(W);
     if (buffer_.size() < size) buffer_.resize(size);
     if (scratch_.size() < size) scratch_.resize(size);
-    std::fill(buffer_.begin(), buffer_.begin() + static_cast<std::ptrdiff_t>(size), double(options_.background));
+    std::fill(buffer_.begin(), buffer_.begin() + static_cast<std::ptrdiff_t>(size),
+              double(options_.background));
 
     // An orthonormal basis (e1, e2) of the plane.
-    const Eigen::Vector3d helper = std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    const Eigen::Vector3d helper =
+        std::abs(n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
     const Eigen::Vector3d e1 = n.cross(helper).normalized(), e2 = n.cross(e1);
     Eigen::Matrix3d Km;
     Km << px, 0, u0, 0, py, v0, 0, 0, 1;
@@ -139,13 +144,15 @@ template <class S> class DotRenderer {
       bool in_front = r > 0 && std::isfinite(r) && c.allFinite();
       for (int k = 0; k < 128 && in_front; ++k) {
         const double phi = 2.0 * M_PI * k / 128.0;
-        const Eigen::Vector3d Xc = R.transpose() * (c + r * (std::cos(phi) * e1 + std::sin(phi) * e2) - t);
+        const Eigen::Vector3d Xc =
+            R.transpose() * (c + r * (std::cos(phi) * e1 + std::sin(phi) * e2) - t);
         if (!(Xc.z() > 1e-9)) {
           in_front = false;
           break;
         }
         const double u = u0 + px * Xc.x() / Xc.z(), v = v0 + py * Xc.y() / Xc.z();
-        umin = std::min(umin, u), umax = std::max(umax, u), vmin = std::min(vmin, v), vmax = std::max(vmax, v);
+        umin = std::min(umin, u), umax = std::max(umax, u), vmin = std::min(vmin, v),
+        vmax = std::max(vmax, v);
       }
       tr.in_front = in_front;
       vision::Rect box{0, 0, W, H};
@@ -154,8 +161,10 @@ template <class S> class DotRenderer {
         if (umax + margin < 0 || vmax + margin < 0 || umin - margin > W || vmin - margin > H) {
           box = {0, 0, 0, 0};
         } else {
-          const int x0 = int(std::floor(std::max(umin - margin, -1.0))), y0 = int(std::floor(std::max(vmin - margin, -1.0)));
-          const int x1 = int(std::ceil(std::min(umax + margin, double(W)))), y1 = int(std::ceil(std::min(vmax + margin, double(H))));
+          const int x0 = int(std::floor(std::max(umin - margin, -1.0))),
+                    y0 = int(std::floor(std::max(vmin - margin, -1.0)));
+          const int x1 = int(std::ceil(std::min(umax + margin, double(W)))),
+                    y1 = int(std::ceil(std::min(vmax + margin, double(H))));
           box = vision::Rect{x0, y0, x1 - x0 + 1, y1 - y0 + 1}.clipped_to({0, 0, W, H});
         }
         fill_truth(Km, R, t, c, e1, e2, r, W, H, tr);
@@ -171,9 +180,10 @@ template <class S> class DotRenderer {
   }
 
  private:
-  static void fill_truth(const Eigen::Matrix3d& Km, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
-                         const Eigen::Vector3d& c, const Eigen::Vector3d& e1, const Eigen::Vector3d& e2, double r,
-                         int W, int H, DotTruth<S>& tr) {
+  static void fill_truth(const Eigen::Matrix3d& Km, const Eigen::Matrix3d& R,
+                         const Eigen::Vector3d& t, const Eigen::Vector3d& c,
+                         const Eigen::Vector3d& e1, const Eigen::Vector3d& e2, double r, int W,
+                         int H, DotTruth<S>& tr) {
     // Homography from plane coordinates (a, b, 1) about the disc centre to pixels.
     Eigen::Matrix3d Hm;
     Hm.col(0) = Km * (R.transpose() * e1);
@@ -195,12 +205,13 @@ template <class S> class DotRenderer {
     // Extent of the ellipse along u and v: half-width sqrt((A/k)⁻¹)(0,0).
     const Eigen::Matrix2d Ai = (A / k).inverse();
     const double hu = std::sqrt(Ai(0, 0)), hv = std::sqrt(Ai(1, 1));
-    tr.inside_image = centre.x() - hu >= -0.5 && centre.x() + hu <= W - 0.5 && centre.y() - hv >= -0.5 &&
-                      centre.y() + hv <= H - 0.5;
+    tr.inside_image = centre.x() - hu >= -0.5 && centre.x() + hu <= W - 0.5 &&
+                      centre.y() - hv >= -0.5 && centre.y() + hv <= H - 0.5;
   }
 
-  void draw_disc(const vision::Rect& box, const Eigen::Matrix3d& R, const Eigen::Vector3d& t, const Eigen::Vector3d& n,
-                 const Eigen::Vector3d& c, double r, double px, double py, double u0, double v0, int ss) {
+  void draw_disc(const vision::Rect& box, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
+                 const Eigen::Vector3d& n, const Eigen::Vector3d& c, double r, double px, double py,
+                 double u0, double v0, int ss) {
     const double num = n.dot(c - t);  // λ = n·(c − t) / n·d
     const Eigen::Vector3d tc = t - c;
     const double r2 = r * r, inv = 1.0 / (ss * ss), level = double(options_.dot);
@@ -236,7 +247,9 @@ template <class S> class DotRenderer {
           for (int k = 0; k < 4 && all; ++k) {
             double px_, py_, pz_;
             all = hit(x + ((k & 1) ? 0.5 : -0.5), y + ((k & 2) ? 0.5 : -0.5), px_, py_, pz_);
-            if (all) reach = std::max(reach, std::sqrt((px_ - cx) * (px_ - cx) + (py_ - cy) * (py_ - cy) + (pz_ - cz) * (pz_ - cz)));
+            if (all)
+              reach = std::max(reach, std::sqrt((px_ - cx) * (px_ - cx) + (py_ - cy) * (py_ - cy) +
+                                                (pz_ - cz) * (pz_ - cz)));
           }
           if (all) {
             const double dist = std::sqrt(cx * cx + cy * cy + cz * cz);
@@ -267,10 +280,13 @@ template <class S> class DotRenderer {
   }
 
   void draw_image_blob(const ImageBlob<S>& b, int W, int H, int ss) {
-    const double cu = double(b.centre.x()), cv = double(b.centre.y()), r = double(b.radius), level = double(b.level);
-    if (!(r > 0) || !(r < 1e6) || !(std::abs(cu) < 1e6) || !(std::abs(cv) < 1e6)) return;  // also keeps int casts defined
-    const vision::Rect box = vision::Rect{int(std::floor(cu - r - 1)), int(std::floor(cv - r - 1)), int(2 * r + 4),
-                                          int(2 * r + 4)}.clipped_to({0, 0, W, H});
+    const double cu = double(b.centre.x()), cv = double(b.centre.y()), r = double(b.radius),
+                 level = double(b.level);
+    if (!(r > 0) || !(r < 1e6) || !(std::abs(cu) < 1e6) || !(std::abs(cv) < 1e6))
+      return;  // also keeps int casts defined
+    const vision::Rect box = vision::Rect{int(std::floor(cu - r - 1)), int(std::floor(cv - r - 1)),
+                                          int(2 * r + 4), int(2 * r + 4)}
+                                 .clipped_to({0, 0, W, H});
     const double inv = 1.0 / (ss * ss);
     for (int y = box.y; y < box.bottom(); ++y) {
       double* row = buffer_.data() + static_cast<std::size_t>(y) * stride_of_buffer_;
@@ -293,7 +309,8 @@ template <class S> class DotRenderer {
     if (gu != 0.0 || gv != 0.0)
       for (int y = 0; y < H; ++y)
         for (int x = 0; x < W; ++x)
-          buffer_[idx(x, y)] *= std::max(0.0, 1.0 + gu * (x - 0.5 * (W - 1)) + gv * (y - 0.5 * (H - 1)));
+          buffer_[idx(x, y)] *=
+              std::max(0.0, 1.0 + gu * (x - 0.5 * (W - 1)) + gv * (y - 0.5 * (H - 1)));
     if (options_.blur_sigma > S(0)) blur(W, H, double(options_.blur_sigma));
     const double sigma = double(options_.noise_sigma);
     for (int y = 0; y < H; ++y) {
@@ -310,18 +327,21 @@ template <class S> class DotRenderer {
     const int radius = std::min(32, int(std::ceil(3 * sigma)));
     double kernel[65];
     double sum = 0;
-    for (int k = -radius; k <= radius; ++k) sum += kernel[k + radius] = std::exp(-0.5 * k * k / (sigma * sigma));
+    for (int k = -radius; k <= radius; ++k)
+      sum += kernel[k + radius] = std::exp(-0.5 * k * k / (sigma * sigma));
     for (int k = 0; k <= 2 * radius; ++k) kernel[k] /= sum;
     for (int y = 0; y < H; ++y)
       for (int x = 0; x < W; ++x) {
         double acc = 0;
-        for (int k = -radius; k <= radius; ++k) acc += kernel[k + radius] * buffer_[idx(std::clamp(x + k, 0, W - 1), y)];
+        for (int k = -radius; k <= radius; ++k)
+          acc += kernel[k + radius] * buffer_[idx(std::clamp(x + k, 0, W - 1), y)];
         scratch_[idx(x, y)] = acc;
       }
     for (int y = 0; y < H; ++y)
       for (int x = 0; x < W; ++x) {
         double acc = 0;
-        for (int k = -radius; k <= radius; ++k) acc += kernel[k + radius] * scratch_[idx(x, std::clamp(y + k, 0, H - 1))];
+        for (int k = -radius; k <= radius; ++k)
+          acc += kernel[k + radius] * scratch_[idx(x, std::clamp(y + k, 0, H - 1))];
         buffer_[idx(x, y)] = acc;
       }
   }
@@ -339,7 +359,9 @@ template <class S> class DotRenderer {
     return m * std::cos(2.0 * M_PI * u2);
   }
 
-  std::size_t idx(int x, int y) const { return static_cast<std::size_t>(y) * stride_of_buffer_ + x; }
+  std::size_t idx(int x, int y) const {
+    return static_cast<std::size_t>(y) * stride_of_buffer_ + x;
+  }
 
   DotRenderOptions<S> options_;
   std::mt19937 rng_;

@@ -15,20 +15,20 @@
 namespace ibvs::sim {
 
 struct DotSceneParams {
-  double radius_px = 8;   ///< image radius of the disc in a fronto-parallel view [pixel]
-  double tilt = 0;        ///< angle between the optical axis and the plane's normal [rad]
-  double azimuth = 0;     ///< direction of the tilt about the normal [rad]
-  double roll = 0;        ///< rotation of the camera about its optical axis [rad]
-  double du = 0;          ///< principal point offset from the image centre [pixel]
+  double radius_px = 8;  ///< image radius of the disc in a fronto-parallel view [pixel]
+  double tilt = 0;       ///< angle between the optical axis and the plane's normal [rad]
+  double azimuth = 0;    ///< direction of the tilt about the normal [rad]
+  double roll = 0;       ///< rotation of the camera about its optical axis [rad]
+  double du = 0;         ///< principal point offset from the image centre [pixel]
   double dv = 0;
-  double look_x = 0;      ///< small turn of the camera about its x axis, off the dot [rad]
-  double look_y = 0;      ///< the same about its y axis [rad]
+  double look_x = 0;        ///< small turn of the camera about its x axis, off the dot [rad]
+  double look_y = 0;        ///< the same about its y axis [rad]
   double background = 200;  ///< gray levels
   double dot = 100;
-  double noise_sigma = 0;   ///< rendering options (DotRenderOptions)
+  double noise_sigma = 0;  ///< rendering options (DotRenderOptions)
   double blur_sigma = 0;
-  double gradient = 0;      ///< illumination gradient along u; half of it, negated, along v
-  std::uint32_t seed = 1;   ///< the renderer's noise
+  double gradient = 0;     ///< illumination gradient along u; half of it, negated, along v
+  std::uint32_t seed = 1;  ///< the renderer's noise
 };
 
 struct DotScene {
@@ -43,18 +43,19 @@ inline DotScene render_dot_scene(const DotSceneParams& p) {
   const double Z = f * R / p.radius_px;
   const int size = int(2 * std::ceil(p.radius_px * 1.6)) + 24;
   const Intrinsics<double> K{f, f, size / 2.0 + p.du, size / 2.0 + p.dv};
-  const Eigen::Vector3d P = Z * Eigen::Vector3d(std::sin(p.tilt) * std::cos(p.azimuth),
-                                                std::sin(p.tilt) * std::sin(p.azimuth),
-                                                std::cos(p.tilt));
+  const Eigen::Vector3d P =
+      Z * Eigen::Vector3d(std::sin(p.tilt) * std::cos(p.azimuth),
+                          std::sin(p.tilt) * std::sin(p.azimuth), std::cos(p.tilt));
   const Eigen::Vector3d z = (-P).normalized();  // the optical axis, towards the dot
   const bool x_is_off_axis = Eigen::Vector3d::UnitX().cross(z).norm() > 0.1;
-  const Eigen::Vector3d helper = x_is_off_axis ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d helper =
+      x_is_off_axis ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
   const Eigen::Vector3d x = Eigen::AngleAxisd(p.roll, z) * z.cross(helper).normalized();
   Eigen::Matrix3d Rm;
   Rm << x, z.cross(x), z;
-  const Eigen::Matrix3d look = (Eigen::AngleAxisd(p.look_x, Rm.col(0)) *
-                                Eigen::AngleAxisd(p.look_y, Rm.col(1)))
-                                   .toRotationMatrix();
+  const Eigen::Matrix3d look =
+      (Eigen::AngleAxisd(p.look_x, Rm.col(0)) * Eigen::AngleAxisd(p.look_y, Rm.col(1)))
+          .toRotationMatrix();
   DotRenderOptions<double> o;
   o.background = p.background;
   o.dot = p.dot;

@@ -24,13 +24,13 @@ template <class S> PoseError<S> pose_error(const Pose2<S>& pose, const Pose2<S>&
 }
 
 template <class S> struct RunSummary {
-  bool configured = true;        ///< the simulation could be set up (see the log's first status)
+  bool configured = true;  ///< the simulation could be set up (see the log's first status)
   Convergence final_monitor = Convergence::converging;
-  bool converged = false;        ///< the monitor's last word was `converged`
-  bool target_lost = false;      ///< some image missed a point
-  S time_lost = std::numeric_limits<S>::quiet_NaN();          ///< first such image [s]
-  S initial_error = std::numeric_limits<S>::quiet_NaN();      ///< ‖e‖ of the first image
-  S final_error = std::numeric_limits<S>::quiet_NaN();        ///< ‖e‖ of the last image with features
+  bool converged = false;                             ///< the monitor's last word was `converged`
+  bool target_lost = false;                           ///< some image missed a point
+  S time_lost = std::numeric_limits<S>::quiet_NaN();  ///< first such image [s]
+  S initial_error = std::numeric_limits<S>::quiet_NaN();  ///< ‖e‖ of the first image
+  S final_error = std::numeric_limits<S>::quiet_NaN();  ///< ‖e‖ of the last image with features
   S min_error = std::numeric_limits<S>::quiet_NaN();
   S time_to_1_percent = std::numeric_limits<S>::quiet_NaN();  ///< first t with ‖e‖ ≤ 0.01·‖e(0)‖
   PoseError<S> final_pose_error{};                            ///< at the end of the run
@@ -46,9 +46,9 @@ template <class S, int N> struct RunResult {
   Features<S, N> desired_pixels;
 };
 
-template <class S, int N>
-RunSummary<S> summarize(const std::vector<StepRecord<S, N>>& log, const Pose2<S>& final_pose,
-                        const Pose2<S>& goal) {
+template <class S, int N> RunSummary<S> summarize(const std::vector<StepRecord<S, N>>& log,
+                                                  const Pose2<S>& final_pose,
+                                                  const Pose2<S>& goal) {
   RunSummary<S> sum;
   for (const auto& r : log) {
     if (r.outcome == StepOutcome::target_lost && !sum.target_lost) {

@@ -32,7 +32,8 @@ namespace ibvs::sim {
 
 /// The camera's pose in the world frame for a robot pose (x, y, θ): X_w = R·X_c + t with
 /// R = R_z(θ)·R_c^d and t = (x, y, 0) + R_z(θ)·t_c^d; the inverse of world_to_camera().
-template <class S> CameraPose<S> camera_pose_in_world(const Pose2<S>& pose, const CameraMount<S>& mount) {
+template <class S>
+CameraPose<S> camera_pose_in_world(const Pose2<S>& pose, const CameraMount<S>& mount) {
   const S c = std::cos(pose.theta), s = std::sin(pose.theta);
   Mat3<S> Rz;
   Rz << c, -s, S(0), s, c, S(0), S(0), S(0), S(1);
@@ -58,15 +59,22 @@ struct SimulatedCameraOptions {
 /// simulated time, increasing) and returns the robot's Pose2<double> then; it may move the world
 /// up to t. Allocates the frame buffers at construction only.
 template <int N, class PoseAt>
-  requires std::invocable<PoseAt&, std::chrono::nanoseconds>
+requires std::invocable<PoseAt&, std::chrono::nanoseconds>
 class SimulatedCamera {
  public:
   using ns = std::chrono::nanoseconds;
 
-  SimulatedCamera(const Intrinsics<double>& K, const CameraMount<double>& mount, const DiscTarget<N>& target,
-                  const SimulatedCameraOptions& options, PoseAt pose_at)
-      : K_(K), mount_(mount), target_(target), options_(options), pose_at_(std::move(pose_at)),
-        image_(options.width, options.height), renderer_(options.render, options.seed), drops_(options.seed ^ 0x9e3779b9u) {}
+  SimulatedCamera(const Intrinsics<double>& K, const CameraMount<double>& mount,
+                  const DiscTarget<N>& target, const SimulatedCameraOptions& options,
+                  PoseAt pose_at)
+      : K_(K),
+        mount_(mount),
+        target_(target),
+        options_(options),
+        pose_at_(std::move(pose_at)),
+        image_(options.width, options.height),
+        renderer_(options.render, options.seed),
+        drops_(options.seed ^ 0x9e3779b9u) {}
 
   /// The next frame that is not dropped, if it comes within `timeout` of the last one.
   hal::IoStatus next_frame(ns timeout, hal::CameraFrame& frame) {
@@ -74,7 +82,8 @@ class SimulatedCamera {
     for (;;) {
       ++index_;
       waited += options_.period;
-      const bool dropped = options_.drop_probability > 0 && uniform_(drops_) < options_.drop_probability;
+      const bool dropped =
+          options_.drop_probability > 0 && uniform_(drops_) < options_.drop_probability;
       if (!dropped) break;
       ++dropped_;
       if (waited > timeout) {
@@ -87,8 +96,9 @@ class SimulatedCamera {
     std::array<Disc<double>, M> discs = target_.discs;
     for (std::size_t i = 0; i < M; ++i)
       if (hidden_[i] && t >= hide_from_[i]) discs[i].radius = 0;  // not drawn
-    const RenderStatus r = renderer_.render(image_.mutable_view(), K_, camera_pose_in_world(pose, mount_),
-                                            target_.normal, discs, truth_);
+    const RenderStatus r =
+        renderer_.render(image_.mutable_view(), K_, camera_pose_in_world(pose, mount_),
+                         target_.normal, discs, truth_);
     if (r != RenderStatus::ok) return hal::IoStatus::invalid_argument;
     frame = {image_.view(), t, std::uint32_t(index_)};
     last_pose_ = pose;

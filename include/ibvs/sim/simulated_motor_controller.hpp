@@ -24,10 +24,12 @@ namespace ibvs::sim {
 
 template <class S> struct MotorControllerConfig {
   DiffDrive<S> robot{S(0.03), S(0.2)};  ///< true wheel radius and separation [m]
-  S wheel_time_constant = S(0.05);      ///< τ of the PD-regulated wheels' first-order lag [s]; 0: none
-  std::chrono::nanoseconds watchdog = std::chrono::milliseconds(200);  ///< stop after this long without a valid frame
-  std::int16_t max_abs_speed = hal::protocol::max_raw_speed;  ///< the motors' limit [mrad/s]; faster commands are refused
-  std::chrono::nanoseconds telemetry_period{0};           ///< 0: no telemetry
+  S wheel_time_constant = S(0.05);  ///< τ of the PD-regulated wheels' first-order lag [s]; 0: none
+  std::chrono::nanoseconds watchdog =
+      std::chrono::milliseconds(200);  ///< stop after this long without a valid frame
+  std::int16_t max_abs_speed =
+      hal::protocol::max_raw_speed;  ///< the motors' limit [mrad/s]; faster commands are refused
+  std::chrono::nanoseconds telemetry_period{0};                         ///< 0: no telemetry
   std::chrono::nanoseconds max_substep = std::chrono::milliseconds(1);  ///< odometry step
 };
 
@@ -38,11 +40,16 @@ template <class S, hal::SerialPort Port> class SimulatedMotorController {
   using ns = std::chrono::nanoseconds;
 
   /// Starts at rest at `pose`, at simulated time `start`; the watchdog counts from `start`.
-  SimulatedMotorController(Port& port, const Config& config, const Pose2<S>& pose = {}, ns start = ns(0))
-      : port_(&port), config_(config), decoder_(config.max_abs_speed), pose_(pose),
+  SimulatedMotorController(Port& port, const Config& config, const Pose2<S>& pose = {},
+                           ns start = ns(0))
+      : port_(&port),
+        config_(config),
+        decoder_(config.max_abs_speed),
+        pose_(pose),
         motors_({config.wheel_time_constant, hal::protocol::from_counts<S>(config.max_abs_speed)}),
         time_(start),
-        last_valid_(start), last_telemetry_(start) {}
+        last_valid_(start),
+        last_telemetry_(start) {}
 
   /// advance(now), then receive(now, wait), then telemetry when due. Returns the link's state.
   hal::IoStatus step(ns now, ns wait = ns(0)) {
@@ -108,7 +115,8 @@ template <class S, hal::SerialPort Port> class SimulatedMotorController {
     if (stopped_) flags |= hal::protocol::flag::stopped;
     if (watchdog_tripped_) flags |= hal::protocol::flag::watchdog_tripped;
     hal::protocol::FrameBytes bytes{};
-    hal::protocol::encode({hal::protocol::FrameType::telemetry, last_sequence_, flags, r, l}, bytes);
+    hal::protocol::encode({hal::protocol::FrameType::telemetry, last_sequence_, flags, r, l},
+                          bytes);
     const hal::IoResult w = port_->write(std::span<const std::uint8_t>(bytes), ns(0));
     return w.status == hal::IoStatus::timeout ? hal::IoStatus::ok : w.status;
   }
@@ -136,7 +144,8 @@ template <class S, hal::SerialPort Port> class SimulatedMotorController {
     last_valid_ = std::max(now, time_);
     watchdog_tripped_ = false;
     stopped_ = (f.flags & hal::protocol::flag::stop) != 0;
-    target_ = WheelSpeeds<S>(hal::protocol::from_counts<S>(f.right), hal::protocol::from_counts<S>(f.left));
+    target_ = WheelSpeeds<S>(hal::protocol::from_counts<S>(f.right),
+                             hal::protocol::from_counts<S>(f.left));
   }
 
   /// Holds the target for `span` in substeps: the wheels follow it with their first-order lag
@@ -154,7 +163,8 @@ template <class S, hal::SerialPort Port> class SimulatedMotorController {
   }
 
   hal::IoStatus send_telemetry_if_due(ns now) {
-    if (config_.telemetry_period <= ns(0) || now - last_telemetry_ < config_.telemetry_period) return hal::IoStatus::ok;
+    if (config_.telemetry_period <= ns(0) || now - last_telemetry_ < config_.telemetry_period)
+      return hal::IoStatus::ok;
     return send_telemetry(now);
   }
 

@@ -34,18 +34,18 @@ template <class S, int N> struct SimulationConfig {
   RobotModel<S> truth{};    ///< the world: moves the robot, takes the images
   RobotModel<S> assumed{};  ///< the law's model: normalizes pixels (eq 47), builds Ĵ and V̂
   ImageSize image{};
-  S pixel_noise = S(0);          ///< σ [pixel]
-  std::uint32_t seed = 1;        ///< seeds the only random generator of a run
-  S frame_rate = S(30);          ///< images (and control steps) per second [Hz]
-  int substeps = 10;             ///< physics steps per frame (pose and motors)
-  int delay_frames = 1;          ///< frames between an image and the wheels receiving its command (0..7)
+  S pixel_noise = S(0);    ///< σ [pixel]
+  std::uint32_t seed = 1;  ///< seeds the only random generator of a run
+  S frame_rate = S(30);    ///< images (and control steps) per second [Hz]
+  int substeps = 10;       ///< physics steps per frame (pose and motors)
+  int delay_frames = 1;    ///< frames between an image and the wheels receiving its command (0..7)
   WheelMotorOptions<S> motors{};
-  Pose2<S> start{};              ///< the robot's pose at t = 0 in F_w
-  Pose2<S> goal{};               ///< where the desired image s* is taken (teach by showing)
-  LawOptions<S> law{};           ///< law.period is set to 1/frame_rate
+  Pose2<S> start{};     ///< the robot's pose at t = 0 in F_w
+  Pose2<S> goal{};      ///< where the desired image s* is taken (teach by showing)
+  LawOptions<S> law{};  ///< law.period is set to 1/frame_rate
   MonitorOptions<S> monitor{};
   DepthSource depth = DepthSource::apparent_size;  ///< the Z given to the current/mean models
-  S duration = S(20);            ///< [s]
+  S duration = S(20);                              ///< [s]
 };
 
 /// The paper-like scenario (docs/results.md): four dots at the corners of a 0.2 m square on the
@@ -82,21 +82,21 @@ constexpr const char* to_string(StepOutcome o) {
 /// One row of the run log, taken at the instant of the step's image.
 template <class S, int N> struct StepRecord {
   long step = 0;
-  S t = S(0);                                          ///< [s]
-  Pose2<S> pose{};                                     ///< true pose (x, y, θ) in F_w
-  S v = S(0), omega = S(0);                            ///< true robot velocities (from the wheels)
-  WheelSpeeds<S> wheels = WheelSpeeds<S>::Zero();      ///< true (ω_r, ω_l) [rad/s]
-  WheelSpeeds<S> command = WheelSpeeds<S>::Zero();     ///< the law's output at this step
-  WheelSpeeds<S> applied = WheelSpeeds<S>::Zero();     ///< the command the motors follow now (delayed)
+  S t = S(0);                                       ///< [s]
+  Pose2<S> pose{};                                  ///< true pose (x, y, θ) in F_w
+  S v = S(0), omega = S(0);                         ///< true robot velocities (from the wheels)
+  WheelSpeeds<S> wheels = WheelSpeeds<S>::Zero();   ///< true (ω_r, ω_l) [rad/s]
+  WheelSpeeds<S> command = WheelSpeeds<S>::Zero();  ///< the law's output at this step
+  WheelSpeeds<S> applied = WheelSpeeds<S>::Zero();  ///< the command the motors follow now (delayed)
   Features<S, N> pixels = Features<S, N>::Constant(std::numeric_limits<S>::quiet_NaN());
   Features<S, N> s = Features<S, N>::Constant(std::numeric_limits<S>::quiet_NaN());  ///< eq 47
   Features<S, N> e = Features<S, N>::Constant(std::numeric_limits<S>::quiet_NaN());  ///< s − s*
-  S error_norm = std::numeric_limits<S>::quiet_NaN();  ///< ‖e‖
-  S V = std::numeric_limits<S>::quiet_NaN();           ///< eᵀe, eq 38
-  S V_rate = S(0);                                     ///< V̇ over the last step (eq 39)
+  S error_norm = std::numeric_limits<S>::quiet_NaN();                                ///< ‖e‖
+  S V = std::numeric_limits<S>::quiet_NaN();  ///< eᵀe, eq 38
+  S V_rate = S(0);                            ///< V̇ over the last step (eq 39)
   StepOutcome outcome = StepOutcome::target_lost;
   Status law_status = Status::ok;
-  bool limited = false;                                ///< the law's wheel limits changed its command
+  bool limited = false;  ///< the law's wheel limits changed its command
   Convergence monitor = Convergence::converging;
   int visible = 0;
 };
@@ -174,7 +174,8 @@ template <class S, int N> class Simulation {
     // out-of-range delay makes the configuration invalid, and its steps still must not index out.
     const int delay = std::clamp(config_.delay_frames, 0, max_delay);
     delay_line_[static_cast<std::size_t>(k_ % (max_delay + 1))] = r.command;
-    r.applied = delay_line_[static_cast<std::size_t>((k_ - delay + (max_delay + 1)) % (max_delay + 1))];
+    r.applied =
+        delay_line_[static_cast<std::size_t>((k_ - delay + (max_delay + 1)) % (max_delay + 1))];
     if (k_ < delay) r.applied.setZero();
 
     const S h = dt / S(config_.substeps);

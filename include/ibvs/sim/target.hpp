@@ -15,13 +15,12 @@ template <class S, int N> struct Target {
   /// Four dots at the corners of a square of side `side` on the wall x = wall_x, centred at
   /// (wall_x, centre_y, height). A robot facing +x sees them in the order top-left, top-right,
   /// bottom-right, bottom-left, the order of the paper's s_1 ... s_8.
-  static Target four_dot_square(S wall_x, S height, S side = S(0.2), S centre_y = S(0))
-    requires(N == 4)
-  {
+  static Target four_dot_square(S wall_x, S height, S side = S(0.2),
+                                S centre_y = S(0)) requires(N == 4) {
     const S h = side / S(2);
     Target t;
-    t.points << wall_x, wall_x, wall_x, wall_x,                       //
-        centre_y + h, centre_y - h, centre_y - h, centre_y + h,      //
+    t.points << wall_x, wall_x, wall_x, wall_x,                  //
+        centre_y + h, centre_y - h, centre_y - h, centre_y + h,  //
         height + h, height + h, height - h, height - h;
     return t;
   }

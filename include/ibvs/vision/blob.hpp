@@ -20,7 +20,7 @@ template <class S> struct Blob {
   S mu20 = S(0);                            ///< central second moments / area [pixel²]
   S mu11 = S(0);
   S mu02 = S(0);
-  S semi_major = S(0);   ///< of the ellipse with those moments [pixel]
+  S semi_major = S(0);  ///< of the ellipse with those moments [pixel]
   S semi_minor = S(0);
   S ellipse_fit = S(0);  ///< in (0, 1], 1 for a filled ellipse
   S contrast = S(0);     ///< |dot level − background| [gray level]
@@ -34,7 +34,7 @@ struct MomentEllipse {
   double m20 = 0;  ///< central second moments / area [pixel²]
   double m11 = 0;
   double m02 = 0;
-  double a = 0;    ///< semi-axes of the ellipse with those moments [pixel]
+  double a = 0;  ///< semi-axes of the ellipse with those moments [pixel]
   double b = 0;
   double fit = 0;  ///< area / ellipse area or its inverse, in (0, 1]
 

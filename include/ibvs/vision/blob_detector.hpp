@@ -157,8 +157,8 @@ template <class S> class BlobDetector {
     const bool skip_blocks = !Local || (1 << tiles_.shift()) >= RowScan<Dark, Local>::kBlock;
     return labeller_.label(roi, [&](int y) {
       const int* tile_row = Local ? tiles_.row(y) : nullptr;
-      return RowScan<Dark, Local>{image.row(y), threshold_, tile_row, tiles_.x0(),
-                                  tiles_.shift(), skip_blocks};
+      return RowScan<Dark, Local>{image.row(y), threshold_,     tile_row,
+                                  tiles_.x0(),  tiles_.shift(), skip_blocks};
     });
   }
 

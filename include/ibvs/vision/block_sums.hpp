@@ -24,9 +24,8 @@ struct BackgroundSide {
 // [0, width), y in [0, height), with width · height < 2^24 (so that 255 per pixel sums in 32 bits).
 
 /// Σ max(v, m) over the block (Max), or Σ min(v, m).
-template <bool Max>
-std::uint32_t clamped_sum(const std::uint8_t* p, std::ptrdiff_t stride, int width, int height,
-                          std::uint8_t m) {
+template <bool Max> std::uint32_t clamped_sum(const std::uint8_t* p, std::ptrdiff_t stride,
+                                              int width, int height, std::uint8_t m) {
   constexpr int kColumns = 16;
   constexpr int kRows = 257;  // a 16-bit column sum holds 257 · 255
   const auto clamp = [m](std::uint8_t v) { return Max ? std::max(v, m) : std::min(v, m); };
@@ -59,9 +58,8 @@ inline std::uint32_t block_sum(const std::uint8_t* p, std::ptrdiff_t stride, int
 /// per pixel. Dark: max(v, m) − max(v, m − 1) is 1 for v < m and 0 otherwise, so
 /// #(v < m) = Σ max(v, m) − Σ max(v, m − 1), and the side's sum is Σ max(v, m) − m · #(v < m).
 /// Light, the same with min and m + 1: #(v > m) = Σ min(v, m + 1) − Σ min(v, m).
-template <bool Dark>
-BackgroundSide background_side(const std::uint8_t* p, std::ptrdiff_t stride, int width,
-                               int height, std::uint8_t level) {
+template <bool Dark> BackgroundSide background_side(const std::uint8_t* p, std::ptrdiff_t stride,
+                                                    int width, int height, std::uint8_t level) {
   const std::uint32_t n = std::uint32_t(width) * std::uint32_t(height);
   const std::uint32_t at_level = clamped_sum<Dark>(p, stride, width, height, level);
   if (Dark ? level == 0 : level == 255) return {at_level, n};  // no pixel off the side

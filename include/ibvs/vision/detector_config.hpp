@@ -20,9 +20,9 @@ enum class ThresholdMode : std::uint8_t {
 struct DetectorConfig {
   Polarity polarity = Polarity::dark_on_light;
   ThresholdMode threshold_mode = ThresholdMode::otsu;
-  int threshold = 128;     ///< fixed mode: a dark dot's pixels are < it, a light one's > it
-  int min_contrast = 20;   ///< Otsu: class means closer than this [gray level]: a uniform region
-  int min_area = 5;        ///< [pixel] blobs outside [min_area, max_area] are rejected
+  int threshold = 128;    ///< fixed mode: a dark dot's pixels are < it, a light one's > it
+  int min_contrast = 20;  ///< Otsu: class means closer than this [gray level]: a uniform region
+  int min_area = 5;       ///< [pixel] blobs outside [min_area, max_area] are rejected
   int max_area = 40000;
   double max_aspect = 4.0;       ///< semi-major / semi-minor of the moments' ellipse
   double min_ellipse_fit = 0.8;  ///< area / area of the moments' ellipse (or its inverse)
@@ -34,8 +34,8 @@ struct DetectorConfig {
 
 /// What a BlobDetector is built to hold: every buffer is sized from it at construction.
 struct DetectorCapacity {
-  int max_width = 1920;  ///< the widest region
-  int max_height = 1088;  ///< the tallest region of the local mode and of detect_single()
+  int max_width = 1920;       ///< the widest region
+  int max_height = 1088;      ///< the tallest region of the local mode and of detect_single()
   int max_components = 8192;  ///< components of a region, before merging
   int max_blobs = 64;
 };

@@ -32,7 +32,8 @@ template <class S> struct Similarity {
 
 /// Least-squares similarity from reference[i] to current[i] over the i with use[i].
 template <class S, std::size_t N>
-Similarity<S> fit_similarity(const std::array<Vec2<S>, N>& reference, const std::array<Vec2<S>, N>& current,
+Similarity<S> fit_similarity(const std::array<Vec2<S>, N>& reference,
+                             const std::array<Vec2<S>, N>& current,
                              const std::array<bool, N>& use) {
   Similarity<S> sim;
   std::complex<S> wm(0, 0), zm(0, 0);
@@ -76,8 +77,10 @@ Similarity<S> fit_similarity(const std::array<Vec2<S>, N>& reference, const std:
 /// of the dots from the desired configuration (45° for a square), and that no reflection
 /// happens (a camera does not mirror).
 template <class S, std::size_t N>
-std::array<int, N> order_by_angle(const std::array<Vec2<S>, N>& points, const std::array<Vec2<S>, N>& desired) {
-  const auto angles = [](const std::array<Vec2<S>, N>& p, std::array<S, N>& a, std::array<int, N>& idx) {
+std::array<int, N> order_by_angle(const std::array<Vec2<S>, N>& points,
+                                  const std::array<Vec2<S>, N>& desired) {
+  const auto angles = [](const std::array<Vec2<S>, N>& p, std::array<S, N>& a,
+                         std::array<int, N>& idx) {
     Vec2<S> c = Vec2<S>::Zero();
     for (const auto& q : p) c += q;
     c /= S(N);
@@ -85,7 +88,8 @@ std::array<int, N> order_by_angle(const std::array<Vec2<S>, N>& points, const st
       a[i] = std::atan2(p[i].y() - c.y(), p[i].x() - c.x());
       idx[i] = int(i);
     }
-    std::sort(idx.begin(), idx.end(), [&](int l, int r) { return a[std::size_t(l)] < a[std::size_t(r)]; });
+    std::sort(idx.begin(), idx.end(),
+              [&](int l, int r) { return a[std::size_t(l)] < a[std::size_t(r)]; });
   };
   std::array<S, N> ap{}, ad{};
   std::array<int, N> ip{}, id{};

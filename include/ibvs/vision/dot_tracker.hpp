@@ -26,8 +26,8 @@ namespace ibvs::vision {
 enum class DotStatus : std::uint8_t { tracked, lost };
 
 enum class TrackingStatus : std::uint8_t {
-  all_tracked,      ///< every dot found in this frame
-  some_lost,        ///< at least one dot found and at least one lost: the features are incomplete
+  all_tracked,  ///< every dot found in this frame
+  some_lost,    ///< at least one dot found and at least one lost: the features are incomplete
   all_lost,
   not_initialised,  ///< initialise() has not succeeded yet
   invalid_image,    ///< null data, non-positive size or stride < width
@@ -69,9 +69,9 @@ constexpr const char* to_string(InitStatus s) {
 
 template <class S> struct TrackerConfig {
   DetectorConfig detector{};
-  int min_half_window = 8;          ///< [pixel] smallest half-size of a search window
-  S window_factor = S(1.5);         ///< half window = factor·semi-major + |displacement| + 2
-  int growths = 2;                  ///< times a window is doubled after a miss, in the same frame
+  int min_half_window = 8;   ///< [pixel] smallest half-size of a search window
+  S window_factor = S(1.5);  ///< half window = factor·semi-major + |displacement| + 2
+  int growths = 2;           ///< times a window is doubled after a miss, in the same frame
   /// [pixel] A dot with a carried threshold, found within half the slack (|displacement|/4 +
   /// this/2) of its prediction in the last frame, is first looked for in a window of half-size
   /// semi-major + |displacement|/2 + this, just big enough for it where it is predicted (about
@@ -79,12 +79,15 @@ template <class S> struct TrackerConfig {
   /// full window follows when that finds nothing or more than the dot. Motion that
   /// the prediction does not follow (jitter) goes straight to the full window. ≤ 0: no first look.
   S tight_window_margin = S(4);
-  S max_area_ratio = S(2.5);        ///< a blob whose area differs more from the dot's is not it
-  S gate_factor = S(1.5);           ///< accept within factor·semi-major + |displacement|/2 + 2 px of the prediction
-  S shape_tolerance = S(0.15);      ///< a dot off its companions' prediction by more than this × scale is dropped
-  S redetect_gate = S(0.2);         ///< a lost dot is taken back within this × scale of its prediction
-  S init_tolerance = S(0.35);       ///< initialisation: similarity residual / scale allowed with extra blobs
-  int max_candidates = 12;          ///< full-frame detections considered for initialisation
+  S max_area_ratio = S(2.5);  ///< a blob whose area differs more from the dot's is not it
+  S gate_factor =
+      S(1.5);  ///< accept within factor·semi-major + |displacement|/2 + 2 px of the prediction
+  S shape_tolerance =
+      S(0.15);  ///< a dot off its companions' prediction by more than this × scale is dropped
+  S redetect_gate = S(0.2);  ///< a lost dot is taken back within this × scale of its prediction
+  S init_tolerance =
+      S(0.35);  ///< initialisation: similarity residual / scale allowed with extra blobs
+  int max_candidates = 12;  ///< full-frame detections considered for initialisation
   /// Thresholding of full-frame detections (initialisation, re-detection of a lost set): local
   /// tiles survive an illumination gradient across the frame; windows use detector.threshold_mode.
   ThresholdMode full_frame_threshold = ThresholdMode::local;
@@ -111,11 +114,11 @@ template <class S, int N> class DotTracker {
   static constexpr int kMaxCandidates = 16;
 
  public:
-  explicit DotTracker(const TrackerConfig<S>& config = {}, int max_width = 1920, int max_height = 1088)
+  explicit DotTracker(const TrackerConfig<S>& config = {}, int max_width = 1920,
+                      int max_height = 1088)
       : config_(config),
-        detector_(config.detector, {.max_width = max_width,
-                                    .max_height = max_height,
-                                    .max_blobs = kMaxCandidates}) {
+        detector_(config.detector,
+                  {.max_width = max_width, .max_height = max_height, .max_blobs = kMaxCandidates}) {
     config_.max_candidates = std::clamp(config_.max_candidates, N, kMaxCandidates);
   }
 
@@ -128,7 +131,8 @@ template <class S, int N> class DotTracker {
   /// The centres as s = (u_1, v_1, ..., u_N, v_N) [pixel]; lost dots keep their last centre.
   Features<S, N> pixels() const {
     Features<S, N> s;
-    for (std::size_t i = 0; i < M; ++i) s.template segment<2>(2 * Eigen::Index(i)) = dots_[i].centre;
+    for (std::size_t i = 0; i < M; ++i)
+      s.template segment<2>(2 * Eigen::Index(i)) = dots_[i].centre;
     return s;
   }
 
@@ -164,7 +168,8 @@ template <class S, int N> class DotTracker {
     return InitStatus::ok;
   }
 
-  /// Starts from known centres (e.g. clicked by a user); their blobs are measured on the next frame.
+  /// Starts from known centres (e.g. clicked by a user); their blobs are measured on the next
+  /// frame.
   void initialise_at(const std::array<Vec2<S>, M>& centres, S semi_major = S(6)) {
     for (std::size_t i = 0; i < M; ++i) {
       dots_[i] = TrackedDot<S>{};
@@ -201,17 +206,21 @@ template <class S, int N> class DotTracker {
       const Vec2<S> predicted = d.centre + d.displacement;
       const S motion = d.displacement.norm();
       const S gate = config_.gate_factor * d.semi_major + S(0.5) * motion + S(2);
-      S half = std::max(S(config_.min_half_window), config_.window_factor * d.semi_major + motion + S(2));
+      S half = std::max(S(config_.min_half_window),
+                        config_.window_factor * d.semi_major + motion + S(2));
       const S slack = S(0.5) * motion + config_.tight_window_margin, tight = d.semi_major + slack;
-      if (d.threshold >= 0 && config_.tight_window_margin > S(0) && tight < half && d.prediction_error >= S(0) &&
-          d.prediction_error <= S(0.5) * slack)
-        if (const Blob<S>* blob = search(image, predicted, tight, gate, d.area, S(1), found, d.threshold, true)) {
+      if (d.threshold >= 0 && config_.tight_window_margin > S(0) && tight < half &&
+          d.prediction_error >= S(0) && d.prediction_error <= S(0.5) * slack)
+        if (const Blob<S>* blob =
+                search(image, predicted, tight, gate, d.area, S(1), found, d.threshold, true)) {
           take(i, *blob);
           found[i] = true;
         }
       for (int attempt = 0; attempt <= config_.growths && !found[i]; ++attempt, half *= S(2)) {
-        const Blob<S>* blob = search(image, predicted, half, gate, d.area, S(1), found, d.threshold);
-        if (!blob && d.threshold >= 0) blob = search(image, predicted, half, gate, d.area, S(1), found);
+        const Blob<S>* blob =
+            search(image, predicted, half, gate, d.area, S(1), found, d.threshold);
+        if (!blob && d.threshold >= 0)
+          blob = search(image, predicted, half, gate, d.area, S(1), found);
         if (blob) {
           take(i, *blob);
           found[i] = true;
@@ -251,12 +260,14 @@ template <class S, int N> class DotTracker {
         if (found[i]) continue;
         const Vec2<S> predicted = sim.apply(reference_[i]);
         const S size = dots_[i].semi_major * std::abs(sim.a);
-        if (predicted.x() < -size || predicted.y() < -size || predicted.x() > S(image.width()) + size ||
-            predicted.y() > S(image.height()) + size)
+        if (predicted.x() < -size || predicted.y() < -size ||
+            predicted.x() > S(image.width()) + size || predicted.y() > S(image.height()) + size)
           continue;  // out of the image: stays lost
         const S gate = config_.redetect_gate * sim.scale + S(1);
-        const S half = std::max(S(config_.min_half_window), config_.window_factor * size + gate + S(2));
-        const Blob<S>* blob = search(image, predicted, half, gate, dots_[i].area, std::norm(sim.a), found);
+        const S half =
+            std::max(S(config_.min_half_window), config_.window_factor * size + gate + S(2));
+        const Blob<S>* blob =
+            search(image, predicted, half, gate, dots_[i].area, std::norm(sim.a), found);
         if (blob) {
           take(i, *blob);
           found[i] = true;
@@ -269,7 +280,8 @@ template <class S, int N> class DotTracker {
     for (std::size_t i = 0; i < M; ++i) {
       TrackedDot<S>& d = dots_[i];
       if (found[i]) {
-        d.displacement = was_tracked[i] ? Vec2<S>(d.centre - previous[i]) : Vec2<S>(Vec2<S>::Zero());
+        d.displacement =
+            was_tracked[i] ? Vec2<S>(d.centre - previous[i]) : Vec2<S>(Vec2<S>::Zero());
         d.status = DotStatus::tracked;
         d.lost_frames = 0;
         d.prediction_error = window_error[i];
@@ -308,7 +320,9 @@ template <class S, int N> class DotTracker {
     dots_[i].semi_major = b.semi_major;
     const bool dark = detector_.config().polarity == Polarity::dark_on_light;
     const S level = b.background + (dark ? S(-0.5) : S(0.5)) * b.contrast;
-    dots_[i].threshold = b.contrast > S(0) && std::isfinite(level) ? std::clamp(int(std::lround(level)), 0, 255) : -1;
+    dots_[i].threshold = b.contrast > S(0) && std::isfinite(level)
+                             ? std::clamp(int(std::lround(level)), 0, 255)
+                             : -1;
   }
 
   /// The blob nearest `predicted` inside a square window, within `gate`, of a plausible area
@@ -316,15 +330,18 @@ template <class S, int N> class DotTracker {
   /// is thresholded at `threshold` when it is ≥ 0, else in the detector's threshold mode.
   /// one_dot: the window is expected to hold the dot alone, and is measured as one dot
   /// (BlobDetector::detect_single); nothing is found when it holds anything else.
-  const Blob<S>* search(const GrayImageView& image, const Vec2<S>& predicted, S half, S gate, int area, S area_scale,
-                        const std::array<bool, M>& found, int threshold = -1, bool one_dot = false) {
+  const Blob<S>* search(const GrayImageView& image, const Vec2<S>& predicted, S half, S gate,
+                        int area, S area_scale, const std::array<bool, M>& found,
+                        int threshold = -1, bool one_dot = false) {
     // Far outside any frame (or not finite): nothing to search, and the int casts stay defined.
     if (!(std::abs(predicted.x()) < S(1e6)) || !(std::abs(predicted.y()) < S(1e6))) return nullptr;
     const int h = int(std::ceil(std::min(half, S(4 * std::max(image.width(), image.height())))));
-    const Rect window{int(std::floor(predicted.x())) - h, int(std::floor(predicted.y())) - h, 2 * h + 2, 2 * h + 2};
+    const Rect window{int(std::floor(predicted.x())) - h, int(std::floor(predicted.y())) - h,
+                      2 * h + 2, 2 * h + 2};
     const DetectorConfig& c = detector_.config();
-    const DetectionStatus ds = threshold >= 0 ? detect_with(image, window, ThresholdMode::fixed, threshold, one_dot)
-                                              : detect_with(image, window, c.threshold_mode, c.threshold, one_dot);
+    const DetectionStatus ds =
+        threshold >= 0 ? detect_with(image, window, ThresholdMode::fixed, threshold, one_dot)
+                       : detect_with(image, window, c.threshold_mode, c.threshold, one_dot);
     if (ds != DetectionStatus::ok && ds != DetectionStatus::too_many_blobs) return nullptr;
     const Blob<S>* best = nullptr;
     S best_distance = gate;
@@ -393,7 +410,9 @@ template <class S, int N> class DotTracker {
     if (residual > config_.shape_tolerance) return;
     // The one dot still found must agree with the set, or the set is not the target.
     for (std::size_t i = 0; i < M; ++i)
-      if (found[i] && (detector_.blobs()[std::size_t(chosen[i])].centre - dots_[i].centre).norm() > S(2)) return;
+      if (found[i] &&
+          (detector_.blobs()[std::size_t(chosen[i])].centre - dots_[i].centre).norm() > S(2))
+        return;
     for (std::size_t i = 0; i < M; ++i) {
       take(i, detector_.blobs()[std::size_t(chosen[i])]);
       found[i] = true;
@@ -401,18 +420,20 @@ template <class S, int N> class DotTracker {
   }
 
   DetectionStatus detect_full_frame(const GrayImageView& image) {
-    return detect_with(image, image.bounds(), config_.full_frame_threshold, detector_.config().threshold);
+    return detect_with(image, image.bounds(), config_.full_frame_threshold,
+                       detector_.config().threshold);
   }
 
   /// One detection in `region` with the given threshold mode (and fixed threshold), by
   /// detect_single() when one_dot; the detector's own configuration is restored afterwards.
-  DetectionStatus detect_with(const GrayImageView& image, const Rect& region, ThresholdMode mode, int threshold,
-                              bool one_dot = false) {
+  DetectionStatus detect_with(const GrayImageView& image, const Rect& region, ThresholdMode mode,
+                              int threshold, bool one_dot = false) {
     DetectorConfig& c = detector_.config();
     const ThresholdMode own_mode = c.threshold_mode;
     const int own_threshold = c.threshold;
     c.threshold_mode = mode, c.threshold = threshold;
-    const DetectionStatus ds = one_dot ? detector_.detect_single(image, region) : detector_.detect(image, region);
+    const DetectionStatus ds =
+        one_dot ? detector_.detect_single(image, region) : detector_.detect(image, region);
     c.threshold_mode = own_mode, c.threshold = own_threshold;
     return ds;
   }

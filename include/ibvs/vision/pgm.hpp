@@ -15,11 +15,11 @@ namespace ibvs::vision {
 
 enum class PgmStatus : std::uint8_t {
   ok,
-  cannot_open,       ///< the file could not be opened
-  not_pgm,           ///< no P5/P2 magic number
-  bad_header,        ///< width, height or maxval missing, non-positive or too large
-  unsupported_depth, ///< maxval > 255 (16-bit PGM)
-  truncated,         ///< fewer pixels than the header announces
+  cannot_open,        ///< the file could not be opened
+  not_pgm,            ///< no P5/P2 magic number
+  bad_header,         ///< width, height or maxval missing, non-positive or too large
+  unsupported_depth,  ///< maxval > 255 (16-bit PGM)
+  truncated,          ///< fewer pixels than the header announces
   write_failed,
 };
 
@@ -64,8 +64,10 @@ inline long read_pgm_number(std::istream& in) {
 /// Reads a P5 or P2 image; a maxval below 255 is rescaled to 0-255.
 inline PgmStatus read_pgm(std::istream& in, GrayImage& image) {
   char magic[2] = {0, 0};
-  if (!in.read(magic, 2) || magic[0] != 'P' || (magic[1] != '5' && magic[1] != '2')) return PgmStatus::not_pgm;
-  const long w = detail::read_pgm_number(in), h = detail::read_pgm_number(in), maxval = detail::read_pgm_number(in);
+  if (!in.read(magic, 2) || magic[0] != 'P' || (magic[1] != '5' && magic[1] != '2'))
+    return PgmStatus::not_pgm;
+  const long w = detail::read_pgm_number(in), h = detail::read_pgm_number(in),
+             maxval = detail::read_pgm_number(in);
   if (w <= 0 || h <= 0 || maxval <= 0 || w > 65535 || h > 65535) return PgmStatus::bad_header;
   if (maxval > 255) return PgmStatus::unsupported_depth;
   image.resize(static_cast<int>(w), static_cast<int>(h));
@@ -81,7 +83,8 @@ inline PgmStatus read_pgm(std::istream& in, GrayImage& image) {
     }
   }
   if (maxval != 255)
-    for (long i = 0; i < w * h; ++i) image.data()[i] = static_cast<std::uint8_t>((image.data()[i] * 255 + maxval / 2) / maxval);
+    for (long i = 0; i < w * h; ++i)
+      image.data()[i] = static_cast<std::uint8_t>((image.data()[i] * 255 + maxval / 2) / maxval);
   return PgmStatus::ok;
 }
 

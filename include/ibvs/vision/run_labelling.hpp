@@ -76,15 +76,17 @@ template <bool Dark, bool Local> struct RowScan {
   static constexpr int kBlock = 32;
 
   const std::uint8_t* row;
-  int threshold;        ///< !Local: the region's threshold
-  const int* tiles;     ///< Local: this row's tile thresholds, by tile column (x − x0) >> shift
-  int x0;               ///< Local: the first column of the tiles
-  int shift;            ///< Local: tiles of 2^shift pixels
-  bool skip_blocks;     ///< whole blocks of background may be skipped
+  int threshold;     ///< !Local: the region's threshold
+  const int* tiles;  ///< Local: this row's tile thresholds, by tile column (x − x0) >> shift
+  int x0;            ///< Local: the first column of the tiles
+  int shift;         ///< Local: tiles of 2^shift pixels
+  bool skip_blocks;  ///< whole blocks of background may be skipped
 
   int threshold_at(int x) const {
-    if constexpr (Local) return tiles[(x - x0) >> shift];
-    else return threshold;
+    if constexpr (Local)
+      return tiles[(x - x0) >> shift];
+    else
+      return threshold;
   }
   bool foreground(int x) const {
     const int t = threshold_at(x);
@@ -160,8 +162,8 @@ class RunLabeller {
         if (label < 0) {
           if (n_components_ == static_cast<int>(components_.size())) return false;
           label = n_components_++;
-          components_[std::size_t(label)] = Component{.parent = label, .x0 = a, .y0 = y,
-                                                      .x1 = b - 1, .y1 = y};
+          components_[std::size_t(label)] =
+              Component{.parent = label, .x0 = a, .y0 = y, .x1 = b - 1, .y1 = y};
         }
         components_[std::size_t(label)].add_run(a, b, y);
         cur_[std::size_t(n_cur++)] = Run{a, b, label};

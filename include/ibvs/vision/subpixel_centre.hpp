@@ -139,9 +139,8 @@ template <class S> class SubpixelCentre {
   /// The interior sums of the foreground of `box`, relative to the corner of g. The box grown
   /// by one pixel must lie in the image; mask_row(y, x0, n, out) sets out[i] to 1 where pixel
   /// (x0 + i, y) is foreground and to 0 elsewhere, for i in [0, n).
-  template <class MaskRow>
-  InteriorSums interior_sums(const GrayImageView& image, const Rect& box, const Rect& g,
-                             MaskRow mask_row) {
+  template <class MaskRow> InteriorSums interior_sums(const GrayImageView& image, const Rect& box,
+                                                      const Rect& g, MaskRow mask_row) {
     const int x0 = box.x - 1;  // the masks cover the box widened by one column on each side
     const int n = box.width + 2;
     std::uint8_t* above = masks_.data();

@@ -33,8 +33,8 @@ inline void histogram(const GrayImageView& image, const Rect& region, Histogram&
 
 /// Otsu's split of a histogram: the dark class is [0, threshold], the light one (threshold, 255].
 struct OtsuSplit {
-  int threshold = -1;     ///< -1 when the histogram has a single populated level
-  double dark_mean = 0;   ///< mean gray level of each class
+  int threshold = -1;    ///< -1 when the histogram has a single populated level
+  double dark_mean = 0;  ///< mean gray level of each class
   double light_mean = 0;
 };
 
@@ -106,8 +106,8 @@ class TileThresholds {
         const int y = ty << shift;
         const int w = std::min(T, region.width - x);
         const int h = std::min(T, region.height - y);
-        scratch_[index(tx, ty)] = background_level(image.row(y0_ + y) + x0_ + x, image.stride(),
-                                                   w, h, dark);
+        scratch_[index(tx, ty)] =
+            background_level(image.row(y0_ + y) + x0_ + x, image.stride(), w, h, dark);
       }
     for (int ty = 0; ty < ny_; ++ty)
       for (int tx = 0; tx < nx_; ++tx) {
