@@ -215,17 +215,7 @@ template <int N> using IbvsLawf = IbvsLaw<float, N>;
 template <int N> using IbvsLawd = IbvsLaw<double, N>;
 
 /// An IbvsLaw for the desired features given in pixels (u_1, v_1, …, u_N, v_N), normalized with
-/// `camera` (eq 20-21), each point at `desired_depth` [m]. N comes from the pixels' type.
-template <class S, class Pixels> IbvsLaw<S, Pixels::RowsAtCompileTime / 2> law_from_pixels(
-    const DiffDrive<S>& robot, const CameraMount<S>& mount, const Intrinsics<S>& camera,
-    const Eigen::MatrixBase<Pixels>& desired_pixels, std::type_identity_t<S> desired_depth,
-    const LawOptions<std::type_identity_t<S>>& options = {}) {
-  constexpr int N = Pixels::RowsAtCompileTime / 2;
-  return IbvsLaw<S, N>(robot, mount, camera.normalized_features(desired_pixels),
-                       Depths<S, N>::Constant(desired_depth), options);
-}
-
-/// law_from_pixels with a depth Z*_i for each point [m].
+/// `camera` (eq 20-21), point i at depth Z*_i [m]. N comes from the pixels' type.
 template <class S, class Pixels> IbvsLaw<S, Pixels::RowsAtCompileTime / 2> law_from_pixels(
     const DiffDrive<S>& robot, const CameraMount<S>& mount, const Intrinsics<S>& camera,
     const Eigen::MatrixBase<Pixels>& desired_pixels,
@@ -233,6 +223,16 @@ template <class S, class Pixels> IbvsLaw<S, Pixels::RowsAtCompileTime / 2> law_f
     const LawOptions<std::type_identity_t<S>>& options = {}) {
   return IbvsLaw<S, Pixels::RowsAtCompileTime / 2>(
       robot, mount, camera.normalized_features(desired_pixels), desired_depths, options);
+}
+
+/// law_from_pixels with every point at `desired_depth` [m].
+template <class S, class Pixels> IbvsLaw<S, Pixels::RowsAtCompileTime / 2> law_from_pixels(
+    const DiffDrive<S>& robot, const CameraMount<S>& mount, const Intrinsics<S>& camera,
+    const Eigen::MatrixBase<Pixels>& desired_pixels, std::type_identity_t<S> desired_depth,
+    const LawOptions<std::type_identity_t<S>>& options = {}) {
+  constexpr int N = Pixels::RowsAtCompileTime / 2;
+  return law_from_pixels(robot, mount, camera, desired_pixels,
+                         Depths<S, N>::Constant(desired_depth), options);
 }
 
 }  // namespace ibvs

@@ -116,7 +116,7 @@ TYPED_TEST(ProtocolScalar, SpeedsRoundTripToTheNearestMilliradianOverTheWholeRan
     ASSERT_TRUE(p::to_counts(speed, raw)) << v;
     ASSERT_EQ(raw, v);
   }
-  rc::check("a speed in range arrives rounded to 1 mrad/s", [] {
+  EXPECT_TRUE(rc::check("a speed in range arrives rounded to 1 mrad/s", [] {
     const S r = S(*real(-32.767, 32.767)), l = S(*real(-32.767, 32.767));
     p::FrameBytes b{};
     RC_ASSERT(p::encode_wheel_command<S>(42, WheelSpeeds<S>(r, l), b) == p::FrameCheck::ok);
@@ -128,7 +128,7 @@ TYPED_TEST(ProtocolScalar, SpeedsRoundTripToTheNearestMilliradianOverTheWholeRan
     RC_ASSERT(std::abs(double(p::from_counts<S>(out.right)) - double(r)) <= 0.0005 + 1e-6);
     RC_ASSERT(std::abs(double(p::from_counts<S>(out.left)) - double(l)) <= 0.0005 + 1e-6);
     RC_ASSERT(out.sequence == 42);
-  });
+  }));
 }
 
 TYPED_TEST(ProtocolScalar, EncoderRefusesWhatTheWireCannotCarry) {
@@ -180,7 +180,7 @@ TYPED_TEST(ProtocolScalar, EncodeAndDecodeAllocateNothing) {
 }
 
 TEST(Decoder, FindsEveryFrameBetweenRandomGarbage) {
-  rc::check("frames separated by garbage all come out, in order", [] {
+  EXPECT_TRUE(rc::check("frames separated by garbage all come out, in order", [] {
     const auto count = *rc::gen::inRange(1, 20);
     const auto seed = *rc::gen::arbitrary<std::uint32_t>();
     std::mt19937 rng(seed);
@@ -201,7 +201,7 @@ TEST(Decoder, FindsEveryFrameBetweenRandomGarbage) {
     // passes the CRC, which these seeds never do; everything sent must come out.
     RC_ASSERT(got.size() == sent.size());
     for (std::size_t i = 0; i < sent.size(); ++i) RC_ASSERT(got[i] == sent[i]);
-  });
+  }));
 }
 
 TEST(Decoder, FindsAFrameRightAfterAFalseStartInsideGarbage) {

@@ -68,7 +68,7 @@ TEST(ServoConfig, MountTiltRotatesTheOpticalAxisDown) {
 }
 
 TEST(ServoConfig, EveryConfigurationReadsBackExactly) {
-  rc::check("parse(format(c)) == c", [] {
+  EXPECT_TRUE(rc::check("parse(format(c)) == c", [] {
     ServoConfig c;
     c.robot = {*real(0.01, 0.2), *real(0.05, 1.0)};
     c.limits.max_speed = *rc::gen::element(1.5, 32.0, std::numeric_limits<double>::infinity());
@@ -104,7 +104,7 @@ TEST(ServoConfig, EveryConfigurationReadsBackExactly) {
     RC_ASSERT(r.ok());
     if (!c.has_target) other.has_target = false;
     RC_ASSERT(r.config == c);
-  });
+  }));
 }
 
 TEST(ServoConfig, MistakesAreErrorsWithTheirLine) {

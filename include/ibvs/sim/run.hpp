@@ -55,7 +55,6 @@ template <class S, int N> RunSummary<S> summarize(const std::vector<StepRecord<S
       sum.target_lost = true;
       sum.time_lost = r.t;
     }
-    if (r.law_status == Status::invalid_configuration) sum.configured = false;
     if (std::isfinite(r.error_norm)) {
       if (!std::isfinite(sum.initial_error)) sum.initial_error = r.error_norm;
       sum.final_error = r.error_norm;
