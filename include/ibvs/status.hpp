@@ -23,6 +23,11 @@ enum class Status : std::uint8_t {
   invalid_period,          ///< the control period not finite and > 0
   invalid_smooth_start,    ///< the smooth start's μ not finite and ≥ 0
   invalid_rank_threshold,  ///< the pseudo-inverses' relative threshold not ≥ 0
+  invalid_layout,          ///< the target's dot layout not finite, or its dots (nearly) collinear
+  layout_mismatch,         ///< the dots seen do not fit the layout (reprojection error too large)
+  no_convergence,          ///< the pose estimate did not converge
+  no_planar_solution,      ///< no homography decomposition is a planar motion of the robot
+  invalid_filter_options,  ///< a pose filter's noise or gate not finite and > 0
 };
 
 constexpr const char* to_string(Status s) {
@@ -43,6 +48,11 @@ constexpr const char* to_string(Status s) {
     case Status::invalid_period: return "invalid_period";
     case Status::invalid_smooth_start: return "invalid_smooth_start";
     case Status::invalid_rank_threshold: return "invalid_rank_threshold";
+    case Status::invalid_layout: return "invalid_layout";
+    case Status::layout_mismatch: return "layout_mismatch";
+    case Status::no_convergence: return "no_convergence";
+    case Status::no_planar_solution: return "no_planar_solution";
+    case Status::invalid_filter_options: return "invalid_filter_options";
   }
   return "unknown";
 }

@@ -264,7 +264,12 @@ TEST(IbvsLawStatus, EveryStatusHasItsOwnName) {
                         Status::invalid_wheel_limits,
                         Status::invalid_period,
                         Status::invalid_smooth_start,
-                        Status::invalid_rank_threshold};
+                        Status::invalid_rank_threshold,
+                        Status::invalid_layout,
+                        Status::layout_mismatch,
+                        Status::no_convergence,
+                        Status::no_planar_solution,
+                        Status::invalid_filter_options};
   const char* names[] = {"ok",
                          "invalid_configuration",
                          "non_finite_input",
@@ -280,7 +285,12 @@ TEST(IbvsLawStatus, EveryStatusHasItsOwnName) {
                          "invalid_wheel_limits",
                          "invalid_period",
                          "invalid_smooth_start",
-                         "invalid_rank_threshold"};
+                         "invalid_rank_threshold",
+                         "invalid_layout",
+                         "layout_mismatch",
+                         "no_convergence",
+                         "no_planar_solution",
+                         "invalid_filter_options"};
   static_assert(std::size(all) == std::size(names));
   for (std::size_t i = 0; i < std::size(all); ++i) {
     EXPECT_STREQ(to_string(all[i]), names[i]);
