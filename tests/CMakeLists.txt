@@ -35,7 +35,7 @@ function(ibvs_add_test_binary name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${IBVS_TEST_TIMEOUT} LABELS ${area})
 endfunction()
 
-foreach(area core sim vision hal)
+foreach(area core pose sim vision hal)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

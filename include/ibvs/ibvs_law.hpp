@@ -177,14 +177,8 @@ template <class S, int N> class IbvsLaw {
   }
 
   Status check_configuration() const {
-    const bool robot_ok = std::isfinite(robot_.wheel_radius) &&
-                          std::isfinite(robot_.wheel_separation) && robot_.wheel_radius > S(0) &&
-                          robot_.wheel_separation > S(0);
-    if (!robot_ok) return Status::invalid_robot;
-    const Mat3<S> RtR = mount_.rotation.transpose() * mount_.rotation;
-    const bool mount_ok = mount_.rotation.allFinite() && mount_.translation.allFinite() &&
-                          (RtR - Mat3<S>::Identity()).template lpNorm<Eigen::Infinity>() < S(1e-3);
-    if (!mount_ok) return Status::invalid_camera_mount;
+    if (!robot_.valid()) return Status::invalid_robot;
+    if (!mount_.valid()) return Status::invalid_camera_mount;
     if (!(options_.period > S(0) && std::isfinite(options_.period))) return Status::invalid_period;
     if (!(options_.smooth_start >= S(0) && std::isfinite(options_.smooth_start)))
       return Status::invalid_smooth_start;

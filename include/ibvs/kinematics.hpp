@@ -56,6 +56,12 @@ template <class S> struct DiffDrive {
     return T_inverse() * Vec2<S>(v, omega);
   }
 
+  /// Wheel radius and separation finite and > 0.
+  bool valid() const {
+    return std::isfinite(wheel_radius) && std::isfinite(wheel_separation) && wheel_radius > S(0) &&
+           wheel_separation > S(0);
+  }
+
   template <class T> DiffDrive<T> cast() const { return {T(wheel_radius), T(wheel_separation)}; }
 };
 
@@ -71,6 +77,20 @@ template <class S> struct Pose2 {
 
 using Pose2f = Pose2<float>;
 using Pose2d = Pose2<double>;
+
+/// `b` given in `a`'s frame, placed in the frame `a` is given in: a ∘ b.
+template <class S> Pose2<S> compose(const Pose2<S>& a, const Pose2<S>& b) {
+  const S c = std::cos(a.theta), s = std::sin(a.theta);
+  return {a.x + c * b.x - s * b.y, a.y + s * b.x + c * b.y, a.theta + b.theta};
+}
+
+/// `pose` expressed in the frame of `reference` (both given in one frame): reference⁻¹ ∘ pose.
+/// The heading is not wrapped.
+template <class S> Pose2<S> relative_pose(const Pose2<S>& reference, const Pose2<S>& pose) {
+  const S c = std::cos(reference.theta), s = std::sin(reference.theta);
+  const S dx = pose.x - reference.x, dy = pose.y - reference.y;
+  return {c * dx + s * dy, -s * dx + c * dy, pose.theta - reference.theta};
+}
 
 /// sin(h)/h, with its Taylor series where the quotient would lose precision.
 template <class S> S sinc(S h) {

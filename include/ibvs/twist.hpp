@@ -66,6 +66,13 @@ template <class S> struct CameraMount {
   /// [V_d^c]⁻¹ = V(R_c^d, t_c^d): camera-frame twist → robot-frame twist, the factor of eq 31/37.
   Mat6<S> camera_to_robot_twist() const { return velocity_twist<S>(rotation, translation); }
 
+  /// Finite, with a rotation orthonormal to 1e-3.
+  bool valid() const {
+    const Mat3<S> RtR = rotation.transpose() * rotation;
+    return rotation.allFinite() && translation.allFinite() &&
+           (RtR - Mat3<S>::Identity()).template lpNorm<Eigen::Infinity>() < S(1e-3);
+  }
+
   template <class T> CameraMount<T> cast() const {
     return {rotation.template cast<T>(), translation.template cast<T>()};
   }

@@ -7,6 +7,7 @@
 
 #include "ibvs/camera.hpp"
 #include "ibvs/kinematics.hpp"
+#include "ibvs/pose/world_to_camera.hpp"
 #include "ibvs/sim/target.hpp"
 #include "ibvs/twist.hpp"
 #include "ibvs/types.hpp"
@@ -30,15 +31,7 @@ template <class S, int N> struct Frame {
   bool all_visible() const { return visible == N; }
 };
 
-/// The camera frame's view of a world point: p_d = R(θ)ᵀ(P − (x, y, 0)) in the robot frame, then
-/// p_c = (R_c^d)ᵀ(p_d − t_c^d) (the mount of twist.hpp).
-template <class S>
-Vec3<S> world_to_camera(const Vec3<S>& P, const Pose2<S>& pose, const CameraMount<S>& mount) {
-  const S c = std::cos(pose.theta), s = std::sin(pose.theta);
-  const S dx = P.x() - pose.x, dy = P.y() - pose.y;
-  const Vec3<S> p_d(c * dx + s * dy, -s * dx + c * dy, P.z());
-  return mount.rotation.transpose() * (p_d - mount.translation);
-}
+using pose::world_to_camera;
 
 template <class S> struct CameraSensorOptions {
   Intrinsics<S> intrinsics{S(600), S(600), S(320), S(240)};  ///< the true K of eq 45

@@ -18,9 +18,8 @@ template <class S> struct PoseError {
 };
 
 template <class S> PoseError<S> pose_error(const Pose2<S>& pose, const Pose2<S>& goal) {
-  const S c = std::cos(goal.theta), s = std::sin(goal.theta);
-  const S dx = pose.x - goal.x, dy = pose.y - goal.y;
-  return {c * dx + s * dy, -s * dx + c * dy, wrap_angle<S>(pose.theta - goal.theta)};
+  const Pose2<S> p = relative_pose<S>(goal, pose);
+  return {p.x, p.y, wrap_angle<S>(p.theta)};
 }
 
 template <class S> struct RunSummary {

@@ -121,7 +121,7 @@ template <class S, int N> class Simulation {
     if (!(config.frame_rate > S(0)) || !std::isfinite(config.frame_rate) || config.substeps < 1 ||
         config.delay_frames < 0 || config.delay_frames > max_delay || !(config.duration >= S(0)) ||
         !(config.pixel_noise >= S(0)) || !(config.motors.time_constant >= S(0)) ||
-        !(config.motors.max_speed > S(0)) || !valid_drive(config.truth.drive))
+        !(config.motors.max_speed > S(0)) || !config.truth.drive.valid())
       problem_ = Status::invalid_configuration;
     else if (!desired_frame_.all_visible())
       problem_ = Status::feature_out_of_range;  // the goal does not see the whole target
@@ -207,10 +207,6 @@ template <class S, int N> class Simulation {
   static LawOptions<S> with_period(LawOptions<S> o, S frame_rate) {
     o.period = S(1) / frame_rate;
     return o;
-  }
-  static bool valid_drive(const DiffDrive<S>& d) {
-    return d.wheel_radius > S(0) && d.wheel_separation > S(0) && std::isfinite(d.wheel_radius) &&
-           std::isfinite(d.wheel_separation);
   }
 
   Depths<S, N> depths_for(const Features<S, N>& s, const Depths<S, N>& true_depths) const {

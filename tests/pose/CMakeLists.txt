@@ -1,0 +1,3 @@
+ibvs_add_test_binary(ibvs_pose_tests
+  planar_pose_test.cpp
+)

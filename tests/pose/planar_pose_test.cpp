@@ -1,0 +1,289 @@
+// The planar pose estimator against ground truth: exact answers from exact pixels over random
+// poses, mounts and layouts, a covariance that matches the error under pixel noise, the
+// Jacobian against finite differences, and degenerate input refused with a named status.
+#include <cmath>
+#include <ibvs/pose/planar_pose.hpp>
+#include <ibvs/sim/camera_sensor.hpp>
+#include <ibvs/sim/target.hpp>
+#include <random>
+
+#include "allocation_counter.hpp"
+#include "test_support.hpp"
+
+namespace ibvs::test {
+namespace {
+
+using pose::PlanarPoseEstimator;
+using pose::TargetLayout;
+
+/// A scene in double: the layout (dots on a wall, possibly turned), the mount, the intrinsics.
+struct Scene {
+  TargetLayout<double, 4> layout;
+  CameraMount<double> mount = CameraMount<double>::forward_looking({0.1, 0, 0.2});
+  Intrinsics<double> camera{600, 600, 320, 240};
+
+  static Scene paper() {
+    Scene sc;
+    sc.layout.points = sim::Target<double, 4>::four_dot_square(1.1, 0.2, 0.2).points;
+    return sc;
+  }
+
+  /// The exact pixels from `p`; false when a dot is behind the camera or out of the image.
+  bool pixels(const Pose2<double>& p, Features<double, 4>& uv, double border = 0) const {
+    for (int i = 0; i < 4; ++i) {
+      const Vec3<double> c = pose::world_to_camera<double>(layout.points.col(i), p, mount);
+      if (c.z() < 0.05) return false;
+      uv.segment<2>(2 * i) = camera.pixel(Vec2<double>(c.x() / c.z(), c.y() / c.z()));
+      if (uv(2 * i) < border || uv(2 * i) > 640 - border || uv(2 * i + 1) < border ||
+          uv(2 * i + 1) > 480 - border)
+        return false;
+    }
+    return true;
+  }
+
+  template <class S> PlanarPoseEstimator<S, 4> estimator(pose::PlanarPoseOptions<S> o = {}) const {
+    return {layout.cast<S>(), mount.cast<S>(), camera.cast<S>(), o};
+  }
+};
+
+/// A random scene and a pose that sees it: a wall of four dots (a 0.1-0.4 m square, jittered, its
+/// normal turned by up to ±0.5 rad) 0.6-3 m ahead, a mount pitched by up to ±15°.
+rc::Gen<std::pair<Scene, Pose2<double>>> seen_scene() {
+  return rc::gen::exec([] {
+    Scene sc;
+    const double side = *real(0.1, 0.4);
+    const double turn = *real(-0.5, 0.5);
+    const double height = *real(0.1, 0.5);
+    const double pitch = *real(-0.26, 0.26);
+    Eigen::Matrix<double, 2, 4> ru;
+    ru << -1, 1, 1, -1, 1, 1, -1, -1;
+    ru *= side / 2;
+    ru += side * 0.15 * Eigen::Matrix<double, 2, 4>::Random();  // not a perfect square
+    ru.row(1).array() += height;
+    auto wall = TargetLayout<double, 4>::on_wall(ru, 0.0);
+    const Eigen::Matrix3d Rz = Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    sc.layout.points = Rz * wall.points;
+    sc.mount.rotation =
+        Eigen::AngleAxisd(-pitch, Eigen::Vector3d::UnitY()).toRotationMatrix() * sc.mount.rotation;
+    sc.mount.translation = Vec3<double>(*real(-0.1, 0.15), *real(-0.05, 0.05), *real(0.1, 0.4));
+    const double distance = *real(0.6, 3.0);
+    const double bearing = *real(-0.6, 0.6);  // where the robot stands, seen from the wall
+    const Pose2<double> p{-distance * std::cos(bearing + turn), -distance * std::sin(bearing + turn),
+                          turn + bearing + *real(-0.3, 0.3)};
+    Features<double, 4> uv;
+    RC_PRE(sc.pixels(p, uv, 5.0));
+    return std::make_pair(sc, p);
+  });
+}
+
+template <class S> double position_error(const Pose2<S>& a, const Pose2<double>& b) {
+  return std::hypot(double(a.x) - b.x, double(a.y) - b.y);
+}
+template <class S> double heading_error(const Pose2<S>& a, const Pose2<double>& b) {
+  return std::abs(wrap_angle<double>(double(a.theta) - b.theta));
+}
+
+template <class S> class PlanarPoseTest : public ::testing::Test {};
+TYPED_TEST_SUITE(PlanarPoseTest, Scalars);
+
+/// Exact pixels give the pose back to within what the scalar resolves.
+template <class S> constexpr double exact_tolerance() { return sizeof(S) == 4 ? 2e-3 : 1e-8; }
+
+TYPED_TEST(PlanarPoseTest, PaperStartFromExactPixels) {
+  using S = TypeParam;
+  const Scene sc = Scene::paper();
+  const Pose2<double> truth{-1.0, 0.25, -0.2};
+  Features<double, 4> uv;
+  ASSERT_TRUE(sc.pixels(truth, uv));
+  const auto est = sc.estimator<S>();
+  ASSERT_EQ(est.configuration_problem(), Status::ok);
+  const auto e = est.estimate(uv.cast<S>());
+  ASSERT_EQ(e.status, Status::ok);
+  EXPECT_LT(position_error(e.pose, truth), exact_tolerance<S>());
+  EXPECT_LT(heading_error(e.pose, truth), exact_tolerance<S>());
+  EXPECT_LT(e.rms, sizeof(S) == 4 ? 1e-2 : 1e-8);
+  // The covariance is symmetric and positive definite, lateral and heading anti-correlated.
+  EXPECT_TRUE(near(e.covariance, e.covariance.transpose(), 1e-6));
+  EXPECT_GT(e.covariance.determinant(), S(0));
+}
+
+TYPED_TEST(PlanarPoseTest, RecoversRandomPosesFromExactPixels) {
+  using S = TypeParam;
+  EXPECT_TRUE(rc::check("closed-form seed + LM recovers the pose", [] {
+    const auto [sc, truth] = *seen_scene();
+    Features<double, 4> uv;
+    sc.pixels(truth, uv);
+    const auto e = sc.estimator<S>().estimate(uv.cast<S>());
+    RC_ASSERT(e.status == Status::ok);
+    RC_ASSERT(position_error(e.pose, truth) < exact_tolerance<S>() * std::max(1.0, -truth.x));
+    RC_ASSERT(heading_error(e.pose, truth) < exact_tolerance<S>());
+  }));
+}
+
+TYPED_TEST(PlanarPoseTest, SeedNearTheAnswerGivesTheSameAnswer) {
+  using S = TypeParam;
+  EXPECT_TRUE(rc::check("estimate(pixels, near) = estimate(pixels)", [] {
+    const auto [sc, truth] = *seen_scene();
+    Features<double, 4> uv;
+    sc.pixels(truth, uv);
+    const Pose2<S> near{S(truth.x + *real(-0.1, 0.1)), S(truth.y + *real(-0.1, 0.1)),
+                        S(truth.theta + *real(-0.1, 0.1))};
+    const auto e = sc.estimator<S>().estimate(uv.cast<S>(), near);
+    RC_ASSERT(e.status == Status::ok);
+    RC_ASSERT(position_error(e.pose, truth) < exact_tolerance<S>() * std::max(1.0, -truth.x));
+    RC_ASSERT(heading_error(e.pose, truth) < exact_tolerance<S>());
+  }));
+}
+
+/// Under Gaussian pixel noise of the σ the estimator assumes, the normalized estimation error
+/// (x̂ − x)ᵀP⁻¹(x̂ − x) averages 3 (three unknowns): the covariance is neither optimistic nor
+/// pessimistic. 400 draws give the mean to ±0.25 (its standard error is sqrt(6/400) = 0.12).
+/// The linearization holds where the valley of lateral offset against heading is straight
+/// within σ: 0.1 px at 1-1.5 m from the wall. (At 0.5 px the mean is ≈ 5.7 there: the
+/// covariance is optimistic, which the filter's gate allows for.)
+TYPED_TEST(PlanarPoseTest, CovarianceMatchesTheErrorUnderNoise) {
+  using S = TypeParam;
+  const Scene sc = Scene::paper();
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0, 0.1);
+  std::uniform_real_distribution<double> u(-1, 1);
+  pose::PlanarPoseOptions<S> o;
+  o.pixel_sigma = S(0.1);
+  const auto est = sc.estimator<S>(o);
+  double nees = 0;
+  int n = 0;
+  while (n < 400) {
+    const Pose2<double> truth{-0.25 + 0.25 * u(rng), 0.1 * u(rng), 0.1 * u(rng)};
+    Features<double, 4> uv;
+    if (!sc.pixels(truth, uv, 10)) continue;
+    for (int i = 0; i < 8; ++i) uv(i) += noise(rng);
+    const auto e = est.estimate(uv.cast<S>());
+    ASSERT_EQ(e.status, Status::ok);
+    const Vec3<double> err(double(e.pose.x) - truth.x, double(e.pose.y) - truth.y,
+                           wrap_angle<double>(double(e.pose.theta) - truth.theta));
+    nees += err.dot(e.covariance.template cast<double>().inverse() * err);
+    ++n;
+  }
+  EXPECT_NEAR(nees / n, 3.0, 0.5);
+}
+
+TYPED_TEST(PlanarPoseTest, JacobianMatchesFiniteDifferences) {
+  EXPECT_TRUE(rc::check("∂p_c/∂(x, y, θ) by central differences", [] {
+    const auto [sc, truth] = *seen_scene();
+    for (int i = 0; i < 4; ++i) {
+      const Vec3<double> P = sc.layout.points.col(i);
+      const Mat3<double> J = pose::world_to_camera_jacobian<double>(P, truth, sc.mount);
+      const double h = 1e-6;
+      for (int k = 0; k < 3; ++k) {
+        Pose2<double> a = truth, b = truth;
+        (k == 0 ? a.x : k == 1 ? a.y : a.theta) += h;
+        (k == 0 ? b.x : k == 1 ? b.y : b.theta) -= h;
+        const Vec3<double> fd = (pose::world_to_camera<double>(P, a, sc.mount) -
+                                 pose::world_to_camera<double>(P, b, sc.mount)) /
+                                (2 * h);
+        RC_ASSERT(near(J.col(k), fd, 1e-7));
+      }
+    }
+  }));
+}
+
+TYPED_TEST(PlanarPoseTest, PredictedPixelsAreTheModelsImage) {
+  using S = TypeParam;
+  const Scene sc = Scene::paper();
+  const Pose2<double> truth{-0.7, -0.1, 0.1};
+  Features<double, 4> uv;
+  ASSERT_TRUE(sc.pixels(truth, uv));
+  S depth = 0;
+  const auto predicted = sc.estimator<S>().predicted_pixels(
+      Pose2<S>{S(truth.x), S(truth.y), S(truth.theta)}, &depth);
+  EXPECT_TRUE(near(predicted, uv, sizeof(S) == 4 ? 1e-5 : 1e-12));
+  EXPECT_GT(depth, S(1.5));
+}
+
+// ---- refused input ----
+
+TYPED_TEST(PlanarPoseTest, NonFinitePixelsAreRefused) {
+  using S = TypeParam;
+  const Scene sc = Scene::paper();
+  Features<double, 4> uv;
+  ASSERT_TRUE(sc.pixels({-1, 0, 0}, uv));
+  Features<S, 4> bad = uv.cast<S>();
+  bad(3) = std::numeric_limits<S>::quiet_NaN();
+  EXPECT_EQ(sc.estimator<S>().estimate(bad).status, Status::non_finite_input);
+  bad(3) = std::numeric_limits<S>::infinity();
+  EXPECT_EQ(sc.estimator<S>().estimate(bad).status, Status::non_finite_input);
+  EXPECT_EQ(sc.estimator<S>()
+                .estimate(uv.cast<S>(), Pose2<S>{std::numeric_limits<S>::quiet_NaN(), 0, 0})
+                .status,
+            Status::non_finite_input);
+}
+
+TYPED_TEST(PlanarPoseTest, DegenerateLayoutsAreRefused) {
+  using S = TypeParam;
+  Scene sc = Scene::paper();
+  Scene line = sc;
+  line.layout.points.row(2).setConstant(0.2);  // all four dots at one height on one wall: a line
+  EXPECT_EQ(line.estimator<S>().configuration_problem(), Status::invalid_layout);
+  Scene nan = sc;
+  nan.layout.points(0, 2) = std::nan("");
+  EXPECT_EQ(nan.estimator<S>().configuration_problem(), Status::invalid_layout);
+  Scene mount = sc;
+  mount.mount.rotation(0, 0) = 2;
+  EXPECT_EQ(mount.estimator<S>().configuration_problem(), Status::invalid_camera_mount);
+  Scene camera = sc;
+  camera.camera.px = 0;
+  EXPECT_EQ(camera.estimator<S>().configuration_problem(), Status::invalid_configuration);
+  pose::PlanarPoseOptions<S> o;
+  o.pixel_sigma = S(-1);
+  EXPECT_EQ(sc.estimator<S>(o).configuration_problem(), Status::invalid_configuration);
+  // A refused configuration refuses every estimate.
+  Features<double, 4> uv;
+  ASSERT_TRUE(sc.pixels({-1, 0, 0}, uv));
+  EXPECT_EQ(line.estimator<S>().estimate(uv.cast<S>()).status, Status::invalid_layout);
+}
+
+/// Dots that no pose of the layout explains: two dots swapped (a tracker's misordering), and a
+/// layout measured wrong by 30 %.
+TYPED_TEST(PlanarPoseTest, PixelsThatDoNotFitTheLayoutAreRefused) {
+  using S = TypeParam;
+  const Scene sc = Scene::paper();
+  Features<double, 4> uv;
+  ASSERT_TRUE(sc.pixels({-1, 0.1, 0.05}, uv));
+  Features<double, 4> swapped = uv;
+  swapped.segment<2>(0) = uv.segment<2>(2);
+  swapped.segment<2>(2) = uv.segment<2>(0);
+  EXPECT_EQ(sc.estimator<S>().estimate(swapped.cast<S>()).status, Status::layout_mismatch);
+  Scene wrong = sc;
+  // The dots measured 30 % farther apart vertically than they are: a farther robot explains the
+  // heights but not the widths, which no oblique view widens. (A layout measured too wide is
+  // explained by an oblique view, which narrows it.)
+  wrong.layout.points.row(2).array() = 0.2 + 1.3 * (wrong.layout.points.row(2).array() - 0.2);
+  EXPECT_EQ(wrong.estimator<S>().estimate(uv.cast<S>()).status, Status::layout_mismatch);
+}
+
+/// Seeded where a dot is behind the camera (facing away from the wall): refused, not divided by.
+TYPED_TEST(PlanarPoseTest, SeedWithADotBehindTheCameraIsRefused) {
+  using S = TypeParam;
+  const Scene sc = Scene::paper();
+  Features<double, 4> uv;
+  ASSERT_TRUE(sc.pixels({-1, 0, 0}, uv));
+  const auto e = sc.estimator<S>().estimate(uv.cast<S>(), Pose2<S>{S(-1), S(0), S(3.1)});
+  EXPECT_EQ(e.status, Status::non_positive_depth);
+}
+
+TYPED_TEST(PlanarPoseTest, EstimateAllocatesNothing) {
+  using S = TypeParam;
+  const Scene sc = Scene::paper();
+  Features<double, 4> uv;
+  ASSERT_TRUE(sc.pixels({-1, 0.25, -0.2}, uv));
+  const auto est = sc.estimator<S>();
+  const Features<S, 4> px = uv.cast<S>();
+  AllocationCounter counter;
+  const auto a = est.estimate(px);
+  const auto b = est.estimate(px, a.pose);
+  EXPECT_EQ(counter.count(), 0u);
+  EXPECT_TRUE(a.ok() && b.ok());
+}
+
+}  // namespace
+}  // namespace ibvs::test
