@@ -43,6 +43,8 @@ Scenario (world frame: x towards the wall, y left, z up; poses are x,y,theta in 
   --duration S           simulated time [s]                [20]
   --seed N               seed of the pixel noise generator [1]
 Law:
+  --law ibvs|park        the paper's IBVS, or parking at the goal pose (pose from the
+                         dots' layout, odometry filter, path following and reverse passes) [ibvs]
   --inversion factored|joint            J+ V^-1 L+ (eq 37) or (L V J)+   [joint]
   --interaction desired|current|mean    which L the law inverts          [desired]
   --depth apparent-size|true|desired    depths given to current/mean     [apparent-size]
@@ -69,7 +71,8 @@ Output:
   --threads N            worker threads for --study map, 0 = all cores [0]
   --help                 this text
 
-Studies (--study NAME): inversion, interaction, focal, principal, kinematics, noise, map, all.
+Studies (--study NAME): inversion, interaction, focal, principal, kinematics, noise, map, park,
+all.
 Each writes NAME.csv and NAME*.png into the output directory (see docs/results.md).
 Figures need gnuplot (Debian: apt-get install -y gnuplot-nox).
 )";
@@ -178,6 +181,13 @@ inline Options parse(int argc, char** argv, bool& help) {
       if (s < 0 || s > 4294967295.0 || s != std::floor(s))
         throw UsageError(a + ": expected an integer 0..2^32-1");
       c.seed = static_cast<std::uint32_t>(s);
+    } else if (a == "--law") {
+      if (v == "ibvs")
+        c.law_type = ibvs::sim::LawType::ibvs;
+      else if (v == "park")
+        c.law_type = ibvs::sim::LawType::park;
+      else
+        throw UsageError(a + ": expected ibvs or park, got '" + v + "'");
     } else if (a == "--inversion") {
       if (v == "joint")
         c.law.inversion = ibvs::Inversion::joint;

@@ -14,15 +14,29 @@ namespace {
 void print_summary(const paper_sim::Options& o, const paper_sim::Result& r) {
   const auto& c = o.config;
   const auto& s = r.summary;
-  std::printf("ibvs_paper_sim: %s inversion, %s interaction, %.0f s at %.0f Hz, seed %u\n",
-              ibvs::to_string(c.law.inversion), ibvs::to_string(c.law.interaction), c.duration,
-              c.frame_rate, c.seed);
+  if (c.law_type == ibvs::sim::LawType::park)
+    std::printf("ibvs_paper_sim: parking law, %.0f s at %.0f Hz, seed %u\n", c.duration,
+                c.frame_rate, c.seed);
+  else
+    std::printf("ibvs_paper_sim: %s inversion, %s interaction, %.0f s at %.0f Hz, seed %u\n",
+                ibvs::to_string(c.law.inversion), ibvs::to_string(c.law.interaction), c.duration,
+                c.frame_rate, c.seed);
   std::printf("  start (%.3f, %.3f, %.3f)  goal (%.3f, %.3f, %.3f)  [m, m, rad]\n", c.start.x,
               c.start.y, c.start.theta, c.goal.x, c.goal.y, c.goal.theta);
-  const char* result = s.converged     ? "CONVERGED"
-                       : s.target_lost ? "TARGET LOST (robot stopped)"
-                                       : "NOT CONVERGED";
-  std::printf("  result: %s (monitor: %s)\n", result, ibvs::to_string(s.final_monitor));
+  if (c.law_type == ibvs::sim::LawType::park) {
+    const bool reached = ibvs::sim::reached_goal(s);
+    std::printf("  result: %s (law: %s after %d reverse passes%s)\n",
+                reached ? "PARKED (true pose < 1 cm, < 1 deg, dots >= 10 px inside)"
+                        : "NOT PARKED",
+                ibvs::park::to_string(s.final_park_outcome), s.passes,
+                std::isfinite(s.time_parked) ? "" : ", never parked");
+    if (std::isfinite(s.time_parked)) std::printf("  parked from t = %.2f s\n", s.time_parked);
+  } else {
+    const char* result = s.converged     ? "CONVERGED"
+                         : s.target_lost ? "TARGET LOST (robot stopped)"
+                                         : "NOT CONVERGED";
+    std::printf("  result: %s (monitor: %s)\n", result, ibvs::to_string(s.final_monitor));
+  }
   if (s.target_lost) std::printf("  a dot left the image at t = %.2f s\n", s.time_lost);
   std::printf("  ||e||: initial %.4g, final %.3g, min %.3g\n", s.initial_error, s.final_error,
               s.min_error);
@@ -39,6 +53,7 @@ void print_summary(const paper_sim::Options& o, const paper_sim::Result& r) {
       s.final_pose_error.distance());
   std::printf("  max wheel speed %.2f rad/s, law limits active on %ld steps\n", s.max_wheel_speed,
               s.limited_steps);
+  std::printf("  nearest a dot came to the image border: %.1f px\n", s.min_border);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // The studies of docs/results.md: each one writes NAME.csv and its figures into the output dir.
 #pragma once
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -434,6 +435,97 @@ inline void study_map(const Options& o, bool plots) {
   }
 }
 
+/// The map's starts again, the joint IBVS law next to the parking law, both judged on the TRUE
+/// final pose (< 1 cm, < 1°, every dot ≥ 10 px inside the image on every frame). With --noise,
+/// start i draws its noise from seed + i.
+inline void study_park(const Options& o, bool plots) {
+  const std::string dir = o.out_dir;
+  const double thetas[] = {-0.3, 0.0, 0.3};
+  std::vector<Config> configs;
+  for (auto law : {ibvs::sim::LawType::ibvs, ibvs::sim::LawType::park})
+    for (double th : thetas)
+      for (int ix = 0; ix <= 8; ++ix)
+        for (int iy = -5; iy <= 5; ++iy) {
+          Config c = o.config;
+          c.law_type = law;
+          c.law.inversion = ibvs::Inversion::joint;
+          c.duration = 30;
+          c.start = {-2.0 + 0.2 * ix, 0.1 * iy, th};
+          c.seed = o.config.seed + std::uint32_t(configs.size() % 297);
+          configs.push_back(c);
+        }
+  const auto results = run_all(configs, o.threads, "park");
+  std::ostringstream csv;
+  csv << "law,x0,y0,theta0,seen,reached,distance,heading,min_border,t_parked,passes,outcome\n";
+  struct Tally {
+    int seen = 0, reached = 0, lost = 0;
+    std::vector<double> times, distances, headings;
+  } tally[2];
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    const auto& c = configs[i];
+    const auto& s = results[i].summary;
+    // A start can meet the criterion only if it sees every dot 10 px inside the image.
+    const bool seen = !results[i].log.empty() && results[i].log.front().border >= 10;
+    const bool reached = seen && ibvs::sim::reached_goal(s);
+    const bool park = c.law_type == ibvs::sim::LawType::park;
+    Tally& k = tally[park ? 1 : 0];
+    if (seen) {
+      ++k.seen;
+      if (reached) {
+        ++k.reached;
+        if (park && std::isfinite(s.time_parked)) k.times.push_back(s.time_parked);
+      }
+      if (s.target_lost) ++k.lost;
+      k.distances.push_back(s.final_pose_error.distance());
+      k.headings.push_back(std::abs(s.final_pose_error.heading));
+    }
+    csv << ibvs::sim::to_string(c.law_type) << "," << c.start.x << "," << c.start.y << ","
+        << c.start.theta << "," << seen << "," << reached << ","
+        << s.final_pose_error.distance() << "," << s.final_pose_error.heading << ","
+        << s.min_border << "," << s.time_parked << "," << s.passes << ","
+        << (park ? ibvs::park::to_string(s.final_park_outcome) : verdict(results[i]).c_str())
+        << "\n";
+  }
+  write_text(dir + "/park.csv", csv.str());
+  auto quantile = [](std::vector<double> v, double q) {
+    if (v.empty()) return std::nan("");
+    std::sort(v.begin(), v.end());
+    return v[std::min(v.size() - 1, std::size_t(q * double(v.size())))];
+  };
+  std::printf("%-6s %5s %8s %6s %6s %10s %10s %10s %10s\n", "law", "seen", "reached", "%", "lost",
+              "t_med [s]", "t_max [s]", "d_med [m]", "d_p95 [m]");
+  for (int j = 0; j < 2; ++j) {
+    const Tally& k = tally[j];
+    std::printf("%-6s %5d %8d %6.1f %6d %10.2f %10.2f %10.4f %10.4f\n", j ? "park" : "ibvs",
+                k.seen, k.reached, 100.0 * k.reached / std::max(1, k.seen), k.lost,
+                quantile(k.times, 0.5), quantile(k.times, 1.0), quantile(k.distances, 0.5),
+                quantile(k.distances, 0.95));
+  }
+  if (!plots) return;
+  // columns: 1 law, 2 x0, 3 y0, 4 theta0, 5 seen, 6 reached, 7 distance, ...
+  std::ostringstream g;
+  g << terminal(1100, 640) << "set output 'park_map.png'\n"
+    << "set multiplot layout 2,3 title 'Final distance to the goal [m] by start, true pose "
+       "(circled: parked < 1 cm, < 1 deg, dots in view; grey: unseen)'\n"
+       "set xlabel 'x0 [m]'\nset ylabel 'y0 [m]'\nset xrange [-2.1:-0.3]\n"
+       "set yrange [-0.55:0.55]\nset xtics 0.4\nset palette rgbformulae 33,13,10\n"
+       "set logscale cb\nset cbrange [0.001:0.5]\n";
+  for (const std::string law : {"ibvs", "park"})
+    for (double th : thetas) {
+      char sel[160];
+      std::snprintf(sel, sizeof sel, "(strcol(1) eq '%s' && abs($4-(%g))<1e-9)", law.c_str(), th);
+      g << "set title '" << (law == "ibvs" ? "joint IBVS" : "parking law") << ", theta0 = " << th
+        << " rad'\n"
+        << "plot 'park.csv' skip 1 u 2:($3*(" << sel
+        << " && $5 ? 1 : NaN)):($7 > 0.001 ? $7 : 0.001) w p pt 5 ps 2.6 lc palette notitle, "
+        << "'' skip 1 u 2:($3*(" << sel << " && $6 ? 1 : NaN)) w p pt 6 ps 2.8 lc rgb 'black' "
+        << "notitle, '' skip 1 u 2:($3*(" << sel
+        << " && !$5 ? 1 : NaN)) w p pt 5 ps 2.6 lc rgb 'grey70' notitle\n";
+    }
+  g << "unset multiplot\n";
+  run_gnuplot(dir, "park_map.gp", g.str());
+}
+
 inline void run_study(const Options& o) {
   std::filesystem::create_directories(o.out_dir);
   if (o.plots) require_gnuplot();
@@ -453,9 +545,11 @@ inline void run_study(const Options& o) {
   if (want("kinematics")) study_kinematics(o, o.plots);
   if (want("noise")) study_noise(o, o.plots);
   if (want("map")) study_map(o, o.plots);
+  if (want("park")) study_park(o, o.plots);
   if (!any)
     throw UsageError("unknown study '" + n +
-                     "' (inversion, interaction, focal, principal, kinematics, noise, map, all)");
+                     "' (inversion, interaction, focal, principal, kinematics, noise, map, park, "
+                     "all)");
 }
 
 }  // namespace paper_sim

@@ -35,7 +35,27 @@ template <class S> struct RunSummary {
   PoseError<S> final_pose_error{};                            ///< at the end of the run
   S max_wheel_speed = S(0);                                   ///< max |ω| the motors reached
   long limited_steps = 0;                                     ///< steps the law's limits acted
+  S min_border = std::numeric_limits<S>::infinity();  ///< nearest any dot came to the border [px]
+  park::ParkOutcome final_park_outcome = park::ParkOutcome::pose_unreliable;  ///< (park only)
+  S time_parked = std::numeric_limits<S>::quiet_NaN();  ///< start of the final parked stretch [s]
+  int passes = 0;                                       ///< reverse passes used (park only)
 };
+
+/// What the parking issue counts as reaching the goal, judged on the TRUE pose: the final
+/// position within `position` [m] and heading within `heading` [rad], every dot at least
+/// `border` pixels inside the image on every frame, and the wheels within `max_wheel_speed`.
+template <class S> struct GoalCriteria {
+  S position = S(0.01);
+  S heading = S(0.017453292519943295);  // 1°
+  S border = S(10);
+  S max_wheel_speed = std::numeric_limits<S>::infinity();
+};
+
+template <class S> bool reached_goal(const RunSummary<S>& s, const GoalCriteria<S>& c = {}) {
+  return s.configured && s.final_pose_error.distance() < c.position &&
+         std::abs(s.final_pose_error.heading) < c.heading && s.min_border >= c.border &&
+         s.max_wheel_speed <= c.max_wheel_speed;
+}
 
 template <class S, int N> struct RunResult {
   std::vector<StepRecord<S, N>> log;
@@ -63,6 +83,14 @@ template <class S, int N> RunSummary<S> summarize(const std::vector<StepRecord<S
     }
     sum.max_wheel_speed = std::max(sum.max_wheel_speed, r.wheels.cwiseAbs().maxCoeff());
     if (r.limited) ++sum.limited_steps;
+    sum.min_border = std::min(sum.min_border, r.border);
+    const bool parked = r.park_outcome == park::ParkOutcome::parked;
+    if (parked && !std::isfinite(sum.time_parked)) sum.time_parked = r.t;
+    if (!parked) sum.time_parked = std::numeric_limits<S>::quiet_NaN();
+  }
+  if (!log.empty()) {
+    sum.final_park_outcome = log.back().park_outcome;
+    sum.passes = log.back().passes;
   }
   if (!log.empty()) sum.final_monitor = log.back().monitor;
   sum.converged = sum.final_monitor == Convergence::converged && !log.empty() &&

@@ -7,11 +7,13 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 
 #include "ibvs/camera.hpp"
 #include "ibvs/ibvs_law.hpp"
 #include "ibvs/kinematics.hpp"
 #include "ibvs/monitor.hpp"
+#include "ibvs/park/parking.hpp"
 #include "ibvs/sim/camera_sensor.hpp"
 #include "ibvs/sim/depth_estimate.hpp"
 #include "ibvs/sim/target.hpp"
@@ -29,6 +31,12 @@ template <class S> struct RobotModel {
   Intrinsics<S> intrinsics{S(600), S(600), S(320), S(240)};  ///< px, py, u0, v0 [pixel]
 };
 
+/// Which law drives the robot: the paper's IBVS (law, monitor), or parking at the goal pose
+/// (park/, with the target's layout taken from the simulated target).
+enum class LawType : std::uint8_t { ibvs, park };
+
+constexpr const char* to_string(LawType l) { return l == LawType::park ? "park" : "ibvs"; }
+
 template <class S, int N> struct SimulationConfig {
   Target<S, N> target;
   RobotModel<S> truth{};    ///< the world: moves the robot, takes the images
@@ -44,6 +52,10 @@ template <class S, int N> struct SimulationConfig {
   Pose2<S> goal{};      ///< where the desired image s* is taken (teach by showing)
   LawOptions<S> law{};  ///< law.period is set to 1/frame_rate
   MonitorOptions<S> monitor{};
+  LawType law_type = LawType::ibvs;
+  /// The parking law's options. Its period, image size and wheel limits are taken from
+  /// frame_rate, image and law.limits; the layout is the target's; the model is `assumed`.
+  park::ParkingConfig<S, N> parking{};
   DepthSource depth = DepthSource::apparent_size;  ///< the Z given to the current/mean models
   S duration = S(20);                              ///< [s]
 };
@@ -99,6 +111,12 @@ template <class S, int N> struct StepRecord {
   bool limited = false;  ///< the law's wheel limits changed its command
   Convergence monitor = Convergence::converging;
   int visible = 0;
+  S border = S(0);  ///< the smallest distance of a dot to the image's border [px]; < 0 outside
+  park::ParkMode park_mode = park::ParkMode::wait;           ///< (parking law only)
+  park::ParkOutcome park_outcome = park::ParkOutcome::pose_unreliable;
+  int passes = 0;  ///< reverse passes so far
+  Pose2<S> estimate{std::numeric_limits<S>::quiet_NaN(), std::numeric_limits<S>::quiet_NaN(),
+                    std::numeric_limits<S>::quiet_NaN()};  ///< estimated pose in the goal frame
 };
 
 /// The whole closed loop. Construction does the one-off work (desired image, the law's constant
@@ -127,6 +145,7 @@ template <class S, int N> class Simulation {
       problem_ = Status::feature_out_of_range;  // the goal does not see the whole target
     else
       problem_ = law_.configuration_problem();
+    if (problem_ == Status::ok && config.law_type == LawType::park) set_up_parking();
     delay_line_.fill(WheelSpeeds<S>::Zero());
     total_steps_ = static_cast<long>(std::llround(config.duration * config.frame_rate));
   }
@@ -148,9 +167,29 @@ template <class S, int N> class Simulation {
 
     const Frame<S, N> frame = sensor_.capture(config_.target, pose_, config_.truth.mount);
     r.visible = frame.visible;
+    r.border = border_distance(frame);
     if (problem_ != Status::ok) {
       r.outcome = StepOutcome::law_stopped;
       r.law_status = problem_;
+    } else if (parking_) {
+      if (frame.all_visible()) {
+        r.pixels = frame.pixels;
+        r.s = config_.assumed.intrinsics.template normalized_features<N>(frame.pixels);
+        r.e = r.s - s_star_;
+        r.error_norm = r.e.norm();
+        r.V = r.e.squaredNorm();
+      }
+      const auto p = parking_->step(frame.all_visible() ? &frame.pixels : nullptr);
+      r.command = p.command().wheels;
+      r.law_status = p.command().status;
+      r.limited = p.command().limited;
+      r.park_mode = p.park.mode;
+      r.park_outcome = p.park.outcome;
+      r.passes = p.park.passes;
+      if (p.belief.started) r.estimate = p.park.error;
+      r.outcome = !frame.all_visible() ? StepOutcome::target_lost
+                  : p.command().ok()   ? StepOutcome::commanded
+                                       : StepOutcome::law_stopped;
     } else if (!frame.all_visible()) {
       law_.reset();  // the next good image starts from rest
       r.outcome = StepOutcome::target_lost;
@@ -199,6 +238,8 @@ template <class S, int N> class Simulation {
   const Features<S, N>& desired_pixels() const { return desired_frame_.pixels; }
   const Depths<S, N>& desired_depths() const { return desired_frame_.depths; }
   const IbvsLaw<S, N>& law() const { return law_; }
+  /// The parking law's goal in the target's frame, estimated from the desired image (park only).
+  const Pose2<S>& parking_goal() const { return parking_goal_; }
   const LyapunovMonitor<S>& monitor() const { return monitor_; }
   const WheelMotors<S>& motors() const { return motors_; }
   const SimulationConfig<S, N>& config() const { return config_; }
@@ -207,6 +248,40 @@ template <class S, int N> class Simulation {
   static LawOptions<S> with_period(LawOptions<S> o, S frame_rate) {
     o.period = S(1) / frame_rate;
     return o;
+  }
+
+  void set_up_parking() {
+    park::ParkingConfig<S, N> p = config_.parking;
+    p.layout.points = config_.target.points;
+    p.robot = config_.assumed.drive;
+    p.mount = config_.assumed.mount;
+    p.camera = config_.assumed.intrinsics;
+    p.law.period = S(1) / config_.frame_rate;
+    p.law.limits = config_.law.limits;
+    p.law.image_width = config_.image.width;
+    p.law.image_height = config_.image.height;
+    p.command_delay_frames = config_.delay_frames;
+    // The estimator is told the noise it will see (a robot builder sets the detector's).
+    p.pose.pixel_sigma = std::max(config_.pixel_noise, S(0.05));
+    const auto goal = park::Parking<S, N>::goal_from_pixels(p, desired_frame_.pixels);
+    if (!goal.ok()) {
+      problem_ = goal.status;
+      return;
+    }
+    parking_goal_ = goal.pose;
+    parking_.emplace(p, goal.pose);
+    problem_ = parking_->configuration_problem();
+  }
+
+  /// How far inside the image the nearest dot is [px]: negative outside, −∞ behind the camera.
+  S border_distance(const Frame<S, N>& f) const {
+    S d = std::numeric_limits<S>::infinity();
+    for (int i = 0; i < N; ++i) {
+      if (!(f.depths(i) > S(0))) return -std::numeric_limits<S>::infinity();
+      const S u = f.pixels(2 * i), v = f.pixels(2 * i + 1);
+      d = std::min({d, u, S(config_.image.width) - u, v, S(config_.image.height) - v});
+    }
+    return d;
   }
 
   Depths<S, N> depths_for(const Features<S, N>& s, const Depths<S, N>& true_depths) const {
@@ -225,6 +300,8 @@ template <class S, int N> class Simulation {
   Frame<S, N> desired_frame_;
   Features<S, N> s_star_;
   IbvsLaw<S, N> law_;
+  std::optional<park::Parking<S, N>> parking_;
+  Pose2<S> parking_goal_{};
   Pose2<S> pose_;
   std::array<WheelSpeeds<S>, max_delay + 1> delay_line_{};
   Status problem_ = Status::ok;
