@@ -26,7 +26,7 @@ function(ibvs_add_benchmark name)
   set(IBVS_BENCHMARK_TARGETS ${IBVS_BENCHMARK_TARGETS} ${name} PARENT_SCOPE)
 endfunction()
 
-ibvs_add_benchmark(ibvs_bench_core core_bench.cpp)
+ibvs_add_benchmark(ibvs_bench_core core_bench.cpp pose_bench.cpp)
 
 # Dot detection, tracking and the frame-to-wheel-command step on rendered frames.
 ibvs_add_benchmark(ibvs_bench_vision vision_bench.cpp)

@@ -18,4 +18,11 @@ if(IBVS_BUILD_TESTS)
   add_test(NAME paper_sim.csv_only
     COMMAND ibvs_paper_sim --duration 2 --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/csv_only)
   set_tests_properties(paper_sim.csv_only PROPERTIES PASS_REGULAR_EXPRESSION "time to 1% of the initial error")
+  # The demo's parking run parks on the true pose (1 cm, 1°, dots 10 px inside).
+  add_test(NAME paper_sim.park
+    COMMAND ibvs_paper_sim --law park --duration 30 --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/park)
+  set_tests_properties(paper_sim.park PROPERTIES PASS_REGULAR_EXPRESSION "result: PARKED")
+  add_test(NAME paper_sim.bad_law COMMAND ibvs_paper_sim --law sideways)
+  set_tests_properties(paper_sim.bad_law PROPERTIES
+    PASS_REGULAR_EXPRESSION "--law: expected ibvs or park, got 'sideways'")
 endif()

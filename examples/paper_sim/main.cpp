@@ -26,8 +26,7 @@ void print_summary(const paper_sim::Options& o, const paper_sim::Result& r) {
   if (c.law_type == ibvs::sim::LawType::park) {
     const bool reached = ibvs::sim::reached_goal(s);
     std::printf("  result: %s (law: %s after %d reverse passes%s)\n",
-                reached ? "PARKED (true pose < 1 cm, < 1 deg, dots >= 10 px inside)"
-                        : "NOT PARKED",
+                reached ? "PARKED (true pose < 1 cm, < 1 deg, dots >= 10 px inside)" : "NOT PARKED",
                 ibvs::park::to_string(s.final_park_outcome), s.passes,
                 std::isfinite(s.time_parked) ? "" : ", never parked");
     if (std::isfinite(s.time_parked)) std::printf("  parked from t = %.2f s\n", s.time_parked);

@@ -480,9 +480,9 @@ inline void study_park(const Options& o, bool plots) {
       k.headings.push_back(std::abs(s.final_pose_error.heading));
     }
     csv << ibvs::sim::to_string(c.law_type) << "," << c.start.x << "," << c.start.y << ","
-        << c.start.theta << "," << seen << "," << reached << ","
-        << s.final_pose_error.distance() << "," << s.final_pose_error.heading << ","
-        << s.min_border << "," << s.time_parked << "," << s.passes << ","
+        << c.start.theta << "," << seen << "," << reached << "," << s.final_pose_error.distance()
+        << "," << s.final_pose_error.heading << "," << s.min_border << "," << s.time_parked << ","
+        << s.passes << ","
         << (park ? ibvs::park::to_string(s.final_park_outcome) : verdict(results[i]).c_str())
         << "\n";
   }
@@ -496,10 +496,9 @@ inline void study_park(const Options& o, bool plots) {
               "t_med [s]", "t_max [s]", "d_med [m]", "d_p95 [m]");
   for (int j = 0; j < 2; ++j) {
     const Tally& k = tally[j];
-    std::printf("%-6s %5d %8d %6.1f %6d %10.2f %10.2f %10.4f %10.4f\n", j ? "park" : "ibvs",
-                k.seen, k.reached, 100.0 * k.reached / std::max(1, k.seen), k.lost,
-                quantile(k.times, 0.5), quantile(k.times, 1.0), quantile(k.distances, 0.5),
-                quantile(k.distances, 0.95));
+    std::printf("%-6s %5d %8d %6.1f %6d %10.2f %10.2f %10.4f %10.4f\n", j ? "park" : "ibvs", k.seen,
+                k.reached, 100.0 * k.reached / std::max(1, k.seen), k.lost, quantile(k.times, 0.5),
+                quantile(k.times, 1.0), quantile(k.distances, 0.5), quantile(k.distances, 0.95));
   }
   if (!plots) return;
   // columns: 1 law, 2 x0, 3 y0, 4 theta0, 5 seen, 6 reached, 7 distance, ...
@@ -517,10 +516,10 @@ inline void study_park(const Options& o, bool plots) {
       g << "set title '" << (law == "ibvs" ? "joint IBVS" : "parking law") << ", theta0 = " << th
         << " rad'\n"
         << "plot 'park.csv' skip 1 u 2:($3*(" << sel
-        << " && $5 ? 1 : NaN)):($7 > 0.001 ? $7 : 0.001) w p pt 5 ps 2.6 lc palette notitle, "
-        << "'' skip 1 u 2:($3*(" << sel << " && $6 ? 1 : NaN)) w p pt 6 ps 2.8 lc rgb 'black' "
+        << " && $5 > 0 ? 1 : NaN)):($7 > 0.001 ? $7 : 0.001) w p pt 5 ps 2.6 lc palette notitle, "
+        << "'' skip 1 u 2:($3*(" << sel << " && $6 > 0 ? 1 : NaN)) w p pt 6 ps 2.8 lc rgb 'black' "
         << "notitle, '' skip 1 u 2:($3*(" << sel
-        << " && !$5 ? 1 : NaN)) w p pt 5 ps 2.6 lc rgb 'grey70' notitle\n";
+        << " && $5 < 1 ? 1 : NaN)) w p pt 5 ps 2.6 lc rgb 'grey70' notitle\n";
     }
   g << "unset multiplot\n";
   run_gnuplot(dir, "park_map.gp", g.str());

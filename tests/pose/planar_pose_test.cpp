@@ -68,8 +68,8 @@ rc::Gen<std::pair<Scene, Pose2<double>>> seen_scene() {
     sc.mount.translation = Vec3<double>(*real(-0.1, 0.15), *real(-0.05, 0.05), *real(0.1, 0.4));
     const double distance = *real(0.6, 3.0);
     const double bearing = *real(-0.6, 0.6);  // where the robot stands, seen from the wall
-    const Pose2<double> p{-distance * std::cos(bearing + turn), -distance * std::sin(bearing + turn),
-                          turn + bearing + *real(-0.3, 0.3)};
+    const Pose2<double> p{-distance * std::cos(bearing + turn),
+                          -distance * std::sin(bearing + turn), turn + bearing + *real(-0.3, 0.3)};
     Features<double, 4> uv;
     RC_PRE(sc.pixels(p, uv, 5.0));
     return std::make_pair(sc, p);
@@ -194,8 +194,8 @@ TYPED_TEST(PlanarPoseTest, PredictedPixelsAreTheModelsImage) {
   Features<double, 4> uv;
   ASSERT_TRUE(sc.pixels(truth, uv));
   S depth = 0;
-  const auto predicted = sc.estimator<S>().predicted_pixels(
-      Pose2<S>{S(truth.x), S(truth.y), S(truth.theta)}, &depth);
+  const auto predicted =
+      sc.estimator<S>().predicted_pixels(Pose2<S>{S(truth.x), S(truth.y), S(truth.theta)}, &depth);
   EXPECT_TRUE(near(predicted, uv, sizeof(S) == 4 ? 1e-5 : 1e-12));
   EXPECT_GT(depth, S(1.5));
 }

@@ -70,39 +70,55 @@ constexpr const char* to_string(ParkOutcome o) {
 }
 
 template <class S> struct ParkOptions {
-  S period = S(1) / S(30);             ///< control period [s]
-  S position_tolerance = S(0.005);     ///< |along|, |lateral| of the estimate to park [m]
-  S heading_tolerance = S(0.0087);     ///< |heading| of the estimate to park [rad] (0.5°)
+  S period = S(1) / S(30);              ///< control period [s]
+  S position_tolerance = S(0.005);      ///< |along|, |lateral| of the estimate to park [m]
+  S heading_tolerance = S(0.0087);      ///< |heading| of the estimate to park [rad] (0.5°)
   S settle_sigma_position = S(0.0015);  ///< 1σ the estimate needs before a decision [m]
-  S settle_sigma_heading = S(0.002);   ///< [rad]
-  S settle_timeout = S(3);             ///< decide anyway after this long at rest [s]
-  S hold_time = S(0.5);                ///< within tolerance this long is parked [s]
-  S max_speed = S(0.2);                ///< forward or backward speed [m/s]
-  S creep_speed = S(0.03);             ///< the slowest approach [m/s]
-  S slow_distance = S(0.2);            ///< the speed falls linearly within this of the end [m]
-  S line_gain = S(4);                  ///< k of the heading reference −atan(k·lateral) [1/m]
-  S heading_gain = S(2.5);             ///< ω = gain·heading error [1/s]
-  S max_turn_rate = S(0.8);            ///< [rad/s]
-  S min_turn_rate = S(0.03);           ///< the slowest turn in place [rad/s]
-  S stop_distance = S(0.002);          ///< a drive ends this close to its end point [m]
-  S min_reverse = S(0.15);             ///< a reverse pass backs out at least this far [m]
-  S max_reverse = S(1.0);              ///< and at most this far [m]
-  S max_sigma_position = S(0.3);       ///< a larger 1σ of the estimate is pose_unreliable [m]
-  int max_passes = 6;                  ///< reverse passes before stalled
-  int max_coast_frames = 15;           ///< frames without an accepted fit before pose_unreliable
-  S guard_margin = S(15);              ///< a dot this close to the border [px] starts centring
-  S clear_margin = S(50);              ///< centring ends with every dot this far inside [px]
-  S reference_margin = S(45);          ///< the heading reference keeps the dots this far inside
+  S settle_sigma_heading = S(0.002);    ///< [rad]
+  S settle_timeout = S(3);              ///< decide anyway after this long at rest [s]
+  S hold_time = S(0.5);                 ///< within tolerance this long is parked [s]
+  S max_speed = S(0.2);                 ///< forward or backward speed [m/s]
+  S creep_speed = S(0.03);              ///< the slowest approach [m/s]
+  S slow_distance = S(0.2);             ///< the speed falls linearly within this of the end [m]
+  S line_gain = S(4);                   ///< k of the heading reference −atan(k·lateral) [1/m]
+  S heading_gain = S(2.5);              ///< ω = gain·heading error [1/s]
+  S max_turn_rate = S(0.8);             ///< [rad/s]
+  S min_turn_rate = S(0.03);            ///< the slowest turn in place [rad/s]
+  S stop_distance = S(0.002);           ///< a drive ends this close to its end point [m]
+  S min_reverse = S(0.15);              ///< a reverse pass backs out at least this far [m]
+  S max_reverse = S(1.0);               ///< and at most this far [m]
+  S max_sigma_position = S(0.3);        ///< a larger 1σ of the estimate is pose_unreliable [m]
+  int max_passes = 6;                   ///< reverse passes before stalled
+  int max_coast_frames = 15;            ///< frames without an accepted fit before pose_unreliable
+  S guard_margin = S(15);               ///< a dot this close to the border [px] starts centring
+  S clear_margin = S(50);               ///< centring ends with every dot this far inside [px]
+  S reference_margin = S(45);           ///< the heading reference keeps the dots this far inside
   int image_width = 640;
   int image_height = 480;
   WheelLimits<S> limits{S(10), S(20)};
 
   bool valid() const {
-    const S values[] = {period,        position_tolerance, heading_tolerance, settle_sigma_position,
-                        settle_sigma_heading, settle_timeout, hold_time, max_speed, creep_speed,
-                        slow_distance, line_gain, heading_gain, max_turn_rate, min_turn_rate,
-                        stop_distance, min_reverse, max_reverse, max_sigma_position,
-                        guard_margin, clear_margin, reference_margin};
+    const S values[] = {period,
+                        position_tolerance,
+                        heading_tolerance,
+                        settle_sigma_position,
+                        settle_sigma_heading,
+                        settle_timeout,
+                        hold_time,
+                        max_speed,
+                        creep_speed,
+                        slow_distance,
+                        line_gain,
+                        heading_gain,
+                        max_turn_rate,
+                        min_turn_rate,
+                        stop_distance,
+                        min_reverse,
+                        max_reverse,
+                        max_sigma_position,
+                        guard_margin,
+                        clear_margin,
+                        reference_margin};
     for (const S v : values)
       if (!(v > S(0)) || !std::isfinite(v)) return false;
     return max_passes >= 0 && max_coast_frames >= 1 && image_width > 0 && image_height > 0 &&
@@ -113,10 +129,10 @@ template <class S> struct ParkOptions {
 
 /// What the law knows of the robot each period.
 template <class S> struct PoseBelief {
-  Pose2<S> pose{};                     ///< the robot in the layout's frame
+  Pose2<S> pose{};  ///< the robot in the layout's frame
   Mat3<S> covariance = Mat3<S>::Zero();
-  bool started = false;                ///< the filter has an estimate at all
-  int coasting_frames = 0;             ///< frames since the last accepted measurement
+  bool started = false;     ///< the filter has an estimate at all
+  int coasting_frames = 0;  ///< frames since the last accepted measurement
 };
 
 template <class S> struct ParkCommand {
@@ -154,8 +170,8 @@ template <class S, int N> class ParkLaw {
     const Vec3<S> axis = mount.rotation.col(2);  // the optical axis in the robot frame
     axis_azimuth_ = std::atan2(axis.y(), axis.x());
     left_limit_ = std::atan((camera.u0 - options.reference_margin) / camera.px);
-    right_limit_ = std::atan((S(options.image_width) - options.reference_margin - camera.u0) /
-                             camera.px);
+    right_limit_ =
+        std::atan((S(options.image_width) - options.reference_margin - camera.u0) / camera.px);
   }
 
   Status configuration_problem() const { return problem_; }
@@ -175,8 +191,7 @@ template <class S, int N> class ParkLaw {
         !belief.covariance.allFinite())
       return stop(out, Status::non_finite_input);
 
-    const S sigma_position =
-        std::sqrt(std::max(belief.covariance(0, 0), belief.covariance(1, 1)));
+    const S sigma_position = std::sqrt(std::max(belief.covariance(0, 0), belief.covariance(1, 1)));
     const S sigma_heading = std::sqrt(belief.covariance(2, 2));
     const bool reliable = belief.started && belief.coasting_frames <= options_.max_coast_frames &&
                           sigma_position <= options_.max_sigma_position;
@@ -190,11 +205,14 @@ template <class S, int N> class ParkLaw {
     if (mode_ == ParkMode::wait) {
       mode_ = resume_;
       // Too near the goal's x for the lateral offset to shrink on the way in: back out first.
-      if (!started_ && mode_ == ParkMode::approach && passes_ < options_.max_passes) {
-        const S out_to = reverse_target(e.y);
-        if (e.x > out_to + options_.min_reverse / S(2)) {
+      // Driving in over a distance d shrinks it by about e^(−k·d).
+      if (!started_ && mode_ == ParkMode::approach && passes_ < options_.max_passes &&
+          std::abs(e.y) > options_.position_tolerance) {
+        const S room =
+            std::log(std::abs(e.y) / (options_.position_tolerance / S(3))) / options_.line_gain;
+        if (-e.x < room) {
           ++passes_;
-          reverse_to_ = out_to;
+          reverse_to_ = reverse_target(e.y);
           mode_ = ParkMode::reverse;
         }
       }
@@ -202,9 +220,9 @@ template <class S, int N> class ParkLaw {
     }
 
     // The field-of-view guard, on the measured and the predicted dots.
-    const S worst = std::min(pixels ? border_distance(*pixels) : std::numeric_limits<S>::infinity(),
-                             predicted ? border_distance(*predicted)
-                                       : std::numeric_limits<S>::infinity());
+    const S worst =
+        std::min(pixels ? border_distance(*pixels) : std::numeric_limits<S>::infinity(),
+                 predicted ? border_distance(*predicted) : std::numeric_limits<S>::infinity());
     if (mode_ != ParkMode::centre && worst < options_.guard_margin && mode_ != ParkMode::parked) {
       resume_ = mode_;
       mode_ = ParkMode::centre;
@@ -257,8 +275,8 @@ template <class S, int N> class ParkLaw {
         settle_time_ += options_.period;
         inside_time_ = inside ? inside_time_ + options_.period : S(0);
         // Clearly off the line: no need to wait for a sharper estimate to go round again.
-        const bool clearly_off =
-            std::abs(e.y) > S(2) * options_.position_tolerance + S(3) * std::sqrt(belief.covariance(1, 1));
+        const bool clearly_off = std::abs(e.y) > S(2) * options_.position_tolerance +
+                                                     S(3) * std::sqrt(belief.covariance(1, 1));
         if (!sharp && !clearly_off && settle_time_ < options_.settle_timeout)
           return hold(out, ParkOutcome::converging);
         if (inside) {
@@ -309,7 +327,8 @@ template <class S, int N> class ParkLaw {
   /// again coming back: the along position to back out to so that the offset comes under a
   /// third of the tolerance.
   S reverse_target(S lateral) const {
-    const S shrink = std::log(std::max(std::abs(lateral) / (options_.position_tolerance / S(3)), S(1)));
+    const S shrink =
+        std::log(std::max(std::abs(lateral) / (options_.position_tolerance / S(3)), S(1)));
     return -std::clamp(shrink / (S(2) * options_.line_gain), options_.min_reverse,
                        options_.max_reverse);
   }
@@ -338,10 +357,12 @@ template <class S, int N> class ParkLaw {
     const WheelSpeeds<S> wanted = robot_.wheels_from_unicycle(vw(0), vw(1));
     const WheelSpeeds<S> limited = options_.limits.apply(wanted, previous_, options_.period);
     out.command = {limited, Status::ok, !(limited - wanted).isZero(S(0))};
-    if (!limited.allFinite()) out.command = {WheelSpeeds<S>::Zero(), Status::numerical_failure, false};
+    if (!limited.allFinite())
+      out.command = {WheelSpeeds<S>::Zero(), Status::numerical_failure, false};
     previous_ = out.command.wheels;
     out.mode = mode_;
     out.outcome = outcome;
+    out.passes = passes_;
     return out;
   }
 

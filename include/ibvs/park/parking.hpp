@@ -78,12 +78,14 @@ template <class S, int N> class Parking {
     if (pixels) {
       out.measurement = filter_.started() ? estimator_.estimate(*pixels, filter_.pose())
                                           : estimator_.estimate(*pixels);
-      if (!out.measurement.ok() && filter_.started()) out.measurement = estimator_.estimate(*pixels);
+      if (!out.measurement.ok() && filter_.started())
+        out.measurement = estimator_.estimate(*pixels);
       out.update = filter_.update(out.measurement);
     }
-    coasting_ = (out.update == pose::PoseUpdate::accepted || out.update == pose::PoseUpdate::started)
-                    ? 0
-                    : coasting_ + 1;
+    coasting_ =
+        (out.update == pose::PoseUpdate::accepted || out.update == pose::PoseUpdate::started)
+            ? 0
+            : coasting_ + 1;
     out.belief = {filter_.pose(), filter_.covariance(), filter_.started(), coasting_};
     Features<S, N> predicted;
     S nearest = S(0);

@@ -33,9 +33,8 @@ template <class S> struct PlanarPoseOptions {
   int seed_headings = 72;  ///< headings the closed-form seed tries over the full turn
 
   bool valid() const {
-    return pixel_sigma > S(0) && std::isfinite(pixel_sigma) && max_rms > S(0) &&
-           min_depth > S(0) && std::isfinite(min_depth) && step_tolerance >= S(0) &&
-           max_iterations >= 1 &&
+    return pixel_sigma > S(0) && std::isfinite(pixel_sigma) && max_rms > S(0) && min_depth > S(0) &&
+           std::isfinite(min_depth) && step_tolerance >= S(0) && max_iterations >= 1 &&
            seed_headings >= 4;
   }
 };
@@ -44,7 +43,7 @@ template <class S> struct PlanarPoseOptions {
 /// of the last iterate (or zeros) and must not be used.
 template <class S> struct PlanarPoseEstimate {
   Pose2<S> pose{};
-  Mat3<S> covariance = Mat3<S>::Zero();  ///< of (x, y, θ): σ²(JᵀJ)⁻¹ at the solution
+  Mat3<S> covariance = Mat3<S>::Zero();         ///< of (x, y, θ): σ²(JᵀJ)⁻¹ at the solution
   S rms = std::numeric_limits<S>::quiet_NaN();  ///< reprojection error over the 2N coordinates [px]
   int iterations = 0;
   Status status = Status::no_convergence;
@@ -116,8 +115,8 @@ template <class S, int N> class PlanarPoseEstimator {
       Vec2<S> Atb = Vec2<S>::Zero();
       std::array<Vec3<S>, N> d;
       for (int i = 0; i < N; ++i) {
-        d[i] = Vec3<S>(c * ray[i].x() - s * ray[i].y(), s * ray[i].x() + c * ray[i].y(),
-                       ray[i].z());
+        d[i] =
+            Vec3<S>(c * ray[i].x() - s * ray[i].y(), s * ray[i].x() + c * ray[i].y(), ray[i].z());
         const Vec3<S> P = layout_.points.col(i);
         accumulate(AtA, Atb, {d[i].z(), S(0)}, d[i].z() * P.x() - (P.z() - cz) * d[i].x());
         accumulate(AtA, Atb, {S(0), d[i].z()}, d[i].z() * P.y() - (P.z() - cz) * d[i].y());
@@ -251,9 +250,9 @@ template <class S, int N> class PlanarPoseEstimator {
       // the cost (a minimum at this scalar's precision). In the weak direction the residual's
       // curvature makes Gauss–Newton linear (each step ≈ −0.45 of the last at 0.5 px noise).
       const S rms = std::sqrt(cost / S(2 * N));
-      converged = !accepted || (J * delta).norm() <
-                                   std::max(options_.step_tolerance, S(1e-2) * rms) *
-                                       std::sqrt(S(2 * N));
+      converged =
+          !accepted || (J * delta).norm() <
+                           std::max(options_.step_tolerance, S(1e-2) * rms) * std::sqrt(S(2 * N));
       linearize(pixels, pose, r, &J);
     }
     pose.theta = wrap_angle<S>(pose.theta);
@@ -270,14 +269,20 @@ template <class S, int N> class PlanarPoseEstimator {
     }
     // (JᵀJ)⁻¹ = R⁻¹R⁻ᵀ from J = QR.
     const Eigen::HouseholderQR<Jacobian> qr(J);
-    const Mat3<S> R = qr.matrixQR().template topLeftCorner<3, 3>().template triangularView<Eigen::Upper>();
+    const Mat3<S> R =
+        qr.matrixQR().template topLeftCorner<3, 3>().template triangularView<Eigen::Upper>();
     const Vec3<S> d = R.diagonal().cwiseAbs();
     if (!(d.minCoeff() > S(100) * Eigen::NumTraits<S>::epsilon() * d.maxCoeff())) {
       e.status = Status::rank_deficient;
       return e;
     }
     const Mat3<S> Rinv = R.template triangularView<Eigen::Upper>().solve(Mat3<S>::Identity());
-    e.covariance = options_.pixel_sigma * options_.pixel_sigma * Rinv * Rinv.transpose();
+    // σ² is the larger of the assumed noise and the residual's own variance (2N − 3 degrees of
+    // freedom): a model error (focal length, mount) that the fit cannot absorb widens the
+    // covariance instead of making the filter reject every frame.
+    const S residual_variance = cost / S(2 * N - 3);
+    const S variance = std::max(options_.pixel_sigma * options_.pixel_sigma, residual_variance);
+    e.covariance = variance * Rinv * Rinv.transpose();
     e.status = Status::ok;
     return e;
   }

@@ -18,11 +18,12 @@
 namespace ibvs::pose {
 
 template <class S> struct PoseFilterOptions {
-  S wheel_noise = S(0.05);       ///< σ of each wheel's speed as a fraction of it (slip, radius)
-  S wheel_noise_floor = S(0.02);  ///< σ of each wheel's speed at rest [rad/s]
-  S innovation_gate = S(16.27);  ///< Mahalanobis² of a measurement above this is rejected (χ²₃, 0.999)
-  S max_rms = S(1.5);            ///< a measurement with a reprojection RMS above this [px] is rejected
-  int restart_after = 30;        ///< this many rejections in a row restart the filter from the next fit
+  S wheel_noise = S(0.5);        ///< σ of each wheel's speed as a fraction of it (slip, radius)
+  S wheel_noise_floor = S(0.1);  ///< σ of each wheel's speed at rest [rad/s]
+  S innovation_gate =
+      S(16.27);        ///< Mahalanobis² of a measurement above this is rejected (χ²₃, 0.999)
+  S max_rms = S(1.5);  ///< a measurement with a reprojection RMS above this [px] is rejected
+  int restart_after = 30;  ///< this many rejections in a row restart the filter from the next fit
 
   bool valid() const {
     return wheel_noise >= S(0) && std::isfinite(wheel_noise) && wheel_noise_floor > S(0) &&
@@ -33,10 +34,10 @@ template <class S> struct PoseFilterOptions {
 
 /// What update() did with a measurement.
 enum class PoseUpdate : std::uint8_t {
-  started,             ///< the first measurement (or the first after a restart) set the state
-  accepted,            ///< fused
-  rejected_fit,        ///< the estimate failed, or its reprojection RMS is above max_rms
-  rejected_innovation, ///< too far from the prediction for its covariance
+  started,              ///< the first measurement (or the first after a restart) set the state
+  accepted,             ///< fused
+  rejected_fit,         ///< the estimate failed, or its reprojection RMS is above max_rms
+  rejected_innovation,  ///< too far from the prediction for its covariance
 };
 
 constexpr const char* to_string(PoseUpdate u) {

@@ -29,9 +29,8 @@ Vec3<S> world_to_camera(const Vec3<S>& P, const Pose2<S>& pose, const CameraMoun
 
 /// ∂p_c/∂(x, y, θ) of world_to_camera at `pose`: columns (R_c^d)ᵀ·∂p_d/∂x, ∂p_d/∂y, ∂p_d/∂θ with
 /// ∂p_d/∂x = (−c, s, 0), ∂p_d/∂y = (−s, −c, 0) and ∂p_d/∂θ = (p_d,y, −p_d,x, 0).
-template <class S>
-Mat3<S> world_to_camera_jacobian(const Vec3<S>& P, const Pose2<S>& pose,
-                                 const CameraMount<S>& mount) {
+template <class S> Mat3<S> world_to_camera_jacobian(const Vec3<S>& P, const Pose2<S>& pose,
+                                                    const CameraMount<S>& mount) {
   const S c = std::cos(pose.theta), s = std::sin(pose.theta);
   const Vec3<S> p_d = world_to_robot<S>(P, pose);
   Mat3<S> d;

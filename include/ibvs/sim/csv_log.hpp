@@ -40,9 +40,8 @@ template <class S, int N> bool write_csv(std::FILE* out, const std::vector<StepR
     for (int i = 0; i < 2 * N; ++i) std::fprintf(out, ",%.9g", double(r.s(i)));
     for (int i = 0; i < 2 * N; ++i) std::fprintf(out, ",%.9g", double(r.e(i)));
     if (std::fprintf(
-            out, ",%.9g,%.9g,%.9g,%d,%d,%s,%s,%s,%.9g,%s,%s,%.9g,%.9g,%.9g\n",
-            double(r.error_norm), double(r.V), double(r.V_rate), r.visible, r.limited ? 1 : 0,
-            to_string(r.outcome),
+            out, ",%.9g,%.9g,%.9g,%d,%d,%s,%s,%s,%.9g,%s,%s,%.9g,%.9g,%.9g\n", double(r.error_norm),
+            double(r.V), double(r.V_rate), r.visible, r.limited ? 1 : 0, to_string(r.outcome),
             r.outcome == StepOutcome::target_lost ? "target_lost" : to_string(r.law_status),
             to_string(r.monitor), double(r.border), park::to_string(r.park_mode),
             park::to_string(r.park_outcome), double(r.estimate.x), double(r.estimate.y),

@@ -112,7 +112,7 @@ template <class S, int N> struct StepRecord {
   Convergence monitor = Convergence::converging;
   int visible = 0;
   S border = S(0);  ///< the smallest distance of a dot to the image's border [px]; < 0 outside
-  park::ParkMode park_mode = park::ParkMode::wait;           ///< (parking law only)
+  park::ParkMode park_mode = park::ParkMode::wait;  ///< (parking law only)
   park::ParkOutcome park_outcome = park::ParkOutcome::pose_unreliable;
   int passes = 0;  ///< reverse passes so far
   Pose2<S> estimate{std::numeric_limits<S>::quiet_NaN(), std::numeric_limits<S>::quiet_NaN(),

@@ -1,0 +1,89 @@
+// The parking pieces, timed on the paper's target from 64 poses along a drive: the pose fit
+// from a seed near the answer (the filter's prediction, the per-frame case) and from the
+// closed-form seed alone, and one whole Parking::step (fit, filter, law).
+//
+// Names: pose/<scalar>/estimate_seeded, pose/<scalar>/estimate_closed_form, park/<scalar>/step.
+#include <array>
+#include <string>
+
+#include <benchmark/benchmark.h>
+#include <ibvs/park/parking.hpp>
+#include <ibvs/sim/camera_sensor.hpp>
+
+#include "bench_support.hpp"
+
+namespace ibvs::bench {
+namespace {
+
+template <class S> struct PoseViews {
+  park::ParkingConfig<S, 4> config;
+  std::array<Features<S, 4>, 64> pixels;
+  std::array<Pose2<S>, 64> poses;
+  Features<S, 4> desired;
+
+  PoseViews() {
+    config.layout.points = sim::Target<S, 4>::four_dot_square(S(1.1), S(0.2), S(0.2)).points;
+    const sim::CameraSensor<S, 4> sensor({config.camera, {}, S(0)}, 1);
+    const sim::Target<S, 4> target{config.layout.points};
+    desired = sensor.ideal(target, {}, config.mount).pixels;
+    for (int k = 0; k < 64; ++k) {
+      const S a = S(k) / S(63);
+      poses[std::size_t(k)] = {S(-1) + a, S(0.25) * (S(1) - a), S(-0.2) * (S(1) - a)};
+      pixels[std::size_t(k)] = sensor.ideal(target, poses[std::size_t(k)], config.mount).pixels;
+    }
+  }
+};
+
+template <class S> const PoseViews<S>& views() {
+  static const PoseViews<S> v;
+  return v;
+}
+
+template <class S> void estimate(benchmark::State& state, bool seeded) {
+  const PoseViews<S>& v = views<S>();
+  const pose::PlanarPoseEstimator<S, 4> est(v.config.layout, v.config.mount, v.config.camera);
+  std::size_t k = 0;
+  long failed = 0;
+  AllocationsPerStep allocations(state);
+  for (auto _ : state) {
+    const Pose2<S>& p = v.poses[k];
+    const Pose2<S> near{p.x + S(0.01), p.y - S(0.01), p.theta + S(0.01)};
+    const auto e = seeded ? est.estimate(v.pixels[k], near) : est.estimate(v.pixels[k]);
+    failed += !e.ok();
+    benchmark::DoNotOptimize(e);
+    k = (k + 1) % v.pixels.size();
+  }
+  allocations.report();
+  if (failed) state.SkipWithError("a fit failed");
+}
+
+template <class S> void parking_step(benchmark::State& state) {
+  const PoseViews<S>& v = views<S>();
+  const auto goal = park::Parking<S, 4>::goal_from_pixels(v.config, v.desired);
+  park::Parking<S, 4> parking(v.config, goal.pose);
+  std::size_t k = 0;
+  AllocationsPerStep allocations(state);
+  for (auto _ : state) {
+    const auto step = parking.step(&v.pixels[k]);
+    benchmark::DoNotOptimize(step);
+    k = (k + 1) % v.pixels.size();
+  }
+  allocations.report();
+}
+
+template <class S> void register_scalar() {
+  const std::string s = scalar_name<S>();
+  benchmark::RegisterBenchmark(("pose/" + s + "/estimate_seeded").c_str(), estimate<S>, true);
+  benchmark::RegisterBenchmark(("pose/" + s + "/estimate_closed_form").c_str(), estimate<S>,
+                               false);
+  benchmark::RegisterBenchmark(("park/" + s + "/step").c_str(), parking_step<S>);
+}
+
+const bool registered = [] {
+  register_scalar<float>();
+  register_scalar<double>();
+  return true;
+}();
+
+}  // namespace
+}  // namespace ibvs::bench

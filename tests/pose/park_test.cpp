@@ -1,0 +1,205 @@
+// The parking law: refused configurations and input stop the wheels with a named status, the
+// mode logic (wait, reverse first when too near, settle, parked, the field-of-view guard), and
+// the closed loop in the simulator judged on the true pose: random starts park, never bring a
+// dot within 10 px of the border, and never step a wheel beyond the acceleration limit.
+#include <cmath>
+#include <random>
+#include <ibvs/park/parking.hpp>
+#include <ibvs/sim/run.hpp>
+
+#include "allocation_counter.hpp"
+#include "test_support.hpp"
+
+namespace ibvs::test {
+namespace {
+
+using park::ParkLaw;
+using park::ParkMode;
+using park::ParkOutcome;
+using park::PoseBelief;
+
+template <class S> pose::TargetLayout<S, 4> paper_layout() {
+  return {sim::Target<S, 4>::four_dot_square(S(1.1), S(0.2), S(0.2)).points};
+}
+
+template <class S> ParkLaw<S, 4> paper_law(park::ParkOptions<S> o = {}) {
+  return {{S(0.03), S(0.2)},
+          CameraMount<S>::forward_looking({S(0.1), S(0), S(0.2)}),
+          {S(600), S(600), S(320), S(240)},
+          paper_layout<S>(),
+          {S(0), S(0), S(0)},
+          o};
+}
+
+template <class S> PoseBelief<S> sharp_belief(const Pose2<S>& p) {
+  return {p, Mat3<S>::Identity() * S(1e-8), true, 0};
+}
+
+template <class S> class ParkTest : public ::testing::Test {};
+TYPED_TEST_SUITE(ParkTest, Scalars);
+
+TYPED_TEST(ParkTest, RefusedConfigurationsStopWithTheirStatus) {
+  using S = TypeParam;
+  const auto mount = CameraMount<S>::forward_looking({S(0.1), S(0), S(0.2)});
+  const Intrinsics<S> camera{S(600), S(600), S(320), S(240)};
+  auto layout = paper_layout<S>();
+  const ParkLaw<S, 4> no_robot({S(0), S(0.2)}, mount, camera, layout, {});
+  EXPECT_EQ(no_robot.configuration_problem(), Status::invalid_robot);
+  park::ParkOptions<S> o;
+  o.limits.max_speed = S(-1);
+  EXPECT_EQ(paper_law<S>(o).configuration_problem(), Status::invalid_wheel_limits);
+  o = {};
+  o.line_gain = std::numeric_limits<S>::quiet_NaN();
+  EXPECT_EQ(paper_law<S>(o).configuration_problem(), Status::invalid_configuration);
+  layout.points.row(2).setConstant(S(0.2));  // a line
+  auto law = ParkLaw<S, 4>({S(0.03), S(0.2)}, mount, camera, layout, {});
+  EXPECT_EQ(law.configuration_problem(), Status::invalid_layout);
+  const auto c = law.step(sharp_belief<S>({S(-1), S(0), S(0)}), nullptr, nullptr);
+  EXPECT_EQ(c.command.status, Status::invalid_layout);
+  EXPECT_TRUE(c.command.wheels.isZero());
+}
+
+TYPED_TEST(ParkTest, NonFiniteInputStopsTheWheels) {
+  using S = TypeParam;
+  auto law = paper_law<S>();
+  const S nan = std::numeric_limits<S>::quiet_NaN();
+  auto c = law.step(sharp_belief<S>({S(-1), nan, S(0)}), nullptr, nullptr);
+  EXPECT_EQ(c.command.status, Status::non_finite_input);
+  EXPECT_TRUE(c.command.wheels.isZero());
+  Features<S, 4> pixels = Features<S, 4>::Constant(S(200));
+  pixels(5) = nan;
+  c = law.step(sharp_belief<S>({S(-1), S(0), S(0)}), &pixels, nullptr);
+  EXPECT_EQ(c.command.status, Status::non_finite_input);
+  EXPECT_TRUE(c.command.wheels.isZero());
+}
+
+TYPED_TEST(ParkTest, WithoutAReliableEstimateItWaits) {
+  using S = TypeParam;
+  auto law = paper_law<S>();
+  PoseBelief<S> none;
+  auto c = law.step(none, nullptr, nullptr);
+  EXPECT_EQ(c.mode, ParkMode::wait);
+  EXPECT_EQ(c.outcome, ParkOutcome::pose_unreliable);
+  EXPECT_TRUE(c.command.ok());
+  EXPECT_TRUE(c.command.wheels.isZero());
+  // Too uncertain (1σ of 1 m), or coasting for too long.
+  PoseBelief<S> vague = sharp_belief<S>({S(-1), S(0), S(0)});
+  vague.covariance(1, 1) = S(1);
+  EXPECT_EQ(law.step(vague, nullptr, nullptr).outcome, ParkOutcome::pose_unreliable);
+  PoseBelief<S> old = sharp_belief<S>({S(-1), S(0), S(0)});
+  old.coasting_frames = 100;
+  EXPECT_EQ(law.step(old, nullptr, nullptr).outcome, ParkOutcome::pose_unreliable);
+}
+
+TYPED_TEST(ParkTest, ApproachesForwardOrBacksOutFirstWhenTooNear) {
+  using S = TypeParam;
+  auto far = paper_law<S>();
+  auto c = far.step(sharp_belief<S>({S(-1), S(0.05), S(0)}), nullptr, nullptr);
+  EXPECT_EQ(c.mode, ParkMode::approach);
+  EXPECT_GT(c.command.right() + c.command.left(), S(0));  // forward
+  auto near = paper_law<S>();
+  c = near.step(sharp_belief<S>({S(-0.05), S(0.3), S(0)}), nullptr, nullptr);
+  EXPECT_EQ(c.mode, ParkMode::reverse);
+  EXPECT_LT(c.command.right() + c.command.left(), S(0));  // backward
+  EXPECT_EQ(c.passes, 1);
+}
+
+TYPED_TEST(ParkTest, AtTheGoalItSettlesThenParksAndHolds) {
+  using S = TypeParam;
+  auto law = paper_law<S>();
+  const auto at_goal = sharp_belief<S>({S(0.001), S(-0.001), S(0.001)});
+  auto c = law.step(at_goal, nullptr, nullptr);
+  EXPECT_EQ(c.mode, ParkMode::settle);
+  int steps = 1;
+  while (c.outcome != ParkOutcome::parked && steps < 100) {
+    c = law.step(at_goal, nullptr, nullptr);
+    EXPECT_TRUE(c.command.wheels.isZero());
+    ++steps;
+  }
+  EXPECT_EQ(c.mode, ParkMode::parked);
+  // hold_time (0.5 s) at 30 Hz, plus the step that entered settle.
+  EXPECT_NEAR(steps, 16, 1);
+  EXPECT_EQ(law.step(at_goal, nullptr, nullptr).outcome, ParkOutcome::parked);
+}
+
+TYPED_TEST(ParkTest, ADotNearTheBorderTurnsTheTargetBackIntoView) {
+  using S = TypeParam;
+  auto law = paper_law<S>();
+  Features<S, 4> pixels;
+  pixels << S(5), S(200), S(60), S(200), S(60), S(260), S(5), S(260);  // at the left border
+  const auto c = law.step(sharp_belief<S>({S(-1), S(0), S(0)}), &pixels, nullptr);
+  EXPECT_EQ(c.mode, ParkMode::centre);
+  EXPECT_EQ(c.outcome, ParkOutcome::fov_guard);
+  // A turn in place to the left (counter-clockwise): right wheel forward, left backward.
+  EXPECT_GT(c.command.right(), S(0));
+  EXPECT_NEAR(c.command.right(), -c.command.left(), tolerance<S>());
+}
+
+/// The closed loop through the simulator: the robot, its wheels' lag and the one-frame delay,
+/// the law told only the pixels. Judged on the true pose.
+template <class S> sim::SimulationConfig<S, 4> park_scenario(const Pose2<S>& start) {
+  auto c = sim::paper_scenario<S>();
+  c.law_type = sim::LawType::park;
+  c.start = start;
+  c.duration = S(30);
+  return c;
+}
+
+TYPED_TEST(ParkTest, ThePaperStartParksOnTheTruePose) {
+  using S = TypeParam;
+  const auto r = sim::run<S, 4>(park_scenario<S>({S(-1), S(0.25), S(-0.2)}));
+  EXPECT_TRUE(sim::reached_goal(r.summary)) << r.summary.final_pose_error.distance() << " m, "
+                                           << r.summary.final_pose_error.heading << " rad";
+  EXPECT_EQ(r.summary.final_park_outcome, ParkOutcome::parked);
+  EXPECT_GE(r.summary.min_border, S(10));
+}
+
+/// 16 random starts (a fixed generator: each is a whole 30 s closed-loop run) that see every dot
+/// 10 px inside the image at t = 0.
+TYPED_TEST(ParkTest, RandomStartsParkWithinTheLimitsAndKeepTheDotsInView) {
+  using S = TypeParam;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> x(-2.0, -0.4), y(-0.4, 0.4), th(-0.3, 0.3);
+  int runs = 0;
+  while (runs < 16) {
+    auto c = park_scenario<S>({S(x(rng)), S(y(rng)), S(th(rng))});
+    sim::Simulation<S, 4> probe(c);
+    if (!(probe.step().border >= S(10))) continue;
+    ++runs;
+    const auto r = sim::run<S, 4>(c);
+    SCOPED_TRACE(testing::Message() << "start " << c.start.x << ", " << c.start.y << ", "
+                                    << c.start.theta);
+    EXPECT_TRUE(sim::reached_goal(r.summary))
+        << r.summary.final_pose_error.distance() << " m, " << r.summary.final_pose_error.heading
+        << " rad, nearest the border " << r.summary.min_border << " px";
+    const S step = c.law.limits.max_acceleration / c.frame_rate * S(1.0001);
+    S largest_step = S(0), fastest = S(0);
+    for (std::size_t k = 1; k < r.log.size(); ++k)
+      largest_step = std::max(
+          largest_step, (r.log[k].command - r.log[k - 1].command).cwiseAbs().maxCoeff());
+    for (const auto& rec : r.log) fastest = std::max(fastest, rec.command.cwiseAbs().maxCoeff());
+    EXPECT_LE(largest_step, step);
+    EXPECT_LE(fastest, c.law.limits.max_speed * S(1.0001));
+  }
+}
+
+TYPED_TEST(ParkTest, ParkingStepAllocatesNothing) {
+  using S = TypeParam;
+  park::ParkingConfig<S, 4> config;
+  config.layout = paper_layout<S>();
+  sim::CameraSensor<S, 4> sensor({config.camera, {}, S(0)}, 1);
+  const auto goal_frame = sensor.ideal(sim::Target<S, 4>{config.layout.points}, {}, config.mount);
+  const auto goal = park::Parking<S, 4>::goal_from_pixels(config, goal_frame.pixels);
+  ASSERT_TRUE(goal.ok());
+  park::Parking<S, 4> parking(config, goal.pose);
+  ASSERT_EQ(parking.configuration_problem(), Status::ok);
+  const auto frame =
+      sensor.ideal(sim::Target<S, 4>{config.layout.points}, {S(-1), S(0.2), S(-0.1)}, config.mount);
+  AllocationCounter counter;
+  for (int i = 0; i < 5; ++i) parking.step(&frame.pixels);
+  parking.step(nullptr);
+  EXPECT_EQ(counter.count(), 0u);
+}
+
+}  // namespace
+}  // namespace ibvs::test
