@@ -74,8 +74,7 @@ template <class S> void parking_step(benchmark::State& state) {
 template <class S> void register_scalar() {
   const std::string s = scalar_name<S>();
   benchmark::RegisterBenchmark(("pose/" + s + "/estimate_seeded").c_str(), estimate<S>, true);
-  benchmark::RegisterBenchmark(("pose/" + s + "/estimate_closed_form").c_str(), estimate<S>,
-                               false);
+  benchmark::RegisterBenchmark(("pose/" + s + "/estimate_closed_form").c_str(), estimate<S>, false);
   benchmark::RegisterBenchmark(("park/" + s + "/step").c_str(), parking_step<S>);
 }
 

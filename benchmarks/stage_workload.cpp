@@ -14,7 +14,9 @@
 //   full-frame mode track                   DotTracker<S,4>::track on 640×480 frames (two
 //   alternating views) track-smooth            the same along a smooth path (the prediction holds:
 //   the tight first look) encode                  protocol::encode_wheel_command (12-byte frame,
-//   CRC-16) none                    only the setup (K is ignored): the baseline of the other stages
+//   CRC-16) park-step               park::Parking<S,4>::step: pose fit, filter, parking law, on 64
+//   views of a drive none                    only the setup (K is ignored): the baseline of the
+//   other stages
 //
 // Exit status 0 when every run of the stage succeeded, 1 otherwise, 2 for a bad command line.
 #include <array>
@@ -30,6 +32,8 @@
 #include "ibvs/hal/protocol.hpp"
 #include "ibvs/loop/loop_scalar.hpp"
 #include "ibvs/ibvs.hpp"
+#include "ibvs/park/parking.hpp"
+#include "ibvs/sim/camera_sensor.hpp"
 #include "ibvs/sim/dot_renderer.hpp"
 #include "ibvs/vision/blob_detector.hpp"
 #include "ibvs/vision/dot_tracker.hpp"
@@ -175,6 +179,33 @@ int run_encode(long k) {
   return failed == 0 ? 0 : 1;
 }
 
+/// Parking::step on the paper's target seen from 64 poses of a drive from the paper's start to
+/// the goal (exact projections: the stage is the fit, the filter and the law, not the tracker).
+int run_park_step(long k) {
+  park::ParkingConfig<S, 4> config;
+  config.layout.points = sim::Target<S, 4>::four_dot_square(S(1.1), S(0.2), S(0.2)).points;
+  const sim::CameraSensor<S, 4> sensor({config.camera, {}, S(0)}, 1);
+  const sim::Target<S, 4> target{config.layout.points};
+  std::array<Features<S, 4>, 64> views;
+  for (std::size_t v = 0; v < views.size(); ++v) {
+    const S a = S(v) / S(63);
+    views[v] =
+        sensor.ideal(target, {S(-1) + a, S(0.25) * (S(1) - a), S(-0.2) * (S(1) - a)}, config.mount)
+            .pixels;
+  }
+  const auto goal =
+      park::Parking<S, 4>::goal_from_pixels(config, sensor.ideal(target, {}, config.mount).pixels);
+  if (!goal.ok()) return 1;
+  park::Parking<S, 4> parking(config, goal.pose);
+  long failed = 0;
+  for (long i = 0; i < k; ++i) {
+    const auto step = parking.step(&views[std::size_t(i % 64)]);
+    failed += !step.command().ok();
+    g_sink = g_sink + static_cast<std::uint32_t>(step.park.mode);
+  }
+  return failed == 0 ? 0 : 1;
+}
+
 /// A stage: its name on the command line, the K that scripts/bbb-estimate counts it with (runs
 /// enough that the difference of two counts is many of them, few enough that qemu's log of
 /// executed blocks stays short), its row label in the estimate, and what it runs.
@@ -193,6 +224,7 @@ constexpr Stage kStages[] = {
     {"step-current-factored", 200, "control step, current L(s, Z), factored (float)",
      [](long k) { return run_step(k, InteractionModel::current, Inversion::factored); }},
     {"encode", 1000, "protocol encode, one wheel command", run_encode},
+    {"park-step", 64, "parking step: pose fit, filter, law (float)", run_park_step},
     {"track", 20, "tracking 4 dots, 640×480 (float)", run_track},
     {"track-smooth", 4 * kSmoothCycle, "tracking 4 dots along a smooth path, 640×480 (float)",
      run_track_smooth},

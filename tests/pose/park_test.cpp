@@ -149,7 +149,7 @@ TYPED_TEST(ParkTest, ThePaperStartParksOnTheTruePose) {
   using S = TypeParam;
   const auto r = sim::run<S, 4>(park_scenario<S>({S(-1), S(0.25), S(-0.2)}));
   EXPECT_TRUE(sim::reached_goal(r.summary)) << r.summary.final_pose_error.distance() << " m, "
-                                           << r.summary.final_pose_error.heading << " rad";
+                                            << r.summary.final_pose_error.heading << " rad";
   EXPECT_EQ(r.summary.final_park_outcome, ParkOutcome::parked);
   EXPECT_GE(r.summary.min_border, S(10));
 }
@@ -167,16 +167,16 @@ TYPED_TEST(ParkTest, RandomStartsParkWithinTheLimitsAndKeepTheDotsInView) {
     if (!(probe.step().border >= S(10))) continue;
     ++runs;
     const auto r = sim::run<S, 4>(c);
-    SCOPED_TRACE(testing::Message() << "start " << c.start.x << ", " << c.start.y << ", "
-                                    << c.start.theta);
+    SCOPED_TRACE(testing::Message()
+                 << "start " << c.start.x << ", " << c.start.y << ", " << c.start.theta);
     EXPECT_TRUE(sim::reached_goal(r.summary))
         << r.summary.final_pose_error.distance() << " m, " << r.summary.final_pose_error.heading
         << " rad, nearest the border " << r.summary.min_border << " px";
     const S step = c.law.limits.max_acceleration / c.frame_rate * S(1.0001);
     S largest_step = S(0), fastest = S(0);
     for (std::size_t k = 1; k < r.log.size(); ++k)
-      largest_step = std::max(
-          largest_step, (r.log[k].command - r.log[k - 1].command).cwiseAbs().maxCoeff());
+      largest_step =
+          std::max(largest_step, (r.log[k].command - r.log[k - 1].command).cwiseAbs().maxCoeff());
     for (const auto& rec : r.log) fastest = std::max(fastest, rec.command.cwiseAbs().maxCoeff());
     EXPECT_LE(largest_step, step);
     EXPECT_LE(fastest, c.law.limits.max_speed * S(1.0001));

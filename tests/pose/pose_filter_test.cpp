@@ -119,7 +119,8 @@ TYPED_TEST(PoseFilterTest, NormalizedErrorStaysWithinChiSquareBounds) {
         // The wheels do the command with the noise the filter assumes.
         WheelSpeeds<double> actual = cmd;
         for (int i = 0; i < 2; ++i)
-          actual(i) += n(rng) * (double(o.wheel_noise) * std::abs(cmd(i)) + double(o.wheel_noise_floor));
+          actual(i) +=
+              n(rng) * (double(o.wheel_noise) * std::abs(cmd(i)) + double(o.wheel_noise_floor));
         const Vec2<double> u = robot.unicycle_from_wheels(actual);
         truth = odometry_step<double>(truth, u(0), u(1), dt);
         f.predict(cmd.cast<S>(), S(dt));
@@ -127,8 +128,9 @@ TYPED_TEST(PoseFilterTest, NormalizedErrorStaysWithinChiSquareBounds) {
       PlanarPoseEstimate<S> m;
       m.pose = {S(truth.x + sigma_xy * n(rng)), S(truth.y + sigma_xy * n(rng)),
                 S(truth.theta + sigma_theta * n(rng))};
-      m.covariance = Vec3<S>(S(sigma_xy * sigma_xy), S(sigma_xy * sigma_xy),
-                             S(sigma_theta * sigma_theta)).asDiagonal();
+      m.covariance =
+          Vec3<S>(S(sigma_xy * sigma_xy), S(sigma_xy * sigma_xy), S(sigma_theta * sigma_theta))
+              .asDiagonal();
       m.rms = S(0.1);
       m.status = Status::ok;
       f.update(m);
