@@ -3,44 +3,23 @@
 // closed-form seed alone, and one whole Parking::step (fit, filter, law).
 //
 // Names: pose/<scalar>/estimate_seeded, pose/<scalar>/estimate_closed_form, park/<scalar>/step.
-#include <array>
 #include <string>
 
 #include <benchmark/benchmark.h>
-#include <ibvs/park/parking.hpp>
-#include <ibvs/sim/camera_sensor.hpp>
 
 #include "bench_support.hpp"
+#include "park_views.hpp"
 
 namespace ibvs::bench {
 namespace {
 
-template <class S> struct PoseViews {
-  park::ParkingConfig<S, 4> config;
-  std::array<Features<S, 4>, 64> pixels;
-  std::array<Pose2<S>, 64> poses;
-  Features<S, 4> desired;
-
-  PoseViews() {
-    config.layout.points = sim::Target<S, 4>::four_dot_square(S(1.1), S(0.2), S(0.2)).points;
-    const sim::CameraSensor<S, 4> sensor({config.camera, {}, S(0)}, 1);
-    const sim::Target<S, 4> target{config.layout.points};
-    desired = sensor.ideal(target, {}, config.mount).pixels;
-    for (int k = 0; k < 64; ++k) {
-      const S a = S(k) / S(63);
-      poses[std::size_t(k)] = {S(-1) + a, S(0.25) * (S(1) - a), S(-0.2) * (S(1) - a)};
-      pixels[std::size_t(k)] = sensor.ideal(target, poses[std::size_t(k)], config.mount).pixels;
-    }
-  }
-};
-
-template <class S> const PoseViews<S>& views() {
-  static const PoseViews<S> v;
+template <class S> const ParkViews<S>& views() {
+  static const ParkViews<S> v;
   return v;
 }
 
 template <class S> void estimate(benchmark::State& state, bool seeded) {
-  const PoseViews<S>& v = views<S>();
+  const ParkViews<S>& v = views<S>();
   const pose::PlanarPoseEstimator<S, 4> est(v.config.layout, v.config.mount, v.config.camera);
   std::size_t k = 0;
   long failed = 0;
@@ -58,7 +37,7 @@ template <class S> void estimate(benchmark::State& state, bool seeded) {
 }
 
 template <class S> void parking_step(benchmark::State& state) {
-  const PoseViews<S>& v = views<S>();
+  const ParkViews<S>& v = views<S>();
   const auto goal = park::Parking<S, 4>::goal_from_pixels(v.config, v.desired);
   park::Parking<S, 4> parking(v.config, goal.pose);
   std::size_t k = 0;

@@ -32,12 +32,11 @@
 #include "ibvs/hal/protocol.hpp"
 #include "ibvs/loop/loop_scalar.hpp"
 #include "ibvs/ibvs.hpp"
-#include "ibvs/park/parking.hpp"
-#include "ibvs/sim/camera_sensor.hpp"
 #include "ibvs/sim/dot_renderer.hpp"
 #include "ibvs/vision/blob_detector.hpp"
 #include "ibvs/vision/dot_tracker.hpp"
 #include "ibvs/vision/gray_image.hpp"
+#include "park_views.hpp"
 #include "scenario.hpp"
 
 namespace {
@@ -179,27 +178,16 @@ int run_encode(long k) {
   return failed == 0 ? 0 : 1;
 }
 
-/// Parking::step on the paper's target seen from 64 poses of a drive from the paper's start to
-/// the goal (exact projections: the stage is the fit, the filter and the law, not the tracker).
+/// Parking::step on the views of park_views.hpp (exact projections: the stage is the fit, the
+/// filter and the law, not the tracker).
 int run_park_step(long k) {
-  park::ParkingConfig<S, 4> config;
-  config.layout.points = sim::Target<S, 4>::four_dot_square(S(1.1), S(0.2), S(0.2)).points;
-  const sim::CameraSensor<S, 4> sensor({config.camera, {}, S(0)}, 1);
-  const sim::Target<S, 4> target{config.layout.points};
-  std::array<Features<S, 4>, 64> views;
-  for (std::size_t v = 0; v < views.size(); ++v) {
-    const S a = S(v) / S(63);
-    views[v] =
-        sensor.ideal(target, {S(-1) + a, S(0.25) * (S(1) - a), S(-0.2) * (S(1) - a)}, config.mount)
-            .pixels;
-  }
-  const auto goal =
-      park::Parking<S, 4>::goal_from_pixels(config, sensor.ideal(target, {}, config.mount).pixels);
+  const bench::ParkViews<S> v;
+  const auto goal = park::Parking<S, 4>::goal_from_pixels(v.config, v.desired);
   if (!goal.ok()) return 1;
-  park::Parking<S, 4> parking(config, goal.pose);
+  park::Parking<S, 4> parking(v.config, goal.pose);
   long failed = 0;
   for (long i = 0; i < k; ++i) {
-    const auto step = parking.step(&views[std::size_t(i % 64)]);
+    const auto step = parking.step(&v.pixels[std::size_t(i) % v.pixels.size()]);
     failed += !step.command().ok();
     g_sink = g_sink + static_cast<std::uint32_t>(step.park.mode);
   }

@@ -1,7 +1,9 @@
 // Pinhole camera: intrinsics, pixel ↔ normalized coordinates (eq 20-21, 45-47) and projection.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <type_traits>
 
@@ -49,11 +51,28 @@ template <class S> struct Intrinsics {
     return s;
   }
 
+  /// Finite, with focal lengths > 0.
+  bool valid() const {
+    return px > S(0) && py > S(0) && std::isfinite(px) && std::isfinite(py) && std::isfinite(u0) &&
+           std::isfinite(v0);
+  }
+
   template <class T> Intrinsics<T> cast() const { return {T(px), T(py), T(u0), T(v0)}; }
 };
 
 using Intrinsicsf = Intrinsics<float>;
 using Intrinsicsd = Intrinsics<double>;
+
+/// How far inside a width × height image the nearest of the points (u_1, v_1, …, u_N, v_N) is
+/// [pixel]: negative when one is outside.
+template <class S, int N> S border_distance(const Features<S, N>& pixels, int width, int height) {
+  S d = std::numeric_limits<S>::infinity();
+  for (int i = 0; i < N; ++i) {
+    const S u = pixels(2 * i), v = pixels(2 * i + 1);
+    d = std::min({d, u, S(width) - u, v, S(height) - v});
+  }
+  return d;
+}
 
 /// Perspective projection of a point given in the camera frame (z forward, x right, y down):
 /// (x_m, y_m) = (X/Z, Y/Z), eq 20-21. Empty when the point is not in front of the camera

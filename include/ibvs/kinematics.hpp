@@ -78,12 +78,6 @@ template <class S> struct Pose2 {
 using Pose2f = Pose2<float>;
 using Pose2d = Pose2<double>;
 
-/// `b` given in `a`'s frame, placed in the frame `a` is given in: a ∘ b.
-template <class S> Pose2<S> compose(const Pose2<S>& a, const Pose2<S>& b) {
-  const S c = std::cos(a.theta), s = std::sin(a.theta);
-  return {a.x + c * b.x - s * b.y, a.y + s * b.x + c * b.y, a.theta + b.theta};
-}
-
 /// `pose` expressed in the frame of `reference` (both given in one frame): reference⁻¹ ∘ pose.
 /// The heading is not wrapped.
 template <class S> Pose2<S> relative_pose(const Pose2<S>& reference, const Pose2<S>& pose) {

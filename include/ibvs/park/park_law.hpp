@@ -158,9 +158,8 @@ template <class S, int N> class ParkLaw {
       problem_ = Status::invalid_layout;
     else if (!options.limits.valid())
       problem_ = Status::invalid_wheel_limits;
-    else if (!options.valid() || !(camera.px > S(0)) || !(camera.py > S(0)) ||
-             !std::isfinite(camera.u0) || !std::isfinite(goal.x) || !std::isfinite(goal.y) ||
-             !std::isfinite(goal.theta))
+    else if (!options.valid() || !camera.valid() || !std::isfinite(goal.x) ||
+             !std::isfinite(goal.y) || !std::isfinite(goal.theta))
       problem_ = Status::invalid_configuration;
     for (int i = 0; i < N; ++i) {
       const Pose2<S> d = relative_pose<S>(goal, {layout.points(0, i), layout.points(1, i), S(0)});
@@ -411,11 +410,7 @@ template <class S, int N> class ParkLaw {
   }
 
   S border_distance(const Features<S, N>& uv) const {
-    S d = std::numeric_limits<S>::infinity();
-    for (int i = 0; i < N; ++i)
-      d = std::min({d, uv(2 * i), S(options_.image_width) - uv(2 * i), uv(2 * i + 1),
-                    S(options_.image_height) - uv(2 * i + 1)});
-    return d;
+    return ibvs::border_distance<S, N>(uv, options_.image_width, options_.image_height);
   }
 
   DiffDrive<S> robot_;

@@ -165,10 +165,7 @@ template <class S, int N> class PlanarPoseEstimator {
   Status check_configuration() const {
     if (layout_.check() != Status::ok) return Status::invalid_layout;
     if (!mount_.valid()) return Status::invalid_camera_mount;
-    const bool camera_ok = std::isfinite(camera_.u0) && std::isfinite(camera_.v0) &&
-                           camera_.px > S(0) && camera_.py > S(0) && std::isfinite(camera_.px) &&
-                           std::isfinite(camera_.py);
-    if (!camera_ok || !options_.valid()) return Status::invalid_configuration;
+    if (!camera_.valid() || !options_.valid()) return Status::invalid_configuration;
     return Status::ok;
   }
 
@@ -218,12 +215,14 @@ template <class S, int N> class PlanarPoseEstimator {
       // The step length: the least cost of α = 1, 2 and the vertex of the parabola through
       // α = 0, 1, 2, else the first of α = 1/2, 1/4, ... that lowers the cost. Along the weak
       // direction the residual's curvature makes plain Gauss–Newton overshoot or crawl.
+      const auto moved = [&](S alpha) {
+        return Pose2<S>{pose.x + alpha * delta(0), pose.y + alpha * delta(1),
+                        pose.theta + alpha * delta(2)};
+      };
       const auto cost_at = [&](S alpha) {
         Residuals rn;
-        const Pose2<S> p{pose.x + alpha * delta(0), pose.y + alpha * delta(1),
-                         pose.theta + alpha * delta(2)};
-        return linearize(pixels, p, rn, nullptr) ? rn.squaredNorm()
-                                                 : std::numeric_limits<S>::infinity();
+        return linearize(pixels, moved(alpha), rn, nullptr) ? rn.squaredNorm()
+                                                            : std::numeric_limits<S>::infinity();
       };
       const S c1 = cost_at(S(1)), c2 = cost_at(S(2));
       S best_alpha = c2 < c1 ? S(2) : S(1), best = std::min(c1, c2);
@@ -241,8 +240,7 @@ template <class S, int N> class PlanarPoseEstimator {
       }
       const bool accepted = best <= cost;
       if (accepted) {
-        pose = {pose.x + best_alpha * delta(0), pose.y + best_alpha * delta(1),
-                pose.theta + best_alpha * delta(2)};
+        pose = moved(best_alpha);
         cost = best;
       }
       // Converged: the full step moves the image by under step_tolerance pixels RMS (a small

@@ -172,13 +172,7 @@ template <class S, int N> class Simulation {
       r.outcome = StepOutcome::law_stopped;
       r.law_status = problem_;
     } else if (parking_) {
-      if (frame.all_visible()) {
-        r.pixels = frame.pixels;
-        r.s = config_.assumed.intrinsics.template normalized_features<N>(frame.pixels);
-        r.e = r.s - s_star_;
-        r.error_norm = r.e.norm();
-        r.V = r.e.squaredNorm();
-      }
+      if (frame.all_visible()) record_features(r, frame.pixels);
       const auto p = parking_->step(frame.all_visible() ? &frame.pixels : nullptr);
       r.command = p.command().wheels;
       r.law_status = p.command().status;
@@ -194,11 +188,7 @@ template <class S, int N> class Simulation {
       law_.reset();  // the next good image starts from rest
       r.outcome = StepOutcome::target_lost;
     } else {
-      r.pixels = frame.pixels;
-      r.s = config_.assumed.intrinsics.template normalized_features<N>(frame.pixels);
-      r.e = r.s - s_star_;
-      r.error_norm = r.e.norm();
-      r.V = r.e.squaredNorm();
+      record_features(r, frame.pixels);
       const Command<S> cmd = law_.step(r.s, depths_for(r.s, frame.depths));
       r.command = cmd.wheels;
       r.law_status = cmd.status;
@@ -275,13 +265,17 @@ template <class S, int N> class Simulation {
 
   /// How far inside the image the nearest dot is [px]: negative outside, −∞ behind the camera.
   S border_distance(const Frame<S, N>& f) const {
-    S d = std::numeric_limits<S>::infinity();
-    for (int i = 0; i < N; ++i) {
-      if (!(f.depths(i) > S(0))) return -std::numeric_limits<S>::infinity();
-      const S u = f.pixels(2 * i), v = f.pixels(2 * i + 1);
-      d = std::min({d, u, S(config_.image.width) - u, v, S(config_.image.height) - v});
-    }
-    return d;
+    if (!(f.depths.array() > S(0)).all()) return -std::numeric_limits<S>::infinity();
+    return ibvs::border_distance<S, N>(f.pixels, config_.image.width, config_.image.height);
+  }
+
+  /// The image's features in the record: pixels, ŝ (eq 47), e = ŝ − ŝ*, ‖e‖ and V (eq 38).
+  void record_features(StepRecord<S, N>& r, const Features<S, N>& pixels) const {
+    r.pixels = pixels;
+    r.s = config_.assumed.intrinsics.template normalized_features<N>(pixels);
+    r.e = r.s - s_star_;
+    r.error_norm = r.e.norm();
+    r.V = r.e.squaredNorm();
   }
 
   Depths<S, N> depths_for(const Features<S, N>& s, const Depths<S, N>& true_depths) const {
