@@ -6,6 +6,8 @@
 #   ibvs_add_benchmark(ibvs_bench_vision vision_bench.cpp)            # a new binary, or
 #   list(APPEND IBVS_VISP_BENCH_SOURCES visp_dot_bench.cpp)           # more ViSP comparisons,
 #   list(APPEND IBVS_VISP_ADAPTER_SOURCES visp_dot.cpp)               # with their C++17 ViSP side
+# (visp_pose.cpp and visp_pose_bench.cpp, vpPose next to the planar pose fit, are added that way
+# when ViSP's vision module is installed.)
 # Files register their benchmarks themselves (benchmark::RegisterBenchmark from a static
 # initializer); bench_main.cpp supplies main(), which exits 1 if a benchmark reported an error.
 find_package(benchmark REQUIRED)
@@ -71,6 +73,18 @@ endif()
 
 if(IBVS_VISP_FOUND)
   message(STATUS "ibvs benchmarks: ViSP found (${_ibvs_visp_how}), building ibvs_bench_visp")
+  # vpPose (module vision, libvisp-vision-dev) next to PlanarPoseEstimator, when installed.
+  find_path(IBVS_VISP_VISION_INCLUDE_DIR visp3/vision/vpPose.h
+            HINTS ${VISP_INCLUDE_DIRS} ${IBVS_VISP_INCLUDE_DIR} PATH_SUFFIXES ${CMAKE_LIBRARY_ARCHITECTURE})
+  find_library(IBVS_VISP_VISION_LIBRARY visp_vision)
+  if(IBVS_VISP_VISION_INCLUDE_DIR AND IBVS_VISP_VISION_LIBRARY)
+    list(APPEND IBVS_VISP_ADAPTER_SOURCES visp_pose.cpp)
+    list(APPEND IBVS_VISP_BENCH_SOURCES visp_pose_bench.cpp)
+    target_include_directories(ibvs_visp SYSTEM INTERFACE ${IBVS_VISP_VISION_INCLUDE_DIR})
+    target_link_libraries(ibvs_visp INTERFACE ${IBVS_VISP_VISION_LIBRARY})
+  else()
+    message(STATUS "ibvs benchmarks: ViSP's vision module (vpPose) not found, no PlanarPose comparison")
+  endif()
   add_library(ibvs_visp_adapter STATIC ${IBVS_VISP_ADAPTER_SOURCES})
   set_target_properties(ibvs_visp_adapter PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
   target_link_libraries(ibvs_visp_adapter PUBLIC ibvs_visp PRIVATE ibvs_warnings)

@@ -100,6 +100,60 @@ if any(n.startswith("visp/") for n in runs) or any(n.startswith("visp/") for n, 
         emit(f"\nOf ViSP's step, {fmt_ns(ns(io))} ns ({fmt_allocs(allocs(io))} allocations) is the feature "
              "update and `set_eJe` alone, outside `computeControlLaw()`.\n")
 
+# --- planar pose: PlanarPoseEstimator vs vpPose ------------------------------------------
+pose_variants = [("lagrange_vvs", "Lagrange+VVS"), ("dementhon_vvs", "Dementhon+VVS"),
+                 ("best_of_both_vvs", "best of both+VVS"), ("lagrange_vvs/eps_1e-16", "Lagrange+VVS, ε 1e-16")]
+if any(n.startswith(("PlanarPose/", "PoseAccuracy/")) for n in runs) or \
+        any(n.startswith(("PlanarPose/", "PoseAccuracy/")) for n, _ in errors):
+    emit("### Planar pose: `PlanarPoseEstimator<double,4>` vs ViSP 3.5 `vpPose::computePose`, 4 points\n")
+    emit("Same binary, same run, same 64 views of the paper's target (exact, or 20 draws of 0.5 px noise each). "
+         "estimate: from the closed-form seed; seeded: 1 cm / 0.6° from the answer (the per-frame case). "
+         "vpPose/ibvs: how many times faster ibvs is than Lagrange+VVS (ViSP's fastest here); target for the "
+         "seeded fit ≥ 10×. ε: ViSP's VVS stopping threshold (default 1e-8).\n")
+    emit("| pixels | ibvs estimate [ns] | ibvs seeded [ns] | " +
+         " | ".join(f"vpPose {label} [ns]" for _, label in pose_variants) +
+         " | vpPose/ibvs estimate | vpPose/ibvs seeded | met | allocs/step vpPose (Lagrange) | allocs/step ibvs |")
+    emit("|---|" + "---:|" * (2 + len(pose_variants) + 2) + "---|---:|---:|")
+    for suffix, label in (("", "exact"), ("/noise_0.5", "0.5 px noise")):
+        est, seeded = f"PlanarPose/ibvs_estimate{suffix}", f"PlanarPose/ibvs_seeded{suffix}"
+        lag = f"PlanarPose/visp_computePose/lagrange_vvs{suffix}"
+        re, rs = ratio(ns(lag), ns(est)), ratio(ns(lag), ns(seeded))
+        met = "—" if rs is None else "yes" if rs >= 10 else "NO"
+        ours_allocs = [a for a in (allocs(est), allocs(seeded)) if a is not None]
+        emit(f"| {label} | {fmt_ns(ns(est))} | {fmt_ns(ns(seeded))} | " +
+             " | ".join(fmt_ns(ns(f"PlanarPose/visp_computePose/{v}{suffix}")) for v, _ in pose_variants) +
+             f" | {fmt_ratio(re)} | {fmt_ratio(rs)} | {met} | {fmt_allocs(allocs(lag))} | "
+             f"{fmt_allocs(max(ours_allocs) if ours_allocs else None)} |")
+    park = "PlanarPose/ibvs_park_step"
+    if park in runs:
+        emit(f"\nOne `Parking::step` (seeded fit, filter, law) in the same run: {fmt_ns(ns(park))} ns, "
+             f"{fmt_ratio(ratio(ns('PlanarPose/visp_computePose/lagrange_vvs'), ns(park)))} faster than "
+             "Lagrange+VVS alone.")
+    if any(n.startswith("PoseAccuracy/") for n in runs):
+        emit("\nAccuracy: the same noisy pixels to both, 64 views × 20 draws of Gaussian noise σ on each "
+             "coordinate (one view each at σ = 0); ibvs from the pixels alone; vpPose's 6-DoF cMo turned into "
+             "(x, y, yaw) with the mount. Position error ‖(x, y) − truth‖ [mm], heading error [deg], "
+             "median / 95th percentile; failed: fits that returned no pose.\n")
+        emit("| σ [px] | vpPose method | ibvs position | vpPose position | ibvs heading | vpPose heading | "
+             "failed (ibvs, vpPose) |")
+        emit("|---:|---|---:|---:|---:|---:|---:|")
+
+        def pair(r, who, what, unit_digits):
+            med, p95 = r.get(f"{who}_{what}_med_{unit_digits[0]}"), r.get(f"{who}_{what}_p95_{unit_digits[0]}")
+            if med is None or p95 is None:
+                return "—"
+            return f"{med:.{unit_digits[1]}g} / {p95:.{unit_digits[1]}g}"
+
+        for sigma in ("0", "0.1", "0.5"):
+            for v, label in pose_variants:
+                r = runs.get(f"PoseAccuracy/noise_{sigma}/{v}/iterations:1") or runs.get(f"PoseAccuracy/noise_{sigma}/{v}")
+                if r is None:
+                    continue
+                emit(f"| {sigma} | {label} | {pair(r, 'ibvs', 'pos', ('mm', 3))} | {pair(r, 'visp', 'pos', ('mm', 3))} | "
+                     f"{pair(r, 'ibvs', 'head', ('deg', 3))} | {pair(r, 'visp', 'head', ('deg', 3))} | "
+                     f"{r.get('ibvs_failed', 0):.0f}, {r.get('visp_failed', 0):.0f} |")
+    emit("")
+
 # --- vision: detection, tracking, the frame-to-command step ------------------------------
 if any(n.startswith(("detect/", "memory_pass/", "track4/", "frame_to_command/", "visp/vpdot2/")) for n in runs):
     emit("### Dot detection on a full frame vs one memory pass\n")
@@ -206,7 +260,7 @@ if exp:
              f"{'same verdicts' if diff is None else f'{diff:.1e}'} |")
 
 # --- allocations and errors ----------------------------------------------------------------
-ours = [n for n in runs if not n.startswith("visp/")]
+ours = [n for n in runs if "visp" not in n and not n.startswith("PoseAccuracy/")]
 allocating = [n for n in ours if (allocs(n) or 0) > 0]
 emit("\n### Allocations\n")
 if allocating:
