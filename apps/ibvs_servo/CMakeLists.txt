@@ -48,8 +48,21 @@ if(IBVS_BUILD_TESTS)
                                   -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_run.cmake)
     set_tests_properties(${name} PROPERTIES LABELS servo TIMEOUT 600)
   endfunction()
-  ibvs_servo_test(servo_sim_reaches_the_goal 0 "ended: goal"
+  # The default law parks: judged on the true pose, under 10 mm and 1 degree off.
+  ibvs_servo_test(servo_sim_reaches_the_goal 0 "ended: goal.*true pose: .*: [0-9][.][0-9] mm and 0[.][0-9]+ deg off"
                   --config ${_example} --exit-at-goal --duration 40 --quiet)
+  # The paper's law: the image error held under 1 px for 0.5 s.
+  file(READ ${_example} _text)
+  string(REPLACE "type = park" "type = ibvs" _text "${_text}")
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/ibvs_law.ini "${_text}")
+  ibvs_servo_test(servo_sim_ibvs_reaches_the_image_goal 0 "ended: goal.*image error: 0[.][0-9]+ px"
+                  --config ${CMAKE_CURRENT_BINARY_DIR}/ibvs_law.ini --exit-at-goal --duration 40 --quiet)
+  # A park configuration without the target's layout is refused with what to do.
+  string(REGEX REPLACE "\nlayout = [^\n]*" "" _text "${_text}")
+  string(REPLACE "type = ibvs" "type = park" _text "${_text}")
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/no_layout.ini "${_text}")
+  ibvs_servo_test(servo_park_needs_the_layout 2 "give \\[target\\] layout"
+                  --config ${CMAKE_CURRENT_BINARY_DIR}/no_layout.ini --duration 1 --quiet)
   ibvs_servo_test(servo_sim_reaches_the_goal_with_dropped_frames 0 "ended: goal"
                   --config ${_example} --exit-at-goal --duration 40 --quiet --sim-drop-frames 0.1)
   ibvs_servo_test(servo_sim_dead_controller_is_a_serial_error 1 "serial link failed: disconnected"

@@ -1,7 +1,8 @@
-// ibvs_servo: the program a robot builder runs on the BeagleBone Black. Camera → dots → IBVS law
-// → wheel limits → protocol frames on the UART, every period, in ibvs::LoopScalar (float on the
-// board). `--camera sim --serial sim` (the default) runs the same code against a rendered world
-// and a simulated motor controller on a pseudo-terminal. See docs/hardware.md.
+// ibvs_servo: the program a robot builder runs on the BeagleBone Black. Camera → dots → law
+// (parking, or the paper's IBVS) → wheel limits → protocol frames on the UART, every period, in
+// ibvs::LoopScalar (float on the board). `--camera sim --serial sim` (the default) runs the same
+// code against a rendered world and a simulated motor controller on a pseudo-terminal. See
+// docs/hardware.md.
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -20,7 +21,9 @@
 #include <sys/mman.h>
 
 #include <ibvs/hal/protocol_wheel_driver.hpp>
+#include <ibvs/angle.hpp>
 #include <ibvs/loop/loop_scalar.hpp>
+#include <ibvs/loop/parking_servo_law.hpp>
 #include <ibvs/loop/servo_step.hpp>
 #include <ibvs/loop/tracked_features.hpp>
 #include <ibvs/ibvs_law.hpp>
@@ -150,14 +153,28 @@ struct TruthColumns {
   std::function<Pose2<double>()> pose;
 };
 
-/// The loop and everything around it, for any camera and wheel driver.
-template <class Source, class Driver> int servo(Source& camera, Driver& wheels,
-                                                const ServoConfig& c, const CliOptions& o,
-                                                std::FILE* log, const TruthColumns& truth) {
-  IbvsLaw<S, kDots> law(
-      c.robot.cast<S>(), c.mount().cast<S>(),
-      c.intrinsics.cast<S>().normalized_features<kDots>(c.target_pixels.cast<S>()),
-      c.target_depths.cast<S>(), c.law_options().cast<S>());
+/// The parking law (law.type = park) shows its estimate on the status line and in the log.
+template <class Law> constexpr bool is_parking = requires(const Law& l) { l.last().park; };
+
+constexpr double kDegrees = 57.29577951308232;
+
+/// What the parking law believes: its mode, and the estimate in the goal's frame with its 1σ.
+template <class Law> void print_park_status(const Law& law) {
+  const auto& p = law.last();
+  const auto& e = p.park.error;
+  const auto& P = p.belief.covariance;
+  std::printf(
+      "%-8s %-15s along %+7.3f lateral %+7.3f m heading %+6.2f deg (1 sigma %5.1f mm "
+      "%5.2f deg)  ",
+      park::to_string(p.park.mode), park::to_string(p.park.outcome), double(e.x), double(e.y),
+      double(e.theta) * kDegrees, 1e3 * std::sqrt(double(std::max(P(0, 0), P(1, 1)))),
+      std::sqrt(double(P(2, 2))) * kDegrees);
+}
+
+/// The loop and everything around it, for any camera, law and wheel driver.
+template <class Source, class Law, class Driver>
+int servo_with(Source& camera, Law& law, Driver& wheels, const ServoConfig& c, const CliOptions& o,
+               std::FILE* log, const TruthColumns& truth) {
   const Intrinsics<S> K = c.intrinsics.cast<S>();
   const Features<S, kDots> s_star = K.normalized_features<kDots>(c.target_pixels.cast<S>());
   loop::TrackedFeatures<S, kDots> dots(K, c.target_pixels.cast<S>(), c.width, c.height);
@@ -171,6 +188,11 @@ template <class Source, class Driver> int servo(Source& camera, Driver& wheels,
   if (log) {
     std::fputs("t,frame,outcome,camera,link,law,rms_px,convergence,omega_r,omega_l,limited", log);
     for (int i = 1; i <= kDots; ++i) std::fprintf(log, ",u%d,v%d", i, i);
+    if constexpr (is_parking<Law>)
+      std::fputs(
+          ",park_mode,park_outcome,passes,along,lateral,heading,sigma_position,"
+          "sigma_heading,update",
+          log);
     if (truth.pose) std::fputs(",true_x,true_y,true_theta", log);
     if (truth.link) std::fputs(",wheel_r,wheel_l", log);
     std::fputc('\n', log);
@@ -186,6 +208,15 @@ template <class Source, class Driver> int servo(Source& camera, Driver& wheels,
                    ibvs::to_string(t.convergence), double(r.command.wheels(0)),
                    double(r.command.wheels(1)), int(r.command.limited));
       for (int i = 0; i < 2 * kDots; ++i) std::fprintf(log, ",%.3f", double(px(i)));
+      if constexpr (is_parking<Law>) {
+        const auto& p = law.last();
+        const auto& P = p.belief.covariance;
+        std::fprintf(log, ",%s,%s,%d,%.5f,%.5f,%.5f,%.5f,%.5f,%s", park::to_string(p.park.mode),
+                     park::to_string(p.park.outcome), p.park.passes, double(p.park.error.x),
+                     double(p.park.error.y), double(p.park.error.theta),
+                     std::sqrt(double(std::max(P(0, 0), P(1, 1)))), std::sqrt(double(P(2, 2))),
+                     pose::to_string(p.update));
+      }
       if (truth.pose) {
         const Pose2<double> p = truth.pose();
         std::fprintf(log, ",%.5f,%.5f,%.5f", p.x, p.y, p.theta);
@@ -198,9 +229,13 @@ template <class Source, class Driver> int servo(Source& camera, Driver& wheels,
     }
     ++frames_at_status;
     if (!o.quiet && t.time >= next_status) {
-      std::printf("[%7.1f s] %-14s rms %7.2f px  %-10s  wheels %+6.2f %+6.2f rad/s  %ld periods\n",
-                  t.time, loop::to_string(r.outcome), t.rms_px, ibvs::to_string(t.convergence),
-                  double(r.command.wheels(0)), double(r.command.wheels(1)), frames_at_status);
+      std::printf("[%7.1f s] %-14s ", t.time, loop::to_string(r.outcome));
+      if constexpr (is_parking<Law>)
+        print_park_status(law);
+      else
+        std::printf("rms %7.2f px  %-10s  ", t.rms_px, ibvs::to_string(t.convergence));
+      std::printf("wheels %+6.2f %+6.2f rad/s  %ld periods\n", double(r.command.wheels(0)),
+                  double(r.command.wheels(1)), frames_at_status);
       std::fflush(stdout);
       frames_at_status = 0;
       next_status += 1.0;
@@ -215,16 +250,28 @@ template <class Source, class Driver> int servo(Source& camera, Driver& wheels,
       "stopped %ld)\n",
       to_string(sum.end), sum.time, sum.periods, sum.driving, sum.camera_stopped, sum.dots_lost,
       sum.law_stopped);
-  std::printf("image error: %.3f px RMS (%s; goal %.3g px", sum.rms_px,
-              ibvs::to_string(sum.convergence), o.goal_tolerance);
-  if (!std::isnan(sum.first_at_goal))
-    std::printf(", first reached at %.2f s)\n", sum.first_at_goal);
-  else
-    std::printf(", not reached)\n");
+  if constexpr (is_parking<Law>) {
+    std::printf("estimate (reverse passes: %d): ", law.last().park.passes);
+    print_park_status(law);
+    if (!std::isnan(sum.first_at_goal))
+      std::printf("\nparked (within %.3g m and %.3g rad on the estimate) first at %.2f s\n",
+                  c.position_tolerance, c.heading_tolerance, sum.first_at_goal);
+    else
+      std::printf("\nnot parked\n");
+  } else {
+    std::printf("image error: %.3f px RMS (%s; goal %.3g px", sum.rms_px,
+                ibvs::to_string(sum.convergence), o.goal_tolerance);
+    if (!std::isnan(sum.first_at_goal))
+      std::printf(", first reached at %.2f s)\n", sum.first_at_goal);
+    else
+      std::printf(", not reached)\n");
+  }
   if (truth.pose) {
     const Pose2<double> p = truth.pose();
-    std::printf("true pose: x %.4f m, y %.4f m, theta %.4f rad (the goal is 0 0 0)\n", p.x, p.y,
-                p.theta);
+    std::printf(
+        "true pose: x %.4f m, y %.4f m, theta %.4f rad (the goal is 0 0 0): %.1f mm and "
+        "%.2f deg off\n",
+        p.x, p.y, p.theta, 1e3 * std::hypot(p.x, p.y), std::abs(wrap_angle(p.theta)) * kDegrees);
   }
   switch (sum.end) {
     case LoopEnd::link_failed:
@@ -245,6 +292,64 @@ template <class Source, class Driver> int servo(Source& camera, Driver& wheels,
     case LoopEnd::stop_request: return exit_ok;
   }
   return exit_ok;
+}
+
+/// Parking's configuration in the loop's scalar and its goal, taught by showing: the pose the
+/// estimator gives the [target] dots.
+struct ParkingSetUp {
+  park::ParkingConfig<S, kDots> config;
+  pose::PlanarPoseEstimate<S> goal;
+};
+
+ParkingSetUp parking_set_up(const ServoConfig& c) {
+  ParkingSetUp p{c.parking_config<S>(), {}};
+  p.goal = park::Parking<S, kDots>::goal_from_pixels(p.config, c.target_pixels.cast<S>());
+  return p;
+}
+
+/// The law the configuration asks for. check_law() has accepted it.
+template <class Source, class Driver> int servo(Source& camera, Driver& wheels,
+                                                const ServoConfig& c, const CliOptions& o,
+                                                std::FILE* log, const TruthColumns& truth) {
+  if (c.law_type == LawType::park) {
+    const ParkingSetUp p = parking_set_up(c);
+    loop::ParkingServoLaw<S, kDots> law(p.config, p.goal.pose);
+    return servo_with(camera, law, wheels, c, o, log, truth);
+  }
+  IbvsLaw<S, kDots> law(
+      c.robot.cast<S>(), c.mount().cast<S>(),
+      c.intrinsics.cast<S>().normalized_features<kDots>(c.target_pixels.cast<S>()),
+      c.target_depths.cast<S>(), c.law_options().cast<S>());
+  return servo_with(camera, law, wheels, c, o, log, truth);
+}
+
+/// Whether the configured law can run: what is wrong, or empty.
+std::string check_law(const ServoConfig& c) {
+  if (c.law_type == LawType::ibvs) {
+    const IbvsLaw<double, kDots> check(c.robot, c.mount(),
+                                       c.intrinsics.normalized_features<kDots>(c.target_pixels),
+                                       c.target_depths, c.law_options());
+    if (check.configuration_problem() == Status::ok) return {};
+    return std::string("the law cannot run with this configuration: ") +
+           to_string(check.configuration_problem());
+  }
+  if (!c.has_layout)
+    return "law.type = park needs the dots' positions on the target: give [target] layout, or "
+           "use law.type = ibvs";
+  // In the loop's own scalar: a value that fits a double may not fit a float.
+  const ParkingSetUp p = parking_set_up(c);
+  if (!p.goal.ok()) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "the [target] layout does not fit the [target] dots as this camera and mount "
+                  "see them: %s (%.2f px RMS)",
+                  to_string(p.goal.status), double(p.goal.rms));
+    return buf;
+  }
+  const Status s = park::Parking<S, kDots>(p.config, p.goal.pose).configuration_problem();
+  if (s != Status::ok)
+    return std::string("the parking law cannot run with this configuration: ") + to_string(s);
+  return {};
 }
 
 /// The wheel driver: protocol frames on a UART (or the simulated controller's terminal), or none.
@@ -299,6 +404,11 @@ int main(int argc, char** argv) {
   if (!c.has_target) {  // built-in defaults: the example robot's target (apps/ibvs_servo/robot.ini)
     c.target_pixels << 260, 180, 380, 180, 380, 300, 260, 300;
     c.has_target = !o.teach;
+    if (o.config.empty()) {
+      c.layout << -0.1, 0.1, 0.1, -0.1,  // right [m]
+          0.3, 0.3, 0.1, 0.1;            // up
+      c.has_layout = true;
+    }
   }
   if (o.print_config) {
     std::fputs(format_config(c).c_str(), stdout);
@@ -319,12 +429,8 @@ int main(int argc, char** argv) {
     return exit_usage;
   }
   if (!o.teach) {
-    const IbvsLaw<double, kDots> check(c.robot, c.mount(),
-                                       c.intrinsics.normalized_features<kDots>(c.target_pixels),
-                                       c.target_depths, c.law_options());
-    if (check.configuration_problem() != Status::ok) {
-      std::fprintf(stderr, "ibvs_servo: the law cannot run with this configuration: %s\n",
-                   to_string(check.configuration_problem()));
+    if (const std::string why = check_law(c); !why.empty()) {
+      std::fprintf(stderr, "ibvs_servo: %s\n", why.c_str());
       return exit_usage;
     }
   }

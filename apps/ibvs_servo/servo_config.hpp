@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -21,7 +22,10 @@
 #include <ibvs/gain.hpp>
 #include <ibvs/ibvs_law.hpp>
 #include <ibvs/kinematics.hpp>
+#include <ibvs/law_type.hpp>
 #include <ibvs/limits.hpp>
+#include <ibvs/park/parking.hpp>
+#include <ibvs/pose/target_layout.hpp>
 #include <ibvs/twist.hpp>
 
 namespace ibvs::servo {
@@ -47,14 +51,26 @@ struct ServoConfig {
   Vec3<double> mount_position{0.10, 0.0, 0.20};  ///< camera centre in the robot frame [m]
   double mount_tilt = 0.0;                       ///< optical axis below the horizontal [rad]
   // [law]
+  LawType law_type = LawType::park;
+  // ... type = ibvs
   InteractionModel interaction = InteractionModel::desired;
   Inversion inversion = Inversion::joint;
   Gain<double> gain = Gain<double>::constant(0.5);
   double smooth_start = 0.0;
+  // ... type = park
+  double position_tolerance = 0.005;  ///< [m] parked within this of the goal, along and across
+  double heading_tolerance = 0.0087;  ///< [rad] ... and this of its heading (0.5°)
+  double max_speed = 0.2;             ///< [m/s] forward or backward
+  double pixel_sigma = 0.5;           ///< σ of a dot centre [pixel]: the pose's noise model
+  int command_delay = 1;              ///< frames between a command and the wheels following it
   // [target]
   bool has_target = false;  ///< false until dots are given (or taught)
   Features<double, kDots> target_pixels = Features<double, kDots>::Zero();
   Depths<double, kDots> target_depths = Depths<double, kDots>::Constant(1.0);
+  /// The dots on the target [m], in the order of `dots`: right of and above any origin on the
+  /// target's plane, the height measured from the wheel axle like mount.z (law.type = park).
+  bool has_layout = false;
+  Eigen::Matrix<double, 2, kDots> layout = Eigen::Matrix<double, 2, kDots>::Zero();
   // [link]
   unsigned baud = 115200;
   double camera_timeout = 0.1;  ///< [s] without a frame: stop
@@ -90,6 +106,27 @@ struct ServoConfig {
     return o;
   }
 
+  /// Parking's configuration (law.type = park): the layout on a wall, the model above, and the
+  /// goal left to Parking::goal_from_pixels on the [target] dots (teach by showing).
+  template <class T> park::ParkingConfig<T, kDots> parking_config() const {
+    park::ParkingConfig<T, kDots> p;
+    p.layout = pose::TargetLayout<T, kDots>::on_wall(layout.cast<T>());
+    p.robot = robot.cast<T>();
+    p.mount = mount().cast<T>();
+    p.camera = intrinsics.cast<T>();
+    p.pose.pixel_sigma = T(pixel_sigma);
+    p.law.period = T(1) / T(fps);
+    p.law.limits = limits.cast<T>();
+    p.law.image_width = width;
+    p.law.image_height = height;
+    p.law.position_tolerance = T(position_tolerance);
+    p.law.heading_tolerance = T(heading_tolerance);
+    p.law.max_speed = T(max_speed);
+    p.law.creep_speed = std::min(p.law.creep_speed, p.law.max_speed);
+    p.command_delay_frames = command_delay;
+    return p;
+  }
+
   bool operator==(const ServoConfig& o) const {
     return robot.wheel_radius == o.robot.wheel_radius &&
            robot.wheel_separation == o.robot.wheel_separation &&
@@ -98,17 +135,21 @@ struct ServoConfig {
            height == o.height && fps == o.fps && intrinsics.px == o.intrinsics.px &&
            intrinsics.py == o.intrinsics.py && intrinsics.u0 == o.intrinsics.u0 &&
            intrinsics.v0 == o.intrinsics.v0 && mount_position == o.mount_position &&
-           mount_tilt == o.mount_tilt && interaction == o.interaction && inversion == o.inversion &&
+           mount_tilt == o.mount_tilt && law_type == o.law_type && interaction == o.interaction &&
+           inversion == o.inversion && position_tolerance == o.position_tolerance &&
+           heading_tolerance == o.heading_tolerance && max_speed == o.max_speed &&
+           pixel_sigma == o.pixel_sigma && command_delay == o.command_delay &&
            gain.at_zero == o.gain.at_zero && gain.at_infinity == o.gain.at_infinity &&
            gain.slope_at_zero == o.gain.slope_at_zero && smooth_start == o.smooth_start &&
            has_target == o.has_target &&
            (!has_target ||
             (target_pixels == o.target_pixels && target_depths == o.target_depths)) &&
-           baud == o.baud && camera_timeout == o.camera_timeout &&
-           write_timeout == o.write_timeout && sim_start.x == o.sim_start.x &&
-           sim_start.y == o.sim_start.y && sim_start.theta == o.sim_start.theta &&
-           sim_dot_radius == o.sim_dot_radius && sim_noise == o.sim_noise &&
-           sim_blur == o.sim_blur && sim_wheel_lag == o.sim_wheel_lag && sim_seed == o.sim_seed;
+           has_layout == o.has_layout && (!has_layout || layout == o.layout) && baud == o.baud &&
+           camera_timeout == o.camera_timeout && write_timeout == o.write_timeout &&
+           sim_start.x == o.sim_start.x && sim_start.y == o.sim_start.y &&
+           sim_start.theta == o.sim_start.theta && sim_dot_radius == o.sim_dot_radius &&
+           sim_noise == o.sim_noise && sim_blur == o.sim_blur && sim_wheel_lag == o.sim_wheel_lag &&
+           sim_seed == o.sim_seed;
   }
 };
 
@@ -168,8 +209,11 @@ inline bool parse_integer(std::string_view w, long& out) {
 
 inline std::string real_text(double v) {
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
+  char buf[32];  // the shortest of 15-17 significant digits that reads back exactly
+  for (int digits = 15; digits <= 17; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
   return buf;
 }
 
@@ -276,7 +320,26 @@ inline ConfigResult parse_config(std::string_view text, const ServoConfig& defau
       one_real(c.mount_position.z());
     else if (section == "mount" && key == "tilt")
       one_real(c.mount_tilt);
-    else if (section == "law" && key == "interaction") {
+    else if (section == "law" && key == "type") {
+      if (!parse_law_type(value, c.law_type))
+        error(line_no, "'law.type' is ibvs or park, got '" + std::string(value) + "'");
+    } else if (section == "law" && key == "position_tolerance")
+      one_real(c.position_tolerance);
+    else if (section == "law" && key == "heading_tolerance")
+      one_real(c.heading_tolerance);
+    else if (section == "law" && key == "max_speed")
+      one_real(c.max_speed);
+    else if (section == "law" && key == "pixel_sigma")
+      one_real(c.pixel_sigma);
+    else if (section == "law" && key == "command_delay") {
+      long v = -1;
+      if (w.size() != 1 || !detail::parse_integer(w[0], v) || v < 0 ||
+          v > park::Parking<double, kDots>::max_delay)
+        error(line_no, "'law.command_delay' wants an integer 0 ... " +
+                           std::to_string(park::Parking<double, kDots>::max_delay) + " [frames]");
+      else
+        c.command_delay = int(v);
+    } else if (section == "law" && key == "interaction") {
       if (value == "desired")
         c.interaction = InteractionModel::desired;
       else if (value == "current")
@@ -317,6 +380,16 @@ inline ConfigResult parse_config(std::string_view text, const ServoConfig& defau
       else {
         c.target_pixels = dots;
         dots_given = true;
+      }
+    } else if (section == "target" && key == "layout") {
+      Eigen::Matrix<double, 2, kDots> l;
+      bool ok = w.size() == 2 * kDots;
+      for (std::size_t i = 0; ok && i < w.size(); ++i) ok = parse_real(w[i], l(int(i)));
+      if (!ok)
+        error(line_no, "'target.layout' wants 8 numbers: right1 up1 ... right4 up4 [m]");
+      else {
+        c.layout = l;
+        c.has_layout = true;
       }
     } else if (section == "target" && key == "depth") {
       bool ok = w.size() == 1 || w.size() == std::size_t(kDots);
@@ -377,6 +450,12 @@ inline ConfigResult parse_config(std::string_view text, const ServoConfig& defau
     error(0, "camera.px and camera.py must be > 0");
   if (!c.gain.valid()) error(0, "law gain must be finite and >= 0");
   if (!(c.smooth_start >= 0)) error(0, "law.smooth_start must be >= 0");
+  if (!(c.position_tolerance > 0) || !(c.heading_tolerance > 0))
+    error(0, "law.position_tolerance and law.heading_tolerance must be > 0");
+  if (!(c.max_speed > 0)) error(0, "law.max_speed must be > 0");
+  if (!(c.pixel_sigma > 0)) error(0, "law.pixel_sigma must be > 0");
+  if (c.has_layout && pose::TargetLayout<double, kDots>::on_wall(c.layout).check() != Status::ok)
+    error(0, "target.layout: the dots lie (nearly) on one line");
   if (!(c.target_depths.minCoeff() > 0)) error(0, "target.depth must be > 0");
   if (!(c.camera_timeout > 0) || !(c.write_timeout > 0)) error(0, "link timeouts must be > 0");
   if (!(c.sim_dot_radius > 0)) error(0, "sim.dot_radius must be > 0");
@@ -471,6 +550,7 @@ inline std::string format_config(const ServoConfig& c) {
   line("tilt = " + real_text(c.mount_tilt));
   line("");
   line("[law]");
+  line(std::string("type = ") + to_string(c.law_type));
   line(std::string("interaction = ") + to_string(c.interaction));
   line(std::string("inversion = ") + to_string(c.inversion));
   if (c.gain.is_constant())
@@ -479,6 +559,11 @@ inline std::string format_config(const ServoConfig& c) {
     line("adaptive_gain = " + real_text(c.gain.at_zero) + " " + real_text(c.gain.at_infinity) +
          " " + real_text(c.gain.slope_at_zero));
   line("smooth_start = " + real_text(c.smooth_start));
+  line("position_tolerance = " + real_text(c.position_tolerance));
+  line("heading_tolerance = " + real_text(c.heading_tolerance));
+  line("max_speed = " + real_text(c.max_speed));
+  line("pixel_sigma = " + real_text(c.pixel_sigma));
+  line("command_delay = " + std::to_string(c.command_delay));
   line("");
   line("[target]");
   if (c.has_target) {
@@ -489,6 +574,11 @@ inline std::string format_config(const ServoConfig& c) {
   std::string depth = "depth =";
   for (int i = 0; i < kDots; ++i) depth += " " + real_text(c.target_depths(i));
   line(depth);
+  if (c.has_layout) {
+    std::string layout = "layout =";
+    for (int i = 0; i < 2 * kDots; ++i) layout += " " + real_text(c.layout(i));
+    line(layout);
+  }
   line("");
   line("[link]");
   line("baud = " + std::to_string(c.baud));

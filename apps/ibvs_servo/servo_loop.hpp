@@ -20,7 +20,7 @@ namespace ibvs::servo {
 enum class LoopEnd : std::uint8_t {
   duration,      ///< the run's time was up
   stop_request,  ///< SIGINT / SIGTERM (or the caller's flag)
-  goal,          ///< the image error stayed under the goal tolerance (exit_at_goal)
+  goal,          ///< at the goal (exit_at_goal): the law says so, or the image error held
   link_failed,   ///< a wheel command could not be sent: the robot may still be moving
   camera_lost,   ///< the camera went away (unplugged): wheels stopped
 };
@@ -50,6 +50,7 @@ struct LoopTick {
   double time = 0;      ///< [s] since the loop started (the source's clock)
   double rms_px = NAN;  ///< RMS pixel distance of the dots from the goal (NaN without dots)
   Convergence convergence = Convergence::converging;
+  bool at_goal = false;  ///< this period counts as at the goal (before the hold)
 };
 
 struct LoopSummary {
@@ -59,7 +60,7 @@ struct LoopSummary {
   long periods = 0;
   long driving = 0, camera_stopped = 0, dots_lost = 0, law_stopped = 0;
   double time = 0;             ///< [s] when it ended
-  double first_at_goal = NAN;  ///< [s] the error first went under the tolerance
+  double first_at_goal = NAN;  ///< [s] the goal was first reached
   double rms_px = NAN;         ///< the last measured RMS pixel error
   Convergence convergence = Convergence::converging;
 };
@@ -129,12 +130,21 @@ LoopSummary run_servo(Source& source, Extract& extract, Law& law, Driver& driver
       monitor.update(e.squaredNorm(), tick.time - last_time);
       tick.rms_px = rms_pixel_error<S, N>(r.features, s_star, camera);
       sum.rms_px = tick.rms_px;
-      if (tick.rms_px < options.goal_tolerance_px) {
-        if (std::isnan(sum.first_at_goal)) sum.first_at_goal = tick.time;
-        if (std::isnan(under_since)) under_since = tick.time;
-      } else {
-        under_since = NAN;
-      }
+    }
+    // A law that judges its own goal (parking: on the estimated pose, held for its hold time)
+    // decides; otherwise the image error must stay under the tolerance for goal_hold.
+    bool there = false;
+    double hold = options.goal_hold;
+    if constexpr (requires { law.at_goal(); }) {
+      there = law.at_goal();
+      hold = 0;
+    } else {
+      there = have_dots && tick.rms_px < options.goal_tolerance_px;
+    }
+    tick.at_goal = there;
+    if (there) {
+      if (std::isnan(sum.first_at_goal)) sum.first_at_goal = tick.time;
+      if (std::isnan(under_since)) under_since = tick.time;
     } else {
       under_since = NAN;
     }
@@ -152,8 +162,7 @@ LoopSummary run_servo(Source& source, Extract& extract, Law& law, Driver& driver
       sum.end = LoopEnd::camera_lost;  // servo_step has sent the stop
       return sum;
     }
-    if (options.exit_at_goal && !std::isnan(under_since) &&
-        tick.time - under_since >= options.goal_hold) {
+    if (options.exit_at_goal && !std::isnan(under_since) && tick.time - under_since >= hold) {
       sum.end = LoopEnd::goal;
       break;
     }

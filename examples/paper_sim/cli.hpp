@@ -182,11 +182,7 @@ inline Options parse(int argc, char** argv, bool& help) {
         throw UsageError(a + ": expected an integer 0..2^32-1");
       c.seed = static_cast<std::uint32_t>(s);
     } else if (a == "--law") {
-      if (v == "ibvs")
-        c.law_type = ibvs::sim::LawType::ibvs;
-      else if (v == "park")
-        c.law_type = ibvs::sim::LawType::park;
-      else
+      if (!ibvs::parse_law_type(v, c.law_type))
         throw UsageError(a + ": expected ibvs or park, got '" + v + "'");
     } else if (a == "--inversion") {
       if (v == "joint")

@@ -479,7 +479,7 @@ inline void study_park(const Options& o, bool plots) {
       k.distances.push_back(s.final_pose_error.distance());
       k.headings.push_back(std::abs(s.final_pose_error.heading));
     }
-    csv << ibvs::sim::to_string(c.law_type) << "," << c.start.x << "," << c.start.y << ","
+    csv << ibvs::to_string(c.law_type) << "," << c.start.x << "," << c.start.y << ","
         << c.start.theta << "," << seen << "," << reached << "," << s.final_pose_error.distance()
         << "," << s.final_pose_error.heading << "," << s.min_border << "," << s.time_parked << ","
         << s.passes << ","

@@ -9,6 +9,7 @@
 #include <ibvs/sim/camera_sensor.hpp>
 #include <ibvs/sim/target.hpp>
 #include <limits>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -79,7 +80,8 @@ bool in_image(const View& v) {
   return true;
 }
 
-Scene draw_scene() {
+/// One random scene, or nothing when the target is out of view at the goal or at the start.
+std::optional<Scene> try_scene() {
   Scene sc;
   const Vec3<double> at(*real(0, 0.2), *real(-0.05, 0.05), *real(0.1, 0.4));
   const double pitch = *real(-15, 15) * M_PI / 180;
@@ -104,14 +106,22 @@ Scene draw_scene() {
   const std::array<double, 4> u{h, -h, -h, h}, v{h, h, -h, -h};
   for (int i = 0; i < 4; ++i)
     sc.target.points.col(i) = centre + along * u[i] + Vec3<double>::UnitZ() * v[i];
-  RC_PRE(in_image(view(sc.target, sc.goal, sc.mount)));
+  if (!in_image(view(sc.target, sc.goal, sc.mount))) return std::nullopt;
   // The current pose in the goal frame: behind it by up to 1.2 m, up to 0.4 m aside, turned by
   // up to ±0.35 rad.
   const Pose2<double> rel{*real(-1.2, 0.3), *real(-0.4, 0.4), *real(-0.35, 0.35)};
   sc.current = {sc.goal.x + c * rel.x - s * rel.y, sc.goal.y + s * rel.x + c * rel.y,
                 sc.goal.theta + rel.theta};
-  RC_PRE(in_image(view(sc.target, sc.current, sc.mount)));
+  if (!in_image(view(sc.target, sc.current, sc.mount))) return std::nullopt;
   return sc;
+}
+
+/// A random scene with the target in view at the goal and at the start. Drawn again until one
+/// is (most are), rather than discarded: RapidCheck gives up after ten discards per case.
+Scene draw_scene() {
+  for (int attempt = 0; attempt < 200; ++attempt)
+    if (const std::optional<Scene> sc = try_scene()) return *sc;
+  RC_DISCARD("no scene with the target in view in 200 draws");
 }
 
 template <class S> class Homography : public ::testing::Test {

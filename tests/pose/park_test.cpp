@@ -1,9 +1,16 @@
 // The parking law: refused configurations and input stop the wheels with a named status, the
 // mode logic (wait, reverse first when too near, settle, parked, the field-of-view guard), and
 // the closed loop in the simulator judged on the true pose: random starts park, never bring a
-// dot within 10 px of the border, and never step a wheel beyond the acceleration limit.
+// dot within 10 px of the border, and never step a wheel beyond the acceleration limit. As the
+// servo loop's law it parks through servo_step and restarts from rest after a stop.
+#include <array>
+#include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <random>
+
+#include <ibvs/loop/parking_servo_law.hpp>
+#include <ibvs/loop/servo_step.hpp>
 #include <ibvs/park/parking.hpp>
 #include <ibvs/sim/run.hpp>
 
@@ -199,6 +206,73 @@ TYPED_TEST(ParkTest, ParkingStepAllocatesNothing) {
   for (int i = 0; i < 5; ++i) parking.step(&frame.pixels);
   parking.step(nullptr);
   EXPECT_EQ(counter.count(), 0u);
+}
+
+/// One camera frame a step; the dots are seen as an ideal camera at `pose` would see them, unless
+/// the frame number is in `hidden`.
+template <class S> struct ProjectingWorld {
+  const pose::PlanarPoseEstimator<S, 4>* camera;
+  Intrinsics<S> intrinsics;
+  Pose2<double> pose;
+  std::uint32_t frame = 0;
+  std::uint32_t hidden = ~0u;
+  std::array<std::uint8_t, 4> pixels{};
+  hal::IoStatus next_frame(std::chrono::nanoseconds, hal::CameraFrame& f) {
+    f = {vision::GrayImageView(pixels.data(), 2, 2), std::chrono::milliseconds(33) * frame, frame};
+    ++frame;
+    return hal::IoStatus::ok;
+  }
+  bool operator()(const hal::CameraFrame& f, Features<S, 4>& s) const {
+    if (f.sequence == hidden) return false;
+    const Pose2<S> p{S(pose.x), S(pose.y), S(pose.theta)};
+    s = intrinsics.template normalized_features<4>(camera->predicted_pixels(p));
+    return true;
+  }
+};
+
+// Parking as the servo loop's law: it parks through servo_step, and a frame without the dots
+// (which servo_step answers with a stop) keeps the estimate and restarts from rest.
+TYPED_TEST(ParkTest, AsAServoLawItParksAndRestartsFromRestAfterAStop) {
+  using S = TypeParam;
+  park::ParkingConfig<S, 4> config;
+  config.layout = paper_layout<S>();
+  config.command_delay_frames = 0;  // the world below moves by each command at once
+  const pose::PlanarPoseEstimator<S, 4> camera(config.layout, config.mount, config.camera);
+  const auto goal =
+      park::Parking<S, 4>::goal_from_pixels(config, camera.predicted_pixels({S(0), S(0), S(0)}));
+  ASSERT_TRUE(goal.ok());
+  loop::ParkingServoLaw<S, 4> law(config, goal.pose);
+  static_assert(loop::ServoLaw<loop::ParkingServoLaw<S, 4>>);
+  ProjectingWorld<S> world{&camera, config.camera, {-0.9, 0.2, -0.1}};
+  world.hidden = 45;
+  loop::NoWheels<S> wheels;
+  const S period = config.law.period;
+  const DiffDrive<double> robot = config.robot.template cast<double>();
+  WheelSpeeds<S> before = WheelSpeeds<S>::Zero();
+  int k = 0;
+  for (; k < 30 * 30 && !law.at_goal(); ++k) {
+    const auto r = loop::servo_step(world, world, law, wheels, std::chrono::milliseconds(100));
+    if (k == 45) {
+      EXPECT_EQ(r.outcome, loop::StepOutcome::dots_lost);
+      EXPECT_TRUE(wheels.last.isZero());
+      EXPECT_GT(before.cwiseAbs().maxCoeff(), S(1)) << "it was driving";
+    } else {
+      ASSERT_EQ(r.outcome, loop::StepOutcome::driving) << "step " << k;
+    }
+    if (k == 46) {
+      EXPECT_TRUE(law.last().belief.started) << "the estimate was kept";
+      EXPECT_NE(law.last().park.mode, ParkMode::wait);
+      EXPECT_LE((wheels.last - before).cwiseAbs().maxCoeff(),
+                config.law.limits.max_acceleration * period * S(1.0001))
+          << "restarted from rest within the acceleration limit";
+    }
+    before = wheels.last;
+    const Vec2<double> u = robot.unicycle_from_wheels(wheels.last.template cast<double>());
+    world.pose = odometry_step(world.pose, u(0), u(1), double(period));
+  }
+  EXPECT_TRUE(law.at_goal()) << "not parked after " << k << " steps";
+  EXPECT_LT(std::hypot(world.pose.x, world.pose.y), 0.01);
+  EXPECT_LT(std::abs(world.pose.theta), 0.01745);
 }
 
 }  // namespace

@@ -45,7 +45,23 @@ TEST(ServoConfig, TheExampleFileReadsAsDocumented) {
   EXPECT_EQ(c.target_pixels, dots);
   EXPECT_EQ(c.target_depths, (Depths<double, 4>::Constant(1.0)));
   EXPECT_EQ(c.baud, 115200u);
-  // The law accepts it.
+  EXPECT_EQ(c.law_type, LawType::park);
+  ASSERT_TRUE(c.has_layout);
+  EXPECT_EQ(c.layout(0, 0), -0.1);
+  EXPECT_EQ(c.layout(1, 0), 0.3);
+  EXPECT_EQ(c.command_delay, 1);
+  // The parking law fits its layout to the dots: the goal is 1.1 m in front of the target's
+  // plane, facing it, and the dots are where the layout says.
+  const auto pc = c.parking_config<double>();
+  const auto goal = park::Parking<double, 4>::goal_from_pixels(pc, c.target_pixels);
+  ASSERT_EQ(goal.status, Status::ok);
+  EXPECT_LT(goal.rms, 1e-6);
+  EXPECT_NEAR(goal.pose.x, -1.1, 1e-6);
+  EXPECT_NEAR(goal.pose.y, 0.0, 1e-6);
+  EXPECT_NEAR(goal.pose.theta, 0.0, 1e-6);
+  const park::Parking<double, 4> parking(pc, goal.pose);
+  EXPECT_EQ(parking.configuration_problem(), Status::ok);
+  // The paper's law accepts it too.
   const IbvsLaw<double, 4> law(c.robot, c.mount(),
                                c.intrinsics.normalized_features<4>(c.target_pixels),
                                c.target_depths, c.law_options());
@@ -86,6 +102,17 @@ TEST(ServoConfig, EveryConfigurationReadsBackExactly) {
                  ? Gain<double>::constant(*real(0, 3))
                  : Gain<double>::adaptive(*real(2, 4), *real(0.1, 1), *real(0, 30));
     c.smooth_start = *real(0, 10);
+    c.law_type = *rc::gen::element(LawType::ibvs, LawType::park);
+    c.position_tolerance = *real(0.001, 0.05);
+    c.heading_tolerance = *real(0.001, 0.05);
+    c.max_speed = *real(0.05, 1);
+    c.pixel_sigma = *real(0.01, 2);
+    c.command_delay = *rc::gen::inRange(0, 8);
+    c.has_layout = *rc::gen::arbitrary<bool>();
+    c.layout.col(0) << *real(-1, -0.1), *real(0.1, 1);  // one dot in each quadrant: no line
+    c.layout.col(1) << *real(0.1, 1), *real(0.1, 1);
+    c.layout.col(2) << *real(0.1, 1), *real(-1, -0.1);
+    c.layout.col(3) << *real(-1, -0.1), *real(-1, -0.1);
     c.has_target = *rc::gen::arbitrary<bool>();
     for (int i = 0; i < 8; ++i) c.target_pixels(i) = *real(0, 99);
     for (int i = 0; i < 4; ++i) c.target_depths(i) = *real(0.2, 5);
@@ -102,6 +129,8 @@ TEST(ServoConfig, EveryConfigurationReadsBackExactly) {
     const ConfigResult r = servo::parse_config(text, other);
     for (const auto& e : r.errors) RC_LOG() << e.line << ": " << e.message << "\n";
     RC_ASSERT(r.ok());
+    other.law_type = c.law_type == LawType::park ? LawType::ibvs : LawType::park;
+    other.command_delay = 7 - c.command_delay;
     if (!c.has_target) other.has_target = false;
     RC_ASSERT(r.config == c);
   }));
@@ -125,7 +154,12 @@ TEST(ServoConfig, MistakesAreErrorsWithTheirLine) {
       "[camera]\n"
       "fps = -30\n"  // 15
       "px = nan\n"   // 16
-      "[link\n");    // 17
+      "[link\n"      // 17
+      "[law]\n"
+      "type = visual\n"      // 19
+      "command_delay = 9\n"  // 20
+      "[target]\n"
+      "layout = 1 2\n");  // 22
   EXPECT_FALSE(r.ok());
   EXPECT_TRUE(has_error(r, 3, "unknown key 'wheel_radus' in [robot]"));
   EXPECT_TRUE(has_error(r, 4, "'robot.wheel_separation' wants one number"));
@@ -138,7 +172,10 @@ TEST(ServoConfig, MistakesAreErrorsWithTheirLine) {
   EXPECT_TRUE(has_error(r, 15, "positive integer"));
   EXPECT_TRUE(has_error(r, 16, "wants one number"));
   EXPECT_TRUE(has_error(r, 17, "must end with ']'"));
-  EXPECT_EQ(r.errors.size(), 11u);
+  EXPECT_TRUE(has_error(r, 19, "ibvs or park"));
+  EXPECT_TRUE(has_error(r, 20, "0 ... 7"));
+  EXPECT_TRUE(has_error(r, 22, "8 numbers"));
+  EXPECT_EQ(r.errors.size(), 14u);
   EXPECT_FALSE(r.config.has_target) << "a bad dots line gives no target";
 }
 
@@ -156,6 +193,9 @@ TEST(ServoConfig, ValuesThatParseButCannotWorkAreRefused) {
   EXPECT_TRUE(
       has_error(servo::parse_config("[target]\ndepth = 0\n"), 0, "target.depth must be > 0"));
   EXPECT_TRUE(has_error(servo::parse_config("wheel_radius = 1\n"), 1, "outside any section"));
+  EXPECT_TRUE(
+      has_error(servo::parse_config("[target]\nlayout = 0 0 1 1 2 2 3 3\n"), 0, "on one line"));
+  EXPECT_TRUE(has_error(servo::parse_config("[law]\npixel_sigma = 0\n"), 0, "pixel_sigma"));
   EXPECT_TRUE(has_error(servo::load_config("/nonexistent/ibvs.ini"), 0, "cannot read"));
   // Comments and blank lines are nothing.
   const ConfigResult r =

@@ -2,9 +2,10 @@
 // program's own parts: rendered frames → dot tracker → IBVS law → wheel limits → protocol frames →
 // termios on a pseudo-terminal → the simulated motor controller's decoder, watchdog and wheels →
 // the robot's pose → the next rendered frame. Checked: it converges from the paper-like start,
-// also with 10 % of the frames dropped; a dead controller ends the loop with the link's error; a
-// hidden dot stops the wheels in the same frame; the watchdog stops them when commands stop; after
-// the first frame nothing on the loop's path allocates.
+// also with 10 % of the frames dropped, and the parking law parks on the true pose; a dead
+// controller ends the loop with the link's error; a hidden dot stops the wheels in the same frame;
+// the watchdog stops them when commands stop; after the first frame nothing on the loop's path
+// allocates.
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -12,6 +13,7 @@
 #include <string>
 
 #include <ibvs/hal/protocol_wheel_driver.hpp>
+#include <ibvs/loop/parking_servo_law.hpp>
 #include <ibvs/loop/tracked_features.hpp>
 #include <ibvs/linux/uart.hpp>
 #include <ibvs/sim/camera_sensor.hpp>
@@ -41,6 +43,9 @@ servo::ServoConfig small_camera_config() {
   c.intrinsics = {300.0, 300.0, 160.0, 120.0};
   c.target_pixels << 130, 90, 190, 90, 190, 150, 130, 150;
   c.has_target = true;
+  c.layout << -0.1, 0.1, 0.1, -0.1,  // right [m]
+      0.3, 0.3, 0.1, 0.1;            // up
+  c.has_layout = true;
   c.limits.max_acceleration = 40;
   return c;
 }
@@ -55,6 +60,7 @@ template <class S> struct Pipeline {
   Intrinsics<S> K;
   Features<S, kDots> s_star;
   std::optional<IbvsLaw<S, kDots>> law;
+  std::optional<loop::ParkingServoLaw<S, kDots>> parking;
   std::optional<loop::TrackedFeatures<S, kDots>> dots;
   std::atomic<bool> stop{false};
 
@@ -74,6 +80,11 @@ template <class S> struct Pipeline {
     law.emplace(config.robot.cast<S>(), config.mount().cast<S>(), s_star,
                 config.target_depths.cast<S>(), config.law_options().cast<S>());
     EXPECT_EQ(law->configuration_problem(), Status::ok);
+    const park::ParkingConfig<S, kDots> pc = config.parking_config<S>();
+    const auto goal = park::Parking<S, kDots>::goal_from_pixels(pc, config.target_pixels.cast<S>());
+    EXPECT_EQ(goal.status, Status::ok);
+    parking.emplace(pc, goal.pose);
+    EXPECT_EQ(parking->configuration_problem(), Status::ok);
     dots.emplace(K, config.target_pixels.cast<S>(), config.width, config.height);
   }
 
@@ -83,6 +94,10 @@ template <class S> struct Pipeline {
   }
   servo::LoopSummary run(const servo::LoopOptions& o) {
     return run(o, [](const loop::StepReport<S, kDots>&, const servo::LoopTick&) {});
+  }
+  servo::LoopSummary park(const servo::LoopOptions& o) {
+    return servo::run_servo(*camera, *dots, *parking, *wheels, K, s_star, o, stop,
+                            [](const loop::StepReport<S, kDots>&, const servo::LoopTick&) {});
   }
 };
 
@@ -132,6 +147,25 @@ TYPED_TEST(ServoPipeline, ConvergesFromThePaperLikeStart) {
   const Pose2<double>& pose = p.camera->last_pose();
   EXPECT_NEAR(pose.x, 0.0, 0.05);
   EXPECT_LT(std::abs(pose.y), 0.25);
+}
+
+// The parking law through the same wiring ends where it should be: judged on the true pose.
+TYPED_TEST(ServoPipeline, ParksFromThePaperLikeStartOnTheTruePose) {
+  Pipeline<TypeParam> p;
+  servo::LoopOptions o;
+  o.duration = 30;
+  o.exit_at_goal = true;
+  const servo::LoopSummary sum = p.park(o);
+  const Pose2<double>& pose = p.camera->last_pose();
+  EXPECT_EQ(sum.end, LoopEnd::goal)
+      << "after " << sum.time << " s at " << pose.x << " " << pose.y << " " << pose.theta;
+  EXPECT_EQ(sum.driving, sum.periods);
+  EXPECT_LT(std::hypot(pose.x, pose.y), 0.01);
+  EXPECT_LT(std::abs(pose.theta), 0.01745);
+  EXPECT_EQ(p.parking->last().park.outcome, park::ParkOutcome::parked);
+  (void)p.link.pose_at(p.camera->time() + std::chrono::nanoseconds(1s) / p.config.fps);
+  EXPECT_TRUE(p.link.controller().stopped());
+  EXPECT_EQ(p.link.controller().decoder_stats().rejected(), 0u);
 }
 
 TYPED_TEST(ServoPipeline, ConvergesWithTenPercentOfTheFramesDropped) {
@@ -231,6 +265,12 @@ TYPED_TEST(ServoPipeline, NothingAllocatesAfterTheFirstFrame) {
   EXPECT_GT(periods, 30);
   EXPECT_EQ(allocations, 0u) << "over " << periods
                              << " periods (render, track, law, limits, encode, write, decode)";
+  {
+    AllocationCounter counter;
+    EXPECT_EQ(p.park(o).end, LoopEnd::duration);
+    allocations = counter.count();
+  }
+  EXPECT_EQ(allocations, 0u) << "parking: pose, filter, law";
 }
 
 }  // namespace

@@ -209,9 +209,10 @@ template <class S, int N> class ParkLaw {
           std::abs(e.y) > options_.position_tolerance) {
         const S room =
             std::log(std::abs(e.y) / (options_.position_tolerance / S(3))) / options_.line_gain;
-        if (-e.x < room) {
+        const S out_to = reverse_target(e.y);
+        if (-e.x < room && e.x > out_to + options_.stop_distance) {  // not already that far out
           ++passes_;
-          reverse_to_ = reverse_target(e.y);
+          reverse_to_ = out_to;
           mode_ = ParkMode::reverse;
         }
       }
@@ -316,6 +317,10 @@ template <class S, int N> class ParkLaw {
     settle_time_ = inside_time_ = S(0);
     previous_.setZero();
   }
+
+  /// The wheels were stopped outside the law (a frame without dots): the next command starts from
+  /// rest under the acceleration limit. The mode and the passes are kept.
+  void wheels_stopped() { previous_.setZero(); }
 
   ParkMode mode() const { return mode_; }
   const Pose2<S>& goal() const { return goal_; }

@@ -96,6 +96,18 @@ template <class S, int N> class Parking {
     return out;
   }
 
+  /// A period in which the caller stopped the wheels instead of calling step() (a servo loop
+  /// that lost the dots): the filter coasts on what the wheels did, the command on record is zero
+  /// and the next one starts from rest. The estimate, the mode and the passes are kept.
+  void wheels_stopped() {
+    if (problem_ != Status::ok) return;
+    filter_.predict(sent_[index(k_ - 1 - config_.command_delay_frames)], config_.law.period);
+    ++coasting_;
+    law_.wheels_stopped();
+    sent_[index(k_)] = WheelSpeeds<S>::Zero();
+    ++k_;
+  }
+
   /// Forgets the estimate and the passes (a kidnapped robot, a new run).
   void reset() {
     filter_.reset();

@@ -13,6 +13,7 @@
 #include "ibvs/ibvs_law.hpp"
 #include "ibvs/kinematics.hpp"
 #include "ibvs/monitor.hpp"
+#include "ibvs/law_type.hpp"
 #include "ibvs/park/parking.hpp"
 #include "ibvs/sim/camera_sensor.hpp"
 #include "ibvs/sim/depth_estimate.hpp"
@@ -31,11 +32,8 @@ template <class S> struct RobotModel {
   Intrinsics<S> intrinsics{S(600), S(600), S(320), S(240)};  ///< px, py, u0, v0 [pixel]
 };
 
-/// Which law drives the robot: the paper's IBVS (law, monitor), or parking at the goal pose
-/// (park/, with the target's layout taken from the simulated target).
-enum class LawType : std::uint8_t { ibvs, park };
-
-constexpr const char* to_string(LawType l) { return l == LawType::park ? "park" : "ibvs"; }
+/// In park mode the parking law takes the target's layout from the simulated target.
+using ibvs::LawType;
 
 template <class S, int N> struct SimulationConfig {
   Target<S, N> target;
