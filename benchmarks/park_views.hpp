@@ -31,4 +31,15 @@ template <class S> struct ParkViews {
   }
 };
 
+/// The views, built once per scalar.
+template <class S> const ParkViews<S>& park_views() {
+  static const ParkViews<S> v;
+  return v;
+}
+
+/// A seed 1 cm and 0.01 rad off `p`: what the filter's prediction gives the fit each frame.
+template <class S> Pose2<S> seed_near(const Pose2<S>& p) {
+  return {p.x + S(0.01), p.y - S(0.01), p.theta + S(0.01)};
+}
+
 }  // namespace ibvs::bench

@@ -8,26 +8,21 @@
 #include <benchmark/benchmark.h>
 
 #include "bench_support.hpp"
+#include "park_step_bench.hpp"
 #include "park_views.hpp"
 
 namespace ibvs::bench {
 namespace {
 
-template <class S> const ParkViews<S>& views() {
-  static const ParkViews<S> v;
-  return v;
-}
-
 template <class S> void estimate(benchmark::State& state, bool seeded) {
-  const ParkViews<S>& v = views<S>();
+  const ParkViews<S>& v = park_views<S>();
   const pose::PlanarPoseEstimator<S, 4> est(v.config.layout, v.config.mount, v.config.camera);
   std::size_t k = 0;
   long failed = 0;
   AllocationsPerStep allocations(state);
   for (auto _ : state) {
-    const Pose2<S>& p = v.poses[k];
-    const Pose2<S> near{p.x + S(0.01), p.y - S(0.01), p.theta + S(0.01)};
-    const auto e = seeded ? est.estimate(v.pixels[k], near) : est.estimate(v.pixels[k]);
+    const auto e =
+        seeded ? est.estimate(v.pixels[k], seed_near(v.poses[k])) : est.estimate(v.pixels[k]);
     failed += !e.ok();
     benchmark::DoNotOptimize(e);
     k = (k + 1) % v.pixels.size();
@@ -36,25 +31,11 @@ template <class S> void estimate(benchmark::State& state, bool seeded) {
   if (failed) state.SkipWithError("a fit failed");
 }
 
-template <class S> void parking_step(benchmark::State& state) {
-  const ParkViews<S>& v = views<S>();
-  const auto goal = park::Parking<S, 4>::goal_from_pixels(v.config, v.desired);
-  park::Parking<S, 4> parking(v.config, goal.pose);
-  std::size_t k = 0;
-  AllocationsPerStep allocations(state);
-  for (auto _ : state) {
-    const auto step = parking.step(&v.pixels[k]);
-    benchmark::DoNotOptimize(step);
-    k = (k + 1) % v.pixels.size();
-  }
-  allocations.report();
-}
-
 template <class S> void register_scalar() {
   const std::string s = scalar_name<S>();
   benchmark::RegisterBenchmark(("pose/" + s + "/estimate_seeded").c_str(), estimate<S>, true);
   benchmark::RegisterBenchmark(("pose/" + s + "/estimate_closed_form").c_str(), estimate<S>, false);
-  benchmark::RegisterBenchmark(("park/" + s + "/step").c_str(), parking_step<S>);
+  benchmark::RegisterBenchmark(("park/" + s + "/step").c_str(), park_step_benchmark<S>);
 }
 
 const bool registered = [] {

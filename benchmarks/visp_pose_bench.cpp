@@ -31,6 +31,7 @@
 #include <benchmark/benchmark.h>
 
 #include "bench_support.hpp"
+#include "park_step_bench.hpp"
 #include "park_views.hpp"
 #include "visp_pose.hpp"
 
@@ -41,13 +42,8 @@ constexpr int kPoints = 4;
 using Pixels = Features<double, kPoints>;
 using Estimator = pose::PlanarPoseEstimator<double, kPoints>;
 
-const ParkViews<double>& views() {
-  static const ParkViews<double> v;
-  return v;
-}
-
 Estimator estimator() {
-  const ParkViews<double>& v = views();
+  const ParkViews<double>& v = park_views<double>();
   return Estimator(v.config.layout, v.config.mount, v.config.camera, v.config.pose);
 }
 
@@ -68,7 +64,8 @@ struct VispVariant {
 
 /// vpPose on the layout's points, in the layout's frame (ViSP's object frame = ibvs's world).
 std::unique_ptr<visp::PoseSolver> visp_solver(const VispVariant& variant) {
-  const Eigen::Matrix<double, 3, kPoints>& P = views().config.layout.points;  // (X, Y, Z) columns
+  const Eigen::Matrix<double, 3, kPoints>& P =
+      park_views<double>().config.layout.points;  // (X, Y, Z) columns
   return std::make_unique<visp::PoseSolver>(variant.method, kPoints, P.data(), variant.vvs_epsilon);
 }
 
@@ -87,10 +84,10 @@ Pose2<double> robot_pose_from_cMo(const double* cMo, const CameraMount<double>& 
 
 /// What vpPose's timed loop does per frame: pixels to normalized coordinates, computePose.
 bool visp_pose(visp::PoseSolver& solver, const Pixels& pixels, Pose2<double>& out) {
-  const Pixels xy = views().config.camera.normalized_features(pixels);
+  const Pixels xy = park_views<double>().config.camera.normalized_features(pixels);
   double cMo[16];
   if (!solver.solve(xy.data(), cMo)) return false;
-  out = robot_pose_from_cMo(cMo, views().config.mount);
+  out = robot_pose_from_cMo(cMo, park_views<double>().config.mount);
   return true;
 }
 
@@ -101,7 +98,7 @@ const std::vector<Pixels>& unit_noise() {
   static const std::vector<Pixels> noise = [] {
     std::mt19937 rng(20240611u);
     std::normal_distribution<double> n(0.0, 1.0);
-    std::vector<Pixels> out(views().pixels.size() * kDraws);
+    std::vector<Pixels> out(park_views<double>().pixels.size() * kDraws);
     for (Pixels& p : out)
       for (int i = 0; i < 2 * kPoints; ++i) p(i) = n(rng);
     return out;
@@ -117,7 +114,7 @@ struct Frames {
 };
 
 Frames make_frames(double sigma) {
-  const ParkViews<double>& v = views();
+  const ParkViews<double>& v = park_views<double>();
   Frames f;
   const int draws = sigma > 0 ? kDraws : 1;
   for (std::size_t k = 0; k < v.pixels.size(); ++k) {
@@ -141,7 +138,7 @@ double heading_error(const Pose2<double>& e, const Pose2<double>& truth) {
 /// <prefix>_head_err_rad: the largest errors.
 template <class Fit> bool check_exact(benchmark::State& state, Fit fit, double tolerance = 1e-6,
                                       const std::string& prefix = "exact") {
-  const ParkViews<double>& v = views();
+  const ParkViews<double>& v = park_views<double>();
   double pos = 0, head = 0;
   int failed = 0;
   for (std::size_t k = 0; k < v.poses.size(); ++k) {
@@ -170,7 +167,7 @@ template <class Fit> bool check_exact(benchmark::State& state, Fit fit, double t
 /// The test of robot_pose_from_cMo: Lagrange + VVS at ViSP's defaults is exact on exact pixels
 /// (the linear planar solution already is), so its converted pose must be the truth to 1e-6.
 bool check_conversion(benchmark::State& state) {
-  const ParkViews<double>& v = views();
+  const ParkViews<double>& v = park_views<double>();
   const auto solver = visp_solver({visp::PoseMethod::lagrange_vvs});
   return check_exact(
       state, [&](std::size_t k, Pose2<double>& e) { return visp_pose(*solver, v.pixels[k], e); },
@@ -183,16 +180,14 @@ bool ibvs_fit(const Estimator& est, const Pixels& pixels, Pose2<double>& out) {
   return e.ok();
 }
 
-Pose2<double> near(const Pose2<double>& p) { return {p.x + 0.01, p.y - 0.01, p.theta + 0.01}; }
-
 enum class IbvsFit { estimate, seeded };
 
 void ibvs_bench(benchmark::State& state, IbvsFit fit, double sigma) {
-  const ParkViews<double>& v = views();
+  const ParkViews<double>& v = park_views<double>();
   const Estimator est = estimator();
   const bool seeded = fit == IbvsFit::seeded;
   const auto run = [&](const Pixels& pixels, const Pose2<double>& truth) {
-    return seeded ? est.estimate(pixels, near(truth)) : est.estimate(pixels);
+    return seeded ? est.estimate(pixels, seed_near(truth)) : est.estimate(pixels);
   };
   const bool ok = check_exact(state, [&](std::size_t k, Pose2<double>& e) {
     const auto r = run(v.pixels[k], v.poses[k]);
@@ -214,27 +209,11 @@ void ibvs_bench(benchmark::State& state, IbvsFit fit, double sigma) {
   if (failed) state.SkipWithError("a fit failed");
 }
 
-/// One park::Parking::step per view, exact pixels (as pose_bench.cpp's park/double/step): the
-/// per-frame step the fit is part of.
-void ibvs_park_step(benchmark::State& state) {
-  const ParkViews<double>& v = views();
-  const auto goal = park::Parking<double, kPoints>::goal_from_pixels(v.config, v.desired);
-  park::Parking<double, kPoints> parking(v.config, goal.pose);
-  std::size_t k = 0;
-  AllocationsPerStep allocations(state);
-  for (auto _ : state) {
-    const auto step = parking.step(&v.pixels[k]);
-    benchmark::DoNotOptimize(step);
-    k = (k + 1) % v.pixels.size();
-  }
-  allocations.report();
-}
-
 /// ViSP's VVS stops when the sum of squared normalized errors changes by under vvs_epsilon, so
 /// a method whose linear start is off (Dementhon on a planar target) stops short of the exact
 /// pose: its own exact check only catches gross failures (a wrong branch), at 1 mm / 1 mrad.
 void visp_bench(benchmark::State& state, VispVariant variant, double sigma) {
-  const ParkViews<double>& v = views();
+  const ParkViews<double>& v = park_views<double>();
   if (!check_conversion(state)) return;
   const auto solver = visp_solver(variant);
   if (!check_exact(
@@ -331,7 +310,7 @@ const bool registered = [] {
       benchmark::RegisterBenchmark(name.c_str(), visp_bench, m, sigma);
     }
   }
-  benchmark::RegisterBenchmark("PlanarPose/ibvs_park_step", ibvs_park_step);
+  benchmark::RegisterBenchmark("PlanarPose/ibvs_park_step", park_step_benchmark<double>);
   for (const char* sigma : {"0", "0.1", "0.5"}) {
     for (const VispVariant& m : variants) {
       const std::string name = std::string("PoseAccuracy/noise_") + sigma + "/" + m.name();

@@ -50,7 +50,6 @@ struct LoopTick {
   double time = 0;      ///< [s] since the loop started (the source's clock)
   double rms_px = NAN;  ///< RMS pixel distance of the dots from the goal (NaN without dots)
   Convergence convergence = Convergence::converging;
-  bool at_goal = false;  ///< this period counts as at the goal (before the hold)
 };
 
 struct LoopSummary {
@@ -141,7 +140,6 @@ LoopSummary run_servo(Source& source, Extract& extract, Law& law, Driver& driver
     } else {
       there = have_dots && tick.rms_px < options.goal_tolerance_px;
     }
-    tick.at_goal = there;
     if (there) {
       if (std::isnan(sum.first_at_goal)) sum.first_at_goal = tick.time;
       if (std::isnan(under_since)) under_since = tick.time;
