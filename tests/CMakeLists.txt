@@ -14,6 +14,11 @@ target_compile_options(ibvs_test_support PUBLIC
   "SHELL:-include ${CMAKE_CURRENT_SOURCE_DIR}/support/svd_instances.hpp")
 target_link_libraries(ibvs_test_support PUBLIC ibvs::ibvs ibvs_warnings GTest::gtest GTest::gtest_main rapidcheck
                                          PRIVATE ibvs_heap_counter)
+# The bbb preset runs the typed tests in float only, the board's scalar (test_support.hpp).
+option(IBVS_TEST_FLOAT_ONLY "Run the typed tests in float only (instantiation.cpp still compiles both)" OFF)
+if(IBVS_TEST_FLOAT_ONLY)
+  target_compile_definitions(ibvs_test_support PUBLIC IBVS_TEST_FLOAT_ONLY)
+endif()
 
 # ibvs_add_test_binary(name sources...): a GoogleTest binary whose tests ctest lists one by one,
 # labelled with its area (the folder's name: core, sim, vision, hal; or IBVS_TEST_AREA) so that `ctest -L core` works.

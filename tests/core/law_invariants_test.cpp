@@ -20,18 +20,17 @@ template <class Scalar, InteractionModel M, Inversion I> struct LawCase {
   static constexpr Inversion inversion = I;
 };
 
-using LawCases = ::testing::Types<LawCase<float, InteractionModel::desired, Inversion::joint>,
-                                  LawCase<float, InteractionModel::desired, Inversion::factored>,
-                                  LawCase<float, InteractionModel::current, Inversion::joint>,
-                                  LawCase<float, InteractionModel::current, Inversion::factored>,
-                                  LawCase<float, InteractionModel::mean, Inversion::joint>,
-                                  LawCase<float, InteractionModel::mean, Inversion::factored>,
-                                  LawCase<double, InteractionModel::desired, Inversion::joint>,
-                                  LawCase<double, InteractionModel::desired, Inversion::factored>,
-                                  LawCase<double, InteractionModel::current, Inversion::joint>,
-                                  LawCase<double, InteractionModel::current, Inversion::factored>,
-                                  LawCase<double, InteractionModel::mean, Inversion::joint>,
-                                  LawCase<double, InteractionModel::mean, Inversion::factored>>;
+/// Every interaction model × inversion, for each scalar in Scalars.
+template <class Ss> struct LawCasesOver;
+template <class... Ss> struct LawCasesOver<::testing::Types<Ss...>> {
+  using type = ::testing::Types<LawCase<Ss, InteractionModel::desired, Inversion::joint>...,
+                                LawCase<Ss, InteractionModel::desired, Inversion::factored>...,
+                                LawCase<Ss, InteractionModel::current, Inversion::joint>...,
+                                LawCase<Ss, InteractionModel::current, Inversion::factored>...,
+                                LawCase<Ss, InteractionModel::mean, Inversion::joint>...,
+                                LawCase<Ss, InteractionModel::mean, Inversion::factored>...>;
+};
+using LawCases = LawCasesOver<Scalars>::type;
 
 struct LawCaseName {
   template <class C> static std::string GetName(int) {

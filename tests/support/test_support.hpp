@@ -12,8 +12,15 @@
 
 namespace ibvs::test {
 
-/// Every public template is tested for both.
+/// The scalars the typed tests run over: float and double. A build that defines
+/// IBVS_TEST_FLOAT_ONLY runs them in float alone: the bbb preset, whose board runs the loop in
+/// float and whose suites run 10-30 times slower under qemu-arm. instantiation.cpp still compiles
+/// every public template for both there.
+#ifdef IBVS_TEST_FLOAT_ONLY
+using Scalars = ::testing::Types<float>;
+#else
 using Scalars = ::testing::Types<float, double>;
+#endif
 
 /// A relative tolerance for results of a few dozen operations on O(1) values.
 template <class S> constexpr S tolerance() {
