@@ -208,6 +208,42 @@ TYPED_TEST(ParkTest, ParkingStepAllocatesNothing) {
   EXPECT_EQ(counter.count(), 0u);
 }
 
+// Entering settle, the estimate restarts from the frames at rest: stop_frames after the stop
+// reaches the wheels (the motors' lag), the filter starts again from that frame's fit.
+TYPED_TEST(ParkTest, SettlingRestartsTheEstimateFromTheFramesAtRest) {
+  using S = TypeParam;
+  park::ParkingConfig<S, 4> config;
+  config.layout = paper_layout<S>();
+  config.command_delay_frames = 0;  // the robot below moves by each command at once
+  const pose::PlanarPoseEstimator<S, 4> camera(config.layout, config.mount, config.camera);
+  const auto goal =
+      park::Parking<S, 4>::goal_from_pixels(config, camera.predicted_pixels({S(0), S(0), S(0)}));
+  ASSERT_TRUE(goal.ok());
+  park::Parking<S, 4> parking(config, goal.pose);
+  ASSERT_EQ(parking.configuration_problem(), Status::ok);
+  const DiffDrive<double> robot = config.robot.template cast<double>();
+  Pose2<double> pose{-0.3, 0.0, 0.0};
+  int settled_at = -1, restarted_at = -1;
+  for (int k = 0; k < 30 * 30 && restarted_at < 0; ++k) {
+    const Features<S, 4> pixels = camera.predicted_pixels({S(pose.x), S(pose.y), S(pose.theta)});
+    const auto step = parking.step(&pixels);
+    if (settled_at >= 0 && step.update == pose::PoseUpdate::started) restarted_at = k;
+    if (settled_at < 0 && step.park.mode == ParkMode::settle) settled_at = k;
+    const Vec2<double> u =
+        robot.unicycle_from_wheels(step.command().wheels.template cast<double>());
+    pose = odometry_step(pose, u(0), u(1), double(config.law.period));
+  }
+  ASSERT_GE(settled_at, 0) << "never settled";
+  EXPECT_EQ(restarted_at, settled_at + config.command_delay_frames + config.stop_frames + 1);
+
+  for (const int stop_frames : {-1, 31}) {
+    config.stop_frames = stop_frames;
+    EXPECT_EQ((park::Parking<S, 4>(config, goal.pose).configuration_problem()),
+              Status::invalid_configuration)
+        << stop_frames;
+  }
+}
+
 /// One camera frame a step; the dots are seen as an ideal camera at `pose` would see them, unless
 /// the frame number is in `hidden`.
 template <class S> struct ProjectingWorld {

@@ -46,6 +46,29 @@ TYPED_TEST(PoseFilterTest, PredictionIsTheOdometryArc) {
   EXPECT_GT(f.covariance().trace(), before.trace());
 }
 
+// A robot commanded to stand still stays where it is: no uncertainty is added, and n frames
+// seen at rest average to the variance of one over n.
+TYPED_TEST(PoseFilterTest, StandingStillAddsNoUncertaintySoFramesAverageDown) {
+  using S = TypeParam;
+  PoseFilter<S> f({S(0.03), S(0.2)});
+  ASSERT_EQ(f.update(measurement<S>({S(-1), S(0.2), S(0.1)}, S(0.01))), PoseUpdate::started);
+  const Mat3<S> one = f.covariance();
+  f.predict(WheelSpeeds<S>::Zero(), S(0.5));
+  EXPECT_TRUE(f.covariance() == one);
+  EXPECT_EQ(f.pose().x, S(-1));
+  for (int i = 1; i < 10; ++i) {
+    f.predict(WheelSpeeds<S>::Zero(), S(1) / S(30));
+    ASSERT_EQ(f.update(measurement<S>({S(-1), S(0.2), S(0.1)}, S(0.01))), PoseUpdate::accepted);
+  }
+  // σ² = 1e-4 each: ten frames give 1e-5.
+  EXPECT_TRUE(near((f.covariance() * S(1e5)).eval(), Mat3<S>::Identity().eval(),
+                   sizeof(S) == 4 ? 1e-4 : 1e-12));
+  // One wheel turning, however slowly: its noise floor applies.
+  const Mat3<S> rested = f.covariance();
+  f.predict(WheelSpeeds<S>(S(0), S(1e-3)), S(0.5));
+  EXPECT_GT(f.covariance().trace(), rested.trace());
+}
+
 TYPED_TEST(PoseFilterTest, FusionSharpensAndGatesReject) {
   using S = TypeParam;
   PoseFilter<S> f({S(0.03), S(0.2)});

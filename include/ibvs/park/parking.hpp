@@ -1,5 +1,8 @@
 // Parking as one object: each frame, the pose from the dots (planar_pose.hpp), fused with the
-// wheel odometry (pose_filter.hpp), drives the parking law (park_law.hpp).
+// wheel odometry (pose_filter.hpp), drives the parking law (park_law.hpp). When the law stands
+// still to settle, the estimate starts afresh from the frames seen at rest: the filter averages
+// them without odometry noise, and what it fused while driving (on odometry that motor lag and
+// calibration errors make inconsistent) no longer sways the decision.
 #pragma once
 
 #include <array>
@@ -22,6 +25,8 @@ template <class S, int N> struct ParkingConfig {
   pose::PoseFilterOptions<S> filter{};
   ParkOptions<S> law{};
   int command_delay_frames = 1;  ///< periods between a command and the wheels following it (0..7)
+  int stop_frames =
+      2;  ///< periods the wheels take to come to rest once a stop reaches them (0..30)
 };
 
 /// One period of parking.
@@ -49,7 +54,8 @@ template <class S, int N> class Parking {
       problem_ = filter_.configuration_problem();
     else if (law_.configuration_problem() != Status::ok)
       problem_ = law_.configuration_problem();
-    else if (config.command_delay_frames < 0 || config.command_delay_frames > max_delay)
+    else if (config.command_delay_frames < 0 || config.command_delay_frames > max_delay ||
+             config.stop_frames < 0 || config.stop_frames > 30)
       problem_ = Status::invalid_configuration;
     sent_.fill(WheelSpeeds<S>::Zero());
   }
@@ -74,6 +80,7 @@ template <class S, int N> class Parking {
     }
     // The wheels followed, over the last period, the command sent delay + 1 periods ago.
     const int delay = config_.command_delay_frames;
+    if (restart_in_ > 0 && --restart_in_ == 0) filter_.reset();  // at rest since the last frame
     filter_.predict(sent_[index(k_ - 1 - delay)], config_.law.period);
     if (pixels) {
       out.measurement = filter_.started() ? estimator_.estimate(*pixels, filter_.pose())
@@ -90,9 +97,11 @@ template <class S, int N> class Parking {
     Features<S, N> predicted;
     S nearest = S(0);
     if (filter_.started()) predicted = estimator_.predicted_pixels(filter_.pose(), &nearest);
+    const ParkMode before = law_.mode();
     out.park = law_.step(out.belief, pixels, nearest > S(0) ? &predicted : nullptr);
-    sent_[index(k_)] = out.park.command.wheels;
-    ++k_;
+    if (out.park.mode == ParkMode::settle && before != ParkMode::settle)
+      restart_in_ = delay + config_.stop_frames + 1;
+    sent(out.park.command.wheels);
     return out;
   }
 
@@ -104,8 +113,7 @@ template <class S, int N> class Parking {
     filter_.predict(sent_[index(k_ - 1 - config_.command_delay_frames)], config_.law.period);
     ++coasting_;
     law_.wheels_stopped();
-    sent_[index(k_)] = WheelSpeeds<S>::Zero();
-    ++k_;
+    sent(WheelSpeeds<S>::Zero());
   }
 
   /// Forgets the estimate and the passes (a kidnapped robot, a new run).
@@ -113,7 +121,7 @@ template <class S, int N> class Parking {
     filter_.reset();
     law_.reset();
     sent_.fill(WheelSpeeds<S>::Zero());
-    coasting_ = 0;
+    coasting_ = restart_in_ = 0;
   }
 
   const pose::PlanarPoseEstimator<S, N>& estimator() const { return estimator_; }
@@ -121,6 +129,11 @@ template <class S, int N> class Parking {
   const ParkLaw<S, N>& law() const { return law_; }
 
  private:
+  void sent(const WheelSpeeds<S>& wheels) {
+    sent_[index(k_)] = wheels;
+    ++k_;
+  }
+
   static std::size_t index(long k) {
     return static_cast<std::size_t>(((k % (max_delay + 1)) + (max_delay + 1)) % (max_delay + 1));
   }
@@ -133,6 +146,7 @@ template <class S, int N> class Parking {
   std::array<WheelSpeeds<S>, max_delay + 1> sent_{};
   long k_ = 0;
   int coasting_ = 0;
+  int restart_in_ = 0;  ///< frames until the estimate restarts at rest (0: none due)
 };
 
 }  // namespace ibvs::park

@@ -19,7 +19,7 @@ namespace ibvs::pose {
 
 template <class S> struct PoseFilterOptions {
   S wheel_noise = S(0.5);        ///< σ of each wheel's speed as a fraction of it (slip, radius)
-  S wheel_noise_floor = S(0.1);  ///< σ of each wheel's speed at rest [rad/s]
+  S wheel_noise_floor = S(0.1);  ///< plus this for a turning wheel; a stopped one adds none [rad/s]
   S innovation_gate =
       S(16.27);        ///< Mahalanobis² of a measurement above this is rejected (χ²₃, 0.999)
   S max_rms = S(1.5);  ///< a measurement with a reprojection RMS above this [px] is rejected
@@ -64,7 +64,9 @@ template <class S> class PoseFilter {
   Status configuration_problem() const { return problem_; }
 
   /// Moves the state along the arc the wheels drive for dt (eq 11-13), and grows the covariance
-  /// by the wheels' speed noise. Non-finite wheels or dt leave the state as it is.
+  /// by the wheels' speed noise. A wheel commanded to stand still adds none: a robot at rest
+  /// stays where it is, so the frames it sees average down. Non-finite wheels or dt leave the
+  /// state as it is.
   void predict(const WheelSpeeds<S>& wheels, S dt) {
     if (!started_ || !wheels.allFinite() || !(dt >= S(0)) || !std::isfinite(dt)) return;
     const Vec2<S> u = robot_.unicycle_from_wheels(wheels);
@@ -76,8 +78,11 @@ template <class S> class PoseFilter {
     F(1, 2) = next.x - x_.x;
     Eigen::Matrix<S, 3, 2> G;  // ∂next/∂(v, ω), to first order in dt
     G << c * dt, S(0), s * dt, S(0), S(0), dt;
-    WheelSpeeds<S> sigma = options_.wheel_noise * wheels.cwiseAbs();
-    sigma.array() += options_.wheel_noise_floor;
+    WheelSpeeds<S> sigma;
+    for (int i = 0; i < 2; ++i)
+      sigma(i) = wheels(i) == S(0)
+                     ? S(0)
+                     : options_.wheel_noise * std::abs(wheels(i)) + options_.wheel_noise_floor;
     const Mat2<S> T = robot_.T();
     const Mat2<S> Qu = T * sigma.cwiseAbs2().asDiagonal() * T.transpose();
     P_ = F * P_ * F.transpose() + G * Qu * G.transpose();
