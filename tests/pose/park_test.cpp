@@ -208,17 +208,27 @@ TYPED_TEST(ParkTest, ParkingStepAllocatesNothing) {
   EXPECT_EQ(counter.count(), 0u);
 }
 
+/// The paper's layout seen by an ideal camera with no command delay (the robots below move by
+/// each command at once), and the goal taught from its view at (0, 0, 0).
+template <class S> struct IdealCameraTask {
+  park::ParkingConfig<S, 4> config = [] {
+    park::ParkingConfig<S, 4> c;
+    c.layout = paper_layout<S>();
+    c.command_delay_frames = 0;
+    return c;
+  }();
+  pose::PlanarPoseEstimator<S, 4> camera{config.layout, config.mount, config.camera};
+  pose::PlanarPoseEstimate<S> goal =
+      park::Parking<S, 4>::goal_from_pixels(config, camera.predicted_pixels({S(0), S(0), S(0)}));
+};
+
 // Entering settle, the estimate restarts from the frames at rest: stop_frames after the stop
 // reaches the wheels (the motors' lag), the filter starts again from that frame's fit.
 TYPED_TEST(ParkTest, SettlingRestartsTheEstimateFromTheFramesAtRest) {
   using S = TypeParam;
-  park::ParkingConfig<S, 4> config;
-  config.layout = paper_layout<S>();
-  config.command_delay_frames = 0;  // the robot below moves by each command at once
-  const pose::PlanarPoseEstimator<S, 4> camera(config.layout, config.mount, config.camera);
-  const auto goal =
-      park::Parking<S, 4>::goal_from_pixels(config, camera.predicted_pixels({S(0), S(0), S(0)}));
-  ASSERT_TRUE(goal.ok());
+  IdealCameraTask<S> task;
+  ASSERT_TRUE(task.goal.ok());
+  auto& [config, camera, goal] = task;
   park::Parking<S, 4> parking(config, goal.pose);
   ASSERT_EQ(parking.configuration_problem(), Status::ok);
   const DiffDrive<double> robot = config.robot.template cast<double>();
@@ -270,13 +280,9 @@ template <class S> struct ProjectingWorld {
 // (which servo_step answers with a stop) keeps the estimate and restarts from rest.
 TYPED_TEST(ParkTest, AsAServoLawItParksAndRestartsFromRestAfterAStop) {
   using S = TypeParam;
-  park::ParkingConfig<S, 4> config;
-  config.layout = paper_layout<S>();
-  config.command_delay_frames = 0;  // the world below moves by each command at once
-  const pose::PlanarPoseEstimator<S, 4> camera(config.layout, config.mount, config.camera);
-  const auto goal =
-      park::Parking<S, 4>::goal_from_pixels(config, camera.predicted_pixels({S(0), S(0), S(0)}));
-  ASSERT_TRUE(goal.ok());
+  IdealCameraTask<S> task;
+  ASSERT_TRUE(task.goal.ok());
+  const auto& [config, camera, goal] = task;
   loop::ParkingServoLaw<S, 4> law(config, goal.pose);
   static_assert(loop::ServoLaw<loop::ParkingServoLaw<S, 4>>);
   ProjectingWorld<S> world{&camera, config.camera, {-0.9, 0.2, -0.1}};
