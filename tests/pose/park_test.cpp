@@ -246,7 +246,7 @@ TYPED_TEST(ParkTest, SettlingRestartsTheEstimateFromTheFramesAtRest) {
   ASSERT_GE(settled_at, 0) << "never settled";
   EXPECT_EQ(restarted_at, settled_at + config.command_delay_frames + config.stop_frames + 1);
 
-  for (const int stop_frames : {-1, 31}) {
+  for (const int stop_frames : {-1, park::Parking<S, 4>::max_stop_frames + 1}) {
     config.stop_frames = stop_frames;
     EXPECT_EQ((park::Parking<S, 4>(config, goal.pose).configuration_problem()),
               Status::invalid_configuration)

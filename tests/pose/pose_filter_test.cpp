@@ -63,10 +63,22 @@ TYPED_TEST(PoseFilterTest, StandingStillAddsNoUncertaintySoFramesAverageDown) {
   // σ² = 1e-4 each: ten frames give 1e-5.
   EXPECT_TRUE(near((f.covariance() * S(1e5)).eval(), Mat3<S>::Identity().eval(),
                    sizeof(S) == 4 ? 1e-4 : 1e-12));
-  // One wheel turning, however slowly: its noise floor applies.
+  // One wheel turning, however slowly: its noise floor applies. With the default floor (0.1 rad/s
+  // against 0.5·1e-3 from the speed) the covariance grows ~4e4 times more than with a 1e-6 floor.
+  const Pose2<S> at = f.pose();
   const Mat3<S> rested = f.covariance();
-  f.predict(WheelSpeeds<S>(S(0), S(1e-3)), S(0.5));
-  EXPECT_GT(f.covariance().trace(), rested.trace());
+  const auto growth = [&](S floor) {
+    pose::PoseFilterOptions<S> o;
+    o.wheel_noise_floor = floor;
+    PoseFilter<S> g({S(0.03), S(0.2)}, o);
+    PlanarPoseEstimate<S> m = measurement<S>(at, S(0.01));
+    m.covariance = rested;
+    g.update(m);
+    g.predict(WheelSpeeds<S>(S(0), S(1e-3)), S(0.5));
+    return g.covariance().trace() - rested.trace();
+  };
+  EXPECT_GT(growth(pose::PoseFilterOptions<S>{}.wheel_noise_floor), S(1000) * growth(S(1e-6)));
+  EXPECT_GT(growth(S(1e-6)), S(0));
 }
 
 TYPED_TEST(PoseFilterTest, FusionSharpensAndGatesReject) {

@@ -25,8 +25,7 @@ template <class S, int N> struct ParkingConfig {
   pose::PoseFilterOptions<S> filter{};
   ParkOptions<S> law{};
   int command_delay_frames = 1;  ///< periods between a command and the wheels following it (0..7)
-  int stop_frames =
-      2;  ///< periods the wheels take to come to rest once a stop reaches them (0..30)
+  int stop_frames = 2;  ///< periods the wheels take to stop once a stop reaches them (0..30)
 };
 
 /// One period of parking.
@@ -41,6 +40,7 @@ template <class S, int N> struct ParkingStep {
 template <class S, int N> class Parking {
  public:
   static constexpr int max_delay = 7;
+  static constexpr int max_stop_frames = 30;
 
   /// Parks at `goal`, a pose in the layout's frame.
   Parking(const ParkingConfig<S, N>& config, const Pose2<S>& goal)
@@ -55,7 +55,7 @@ template <class S, int N> class Parking {
     else if (law_.configuration_problem() != Status::ok)
       problem_ = law_.configuration_problem();
     else if (config.command_delay_frames < 0 || config.command_delay_frames > max_delay ||
-             config.stop_frames < 0 || config.stop_frames > 30)
+             config.stop_frames < 0 || config.stop_frames > max_stop_frames)
       problem_ = Status::invalid_configuration;
     sent_.fill(WheelSpeeds<S>::Zero());
   }
