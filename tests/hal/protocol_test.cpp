@@ -49,6 +49,21 @@ TEST(Crc16, MatchesTheCcittFalseCheckValue) {
   static_assert(p::crc16(std::array<std::uint8_t, 1>{0x00}) == 0xE1F0);
 }
 
+// protocol_core.h updates the CRC a byte at a time; docs/protocol.md gives the bit-at-a-time
+// definition. They agree for every byte from every register value.
+TEST(Crc16, ByteWiseUpdateEqualsTheBitWiseDefinition) {
+  for (std::uint32_t crc = 0; crc <= 0xFFFF; crc += 0x0101) {
+    for (std::uint32_t b = 0; b <= 0xFF; ++b) {
+      std::uint16_t bitwise = std::uint16_t(crc ^ (b << 8));
+      for (int i = 0; i < 8; ++i)
+        bitwise = (bitwise & 0x8000) ? std::uint16_t((bitwise << 1) ^ 0x1021)
+                                     : std::uint16_t(bitwise << 1);
+      ASSERT_EQ(ibvs_wire_crc16_update(std::uint16_t(crc), std::uint8_t(b)), bitwise)
+          << "crc " << crc << " byte " << b;
+    }
+  }
+}
+
 // Encoder and decoder are constexpr: a round trip at compile time.
 constexpr bool round_trips_at_compile_time() {
   p::FrameBytes b{};
@@ -125,8 +140,10 @@ TYPED_TEST(ProtocolScalar, SpeedsRoundTripToTheNearestMilliradianOverTheWholeRan
     bool got = false;
     for (const std::uint8_t byte : b) got = d.push(byte, out);
     RC_ASSERT(got);
-    RC_ASSERT(std::abs(double(p::from_counts<S>(out.right)) - double(r)) <= 0.0005 + 1e-6);
-    RC_ASSERT(std::abs(double(p::from_counts<S>(out.left)) - double(l)) <= 0.0005 + 1e-6);
+    // Half a count, plus the scalar's rounding of r * 1000 and of count / 1000 near 32.767.
+    const double tolerance = 0.0005 + 4.0 * double(std::numeric_limits<S>::epsilon()) * 33.0;
+    RC_ASSERT(std::abs(double(p::from_counts<S>(out.right)) - double(r)) <= tolerance);
+    RC_ASSERT(std::abs(double(p::from_counts<S>(out.left)) - double(l)) <= tolerance);
     RC_ASSERT(out.sequence == 42);
   }));
 }
