@@ -45,6 +45,9 @@ foreach(area core pose sim vision hal)
     add_subdirectory(${area})
   endif()
 endforeach()
+if(IBVS_BUILD_FIRMWARE)
+  add_subdirectory(firmware)
+endif()
 
 # Building a downstream project against the installed package takes a minute; the dev build does it.
 option(IBVS_TEST_CONSUMER "Test find_package(ibvs) and add_subdirectory from an outside project" ON)
