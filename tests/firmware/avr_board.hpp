@@ -72,6 +72,7 @@ class AvrBoard {
   const hal::protocol::DecoderStats& telemetry_stats() const { return decoder_.stats(); }
 
   double wheel_speed(int wheel) const { return motors_[wheel].speed; }  ///< true [rad/s]
+  double wheel_angle(int wheel) const { return motors_[wheel].angle; }  ///< true [rad]
   double duty(int wheel) const;  ///< what the H-bridge applies, −1 … 1 (negative: backwards)
   long encoder_position(int wheel) const { return motors_[wheel].quadrature; }
   double max_abs_duty_seen() const { return max_abs_duty_; }
