@@ -37,3 +37,21 @@ if(IBVS_BUILD_TESTS)
   ibvs_firmware(ibvs_motor_controller_38400 38400)
 endif()
 set(IBVS_FIRMWARE_DIR ${CMAKE_CURRENT_BINARY_DIR} PARENT_SCOPE)
+
+# The board simulator (sim/avr_board.hpp): the ELF in simavr's atmega8 core with two simulated
+# motors. The firmware tests and `ibvs_servo --serial avr` use it. Static libsimavr needs libelf.
+find_path(IBVS_SIMAVR_INCLUDE simavr/sim_avr.h)
+find_library(IBVS_SIMAVR_LIB simavr)
+find_library(IBVS_ELF_LIB elf)
+if(IBVS_SIMAVR_INCLUDE AND IBVS_SIMAVR_LIB AND IBVS_ELF_LIB)
+  add_library(ibvs_avr_board STATIC sim/avr_board.cpp)
+  target_include_directories(ibvs_avr_board PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/sim
+                             PRIVATE ${IBVS_SIMAVR_INCLUDE})
+  target_link_libraries(ibvs_avr_board PUBLIC ibvs::ibvs PRIVATE $<TARGET_NAME_IF_EXISTS:ibvs_warnings> ${IBVS_SIMAVR_LIB}
+                        ${IBVS_ELF_LIB})
+  target_compile_definitions(ibvs_avr_board PUBLIC
+    IBVS_FIRMWARE_ELF="${CMAKE_CURRENT_BINARY_DIR}/ibvs_motor_controller.elf")
+  add_dependencies(ibvs_avr_board ibvs_motor_controller)
+elseif(IBVS_BUILD_TESTS)
+  message(FATAL_ERROR "the firmware tests need simavr: apt-get install libsimavr-dev libelf-dev")
+endif()

@@ -12,6 +12,11 @@ if(IBVS_STATIC_PROGRAMS)
 endif()
 add_executable(ibvs_servo main.cpp)
 target_link_libraries(ibvs_servo PRIVATE ibvs::ibvs ibvs_warnings)
+# --serial avr: the ATmega8 firmware in simavr, when the firmware and its simulator are built.
+if(TARGET ibvs_avr_board)
+  target_link_libraries(ibvs_servo PRIVATE ibvs_avr_board)
+  target_compile_definitions(ibvs_servo PRIVATE IBVS_SERVO_FIRMWARE=1)
+endif()
 if(IBVS_INSTALL)
   install(TARGETS ibvs_servo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   install(FILES robot.ini ibvs-servo.service DESTINATION ${CMAKE_INSTALL_DATADIR}/ibvs/servo)
@@ -63,6 +68,12 @@ if(IBVS_BUILD_TESTS)
   file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/no_layout.ini "${_text}")
   ibvs_servo_test(servo_park_needs_the_layout 2 "give \\[target\\] layout"
                   --config ${CMAKE_CURRENT_BINARY_DIR}/no_layout.ini --duration 1 --quiet)
+  if(TARGET ibvs_avr_board)
+    # The same run with the ATmega8 firmware, in simavr, as the motor controller.
+    ibvs_servo_test(servo_avr_reaches_the_goal 0 "ended: goal.*true pose: .*: [0-9][.][0-9] mm and 0[.][0-9]+ deg off"
+                    --config ${_example} --serial avr --exit-at-goal --duration 40 --quiet)
+    set_tests_properties(servo_avr_reaches_the_goal PROPERTIES LABELS "servo;firmware")
+  endif()
   ibvs_servo_test(servo_sim_reaches_the_goal_with_dropped_frames 0 "ended: goal"
                   --config ${_example} --exit-at-goal --duration 40 --quiet --sim-drop-frames 0.1)
   ibvs_servo_test(servo_sim_dead_controller_is_a_serial_error 1 "serial link failed: disconnected"

@@ -35,6 +35,9 @@
 #include "servo_config.hpp"
 #include "servo_loop.hpp"
 #include "sim_world.hpp"
+#if IBVS_SERVO_FIRMWARE
+#include "firmware_world.hpp"
+#endif
 
 namespace {
 
@@ -149,7 +152,7 @@ int teach(Source& camera, const ServoConfig& c, const std::string& config_path) 
 
 /// What the simulator knows and a real robot does not: the true pose and wheel speeds.
 struct TruthColumns {
-  const SimulatedMotorLink* link = nullptr;
+  std::function<WheelSpeeds<double>()> wheels;  ///< the motors' true speeds
   std::function<Pose2<double>()> pose;
 };
 
@@ -194,7 +197,7 @@ int servo_with(Source& camera, Law& law, Driver& wheels, const ServoConfig& c, c
           "sigma_heading,update",
           log);
     if (truth.pose) std::fputs(",true_x,true_y,true_theta", log);
-    if (truth.link) std::fputs(",wheel_r,wheel_l", log);
+    if (truth.wheels) std::fputs(",wheel_r,wheel_l", log);
     std::fputc('\n', log);
   }
   double next_status = 0;
@@ -221,8 +224,8 @@ int servo_with(Source& camera, Law& law, Driver& wheels, const ServoConfig& c, c
         const Pose2<double> p = truth.pose();
         std::fprintf(log, ",%.5f,%.5f,%.5f", p.x, p.y, p.theta);
       }
-      if (truth.link) {
-        const WheelSpeeds<double>& w = truth.link->controller().wheel_speeds();
+      if (truth.wheels) {
+        const WheelSpeeds<double> w = truth.wheels();
         std::fprintf(log, ",%.5f,%.5f", w(0), w(1));
       }
       std::fputc('\n', log);
@@ -356,14 +359,14 @@ std::string check_law(const ServoConfig& c) {
 /// With --dry-run, `none` (if given) is the driver that takes the commands: the simulated robot of
 /// a dry run follows it.
 template <class Source> int with_wheels(Source& camera, const ServoConfig& c, const CliOptions& o,
-                                        std::FILE* log, SimulatedMotorLink* link,
+                                        std::FILE* log, const std::string* link_device,
                                         const TruthColumns& truth,
                                         loop::NoWheels<S>* none = nullptr) {
   if (o.dry_run) {
     loop::NoWheels<S> own;
     return servo(camera, none ? *none : own, c, o, log, truth);
   }
-  const std::string path = link ? link->device() : o.serial;
+  const std::string path = link_device ? *link_device : o.serial;
   linux_hal::UartPort uart;
   if (const IoStatus s = uart.open(path.c_str(), c.baud); s != IoStatus::ok)
     return fail("cannot open serial port", s, path);
@@ -414,11 +417,12 @@ int main(int argc, char** argv) {
     std::fputs(format_config(c).c_str(), stdout);
     return exit_ok;
   }
-  const bool sim_camera = o.camera == "sim", sim_serial = o.serial == "sim" && !o.dry_run;
+  const bool sim_camera = o.camera == "sim", avr_serial = o.serial == "avr" && !o.dry_run;
+  const bool sim_serial = (o.serial == "sim" || o.serial == "avr") && !o.dry_run;
   if (sim_camera && !sim_serial && !o.dry_run) {
     std::fprintf(stderr,
-                 "ibvs_servo: the simulated camera films the simulated robot: use --serial sim or "
-                 "--dry-run\n");
+                 "ibvs_servo: the simulated camera films the simulated robot: use --serial sim, "
+                 "--serial avr or --dry-run\n");
     return exit_usage;
   }
   if (!sim_camera && sim_serial && !o.teach) {
@@ -474,13 +478,33 @@ int main(int argc, char** argv) {
     return exit_usage;
   }
   const sim::SimulatedCameraOptions co = simulated_camera_options(c, o.sim_drop_frames);
-  auto run_sim = [&](auto& camera, SimulatedMotorLink* link, loop::NoWheels<S>* none) {
+  auto run_sim = [&](auto& camera, const std::string* device,
+                     std::function<WheelSpeeds<double>()> wheels, loop::NoWheels<S>* none) {
     if (o.sim_hide_dot != 0)
       camera.hide_dot(o.sim_hide_dot - 1, nanoseconds_from_seconds(o.sim_hide_at));
-    const TruthColumns truth{link, [&camera] { return camera.last_pose(); }};
+    const TruthColumns truth{std::move(wheels), [&camera] { return camera.last_pose(); }};
     if (o.teach) return teach(camera, c, o.config);
-    return with_wheels(camera, c, o, log, link, truth, none);
+    return with_wheels(camera, c, o, log, device, truth, none);
   };
+  if (avr_serial && !o.teach) {
+#if IBVS_SERVO_FIRMWARE
+    FirmwareMotorLink link;
+    if (!link.open(c, o.firmware.empty() ? IBVS_FIRMWARE_ELF : o.firmware, why)) {
+      std::fprintf(stderr, "ibvs_servo: --serial avr: %s\n", why.c_str());
+      return exit_hardware;
+    }
+    sim::SimulatedCamera<kDots, PoseOf<FirmwareMotorLink>> camera(c.intrinsics, c.mount(), *target,
+                                                                  co, {&link});
+    return run_sim(
+        camera, &link.device(), [&link] { return link.wheel_speeds(); }, nullptr);
+#else
+    std::fprintf(stderr,
+                 "ibvs_servo: --serial avr: this ibvs_servo was built without the firmware "
+                 "simulator (configure with -DIBVS_BUILD_FIRMWARE=ON; needs gcc-avr and "
+                 "libsimavr-dev)\n");
+    return exit_usage;
+#endif
+  }
   if (sim_serial || o.teach) {
     SimulatedMotorLink link;
     ServoConfig world = c;
@@ -493,12 +517,13 @@ int main(int argc, char** argv) {
       link.kill_at(nanoseconds_from_seconds(o.sim_kill_controller));
     sim::SimulatedCamera<kDots, PoseOf<SimulatedMotorLink>> camera(c.intrinsics, c.mount(), *target,
                                                                    co, {&link});
-    return run_sim(camera, &link, nullptr);
+    return run_sim(
+        camera, &link.device(), [&link] { return link.controller().wheel_speeds(); }, nullptr);
   }
   // --dry-run: nothing is sent; the simulated robot turns its wheels exactly as commanded.
   loop::NoWheels<S> none;
   CommandFollowingRobot<loop::NoWheels<S>> robot(c.robot, c.sim_start, none);
   sim::SimulatedCamera<kDots, PoseOf<CommandFollowingRobot<loop::NoWheels<S>>>> camera(
       c.intrinsics, c.mount(), *target, co, {&robot});
-  return run_sim(camera, nullptr, &none);
+  return run_sim(camera, nullptr, nullptr, &none);
 }

@@ -11,7 +11,8 @@ namespace ibvs::servo {
 
 struct CliOptions {
   std::string camera = "sim";  ///< /dev/videoN or sim
-  std::string serial = "sim";  ///< /dev/ttyXN or sim
+  std::string serial = "sim";  ///< /dev/ttyXN, sim, or avr (the firmware in simavr)
+  std::string firmware;        ///< --serial avr: the firmware ELF; empty: the one built with it
   std::string config;          ///< robot configuration file; empty: built-in defaults
   std::string log;             ///< CSV log file; empty: no log
   bool teach = false;    ///< capture the current dots as the target and write them to the config
@@ -41,9 +42,12 @@ inline constexpr const char* usage_text =
     "usage: ibvs_servo [options]\n"
     "  --camera PATH|sim    camera: a V4L2 capture device (/dev/video0) or the simulator (default "
     "sim)\n"
-    "  --serial PATH|sim    motor controller link: a UART (/dev/ttyS1) or the simulated "
+    "  --serial PATH|sim|avr  motor controller link: a UART (/dev/ttyS1), the simulated "
     "controller\n"
-    "                       on a pseudo-terminal (default sim)\n"
+    "                       on a pseudo-terminal (default sim), or avr: the ATmega8 firmware\n"
+    "                       run cycle by cycle in simavr behind a pseudo-terminal\n"
+    "  --firmware ELF       the firmware --serial avr runs (default: the one built with "
+    "ibvs_servo)\n"
     "  --config FILE        robot, camera, mount, law and target (see apps/ibvs_servo/robot.ini)\n"
     "  --teach              capture the dots seen now as the target and write them to --config\n"
     "  --dry-run            run the loop but send nothing on the serial link\n"
@@ -111,6 +115,8 @@ inline CliResult parse_command_line(int argc, const char* const* argv) {
       value(o.camera);
     else if (arg == "--serial")
       value(o.serial);
+    else if (arg == "--firmware")
+      value(o.firmware);
     else if (arg == "--config")
       value(o.config);
     else if (arg == "--log")
@@ -168,6 +174,8 @@ inline CliResult parse_command_line(int argc, const char* const* argv) {
     r.error = "--sim-drop-frames and --sim-hide-dot need --camera sim";
   else if (!std::isnan(o.sim_kill_controller) && (o.serial != "sim" || o.dry_run))
     r.error = "--sim-kill-controller needs --serial sim";
+  else if (!o.firmware.empty() && o.serial != "avr")
+    r.error = "--firmware needs --serial avr";
   return r;
 }
 

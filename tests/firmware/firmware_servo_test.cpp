@@ -11,12 +11,12 @@
 #include <string>
 
 #include <ibvs/hal/protocol_wheel_driver.hpp>
-#include <ibvs/kinematics.hpp>
 #include <ibvs/loop/parking_servo_law.hpp>
 #include <ibvs/loop/tracked_features.hpp>
 
 #include "../hal/memory_port.hpp"
 #include "avr_board.hpp"
+#include "firmware_robot.hpp"
 #include "servo_config.hpp"
 #include "servo_loop.hpp"
 #include "sim_world.hpp"
@@ -24,40 +24,25 @@
 namespace {
 
 using namespace std::chrono_literals;
-using ibvs::firmware_test::AvrBoard;
+using ibvs::firmware_sim::AvrBoard;
 using ns = std::chrono::nanoseconds;
 using S = float;  // the board's scalar
 constexpr int kDots = ibvs::servo::kDots;
 
-/// The robot the camera films: the firmware receives what the servo side wrote, and the robot
-/// moves by its simulated wheels (exact arcs between 1 ms samples, eq 11-13).
-struct FirmwareRobot {
-  AvrBoard* board;
+/// The robot the camera films: the firmware receives what the servo side wrote, then the board
+/// and the robot run to the frame's time.
+struct RobotBehindMemoryPort {
+  ibvs::firmware_sim::FirmwareRobot* robot;
   ibvs::test::MemoryPort* controller_end;
-  ibvs::DiffDrive<double> robot;
-  ibvs::Pose2<double> pose;
-  ns time{0};
 
   ibvs::Pose2<double> pose_at(ns t) {
     std::array<std::uint8_t, 64> chunk{};
     for (;;) {
       const ibvs::hal::IoResult r = controller_end->read(chunk, ns(0));
       if (r.status != ibvs::hal::IoStatus::ok) break;
-      board->send(chunk.data(), r.bytes);
+      robot->board().send(chunk.data(), r.bytes);
     }
-    while (time < t) {
-      const ns h = std::min<ns>(1ms, t - time);
-      const double dt = std::chrono::duration<double>(h).count();
-      const double r0 = board->wheel_angle(AvrBoard::right),
-                   l0 = board->wheel_angle(AvrBoard::left);
-      board->run_for(dt);
-      const ibvs::WheelSpeeds<double> mean((board->wheel_angle(AvrBoard::right) - r0) / dt,
-                                           (board->wheel_angle(AvrBoard::left) - l0) / dt);
-      const ibvs::Vec2<double> u = robot.unicycle_from_wheels(mean);  // eq 5, 8
-      pose = ibvs::odometry_step(pose, u(0), u(1), dt);
-      time += h;
-    }
-    return pose;
+    return robot->advance_to(t);
   }
 };
 
@@ -75,8 +60,9 @@ TEST(FirmwareInTheLoop, IbvsServoParksWithTheFirmwareDrivingTheWheels) {
   AvrBoard board(IBVS_FIRMWARE_ELF);
   board.run_for(0.01);
   ibvs::test::MemoryLink link;
-  FirmwareRobot robot{&board, &link.b, c.robot, c.sim_start};
-  ibvs::sim::SimulatedCamera<kDots, ibvs::servo::PoseOf<FirmwareRobot>> camera(
+  ibvs::firmware_sim::FirmwareRobot firmware_robot(board, c.robot, c.sim_start);
+  RobotBehindMemoryPort robot{&firmware_robot, &link.b};
+  ibvs::sim::SimulatedCamera<kDots, ibvs::servo::PoseOf<RobotBehindMemoryPort>> camera(
       c.intrinsics, c.mount(), *target, ibvs::servo::simulated_camera_options(c, 0.0), {&robot});
   ibvs::hal::ProtocolWheelDriver<S, ibvs::test::MemoryPort> wheels(link.a, 20ms);
 

@@ -16,7 +16,7 @@
 namespace {
 
 namespace p = ibvs::hal::protocol;
-using ibvs::firmware_test::AvrBoard;
+using ibvs::firmware_sim::AvrBoard;
 
 constexpr double loop_period = 0.010;  // firmware/board.h: LOOP_TICKS at 1 kHz
 constexpr double command_period = 0.033;
@@ -39,7 +39,7 @@ std::array<double, 2> mean_speeds(AvrBoard& board, double seconds, std::int16_t 
   const long r0 = board.encoder_position(AvrBoard::right);
   const long l0 = board.encoder_position(AvrBoard::left);
   sequence = drive(board, seconds, right, left, sequence);
-  const double per_step = std::numbers::pi / ibvs::firmware_test::MotorModel{}.edges_per_rev;
+  const double per_step = std::numbers::pi / ibvs::firmware_sim::MotorModel{}.edges_per_rev;
   return {double(board.encoder_position(AvrBoard::right) - r0) * per_step / seconds,
           double(board.encoder_position(AvrBoard::left) - l0) * per_step / seconds};
 }
@@ -160,7 +160,7 @@ TEST(Firmware, RefusedAndDamagedFramesChangeNothingAndDoNotFeedTheWatchdog) {
     board.send(refused[i++ % refused.size()]);
     board.run_for(command_period);
   }
-  const double per_step = std::numbers::pi / ibvs::firmware_test::MotorModel{}.edges_per_rev;
+  const double per_step = std::numbers::pi / ibvs::firmware_sim::MotorModel{}.edges_per_rev;
   const double dt = board.time() - t0;
   EXPECT_NEAR(double(board.encoder_position(AvrBoard::right) - r0) * per_step / dt, 2.0, 0.03)
       << "the set point stayed";

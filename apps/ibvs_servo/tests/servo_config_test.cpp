@@ -229,6 +229,10 @@ TEST(ServoCli, ReadsEveryOptionInBothSpellings) {
   EXPECT_TRUE(r.options.print_config);
   EXPECT_TRUE(cli({"--teach", "--config", "r.ini"}).options.teach);
   EXPECT_TRUE(cli({"-h"}).options.help);
+  const auto avr = cli({"--serial", "avr", "--firmware=motors.elf"});
+  ASSERT_TRUE(avr.ok()) << avr.error;
+  EXPECT_EQ(avr.options.serial, "avr");
+  EXPECT_EQ(avr.options.firmware, "motors.elf");
 }
 
 TEST(ServoCli, RefusesWhatItCannotDo) {
@@ -237,6 +241,7 @@ TEST(ServoCli, RefusesWhatItCannotDo) {
   EXPECT_NE(cli({"--serial="}).error.find("non-empty"), std::string::npos);
   EXPECT_NE(cli({"--dry-run=yes"}).error.find("takes no value"), std::string::npos);
   EXPECT_NE(cli({"--teach"}).error.find("give one"), std::string::npos);
+  EXPECT_NE(cli({"--firmware", "m.elf"}).error.find("needs --serial avr"), std::string::npos);
   EXPECT_NE(cli({"--teach", "--config", "r.ini", "--dry-run"}).error.find("exclude"),
             std::string::npos);
 }

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdarg>
+#include <cstdio>
 #include <numbers>
 #include <stdexcept>
 
@@ -14,7 +16,7 @@ extern "C" {
 #include <simavr/sim_interrupts.h>
 }
 
-namespace ibvs::firmware_test {
+namespace ibvs::firmware_sim {
 namespace {
 
 // ATmega8 data-space addresses (I/O address + 0x20), from the datasheet's register summary.
@@ -22,6 +24,13 @@ constexpr int icr1l = 0x46, ocr1bl = 0x48, ocr1al = 0x4A, tccr1b = 0x4E, tccr1a 
 constexpr int portc = 0x35, ddrb = 0x37, spl = 0x5D, sph = 0x5E;
 constexpr int usart_rxc_vector = 11;
 constexpr std::uint64_t motor_tick_cycles = 200;  // 25 µs: one quadrature step per tick at most
+
+// simavr reports what it loads and what it skips on stdout; only its errors are worth showing.
+void log_errors_only(avr_t*, const int level, const char* format, va_list ap) {
+  if (level > LOG_ERROR) return;
+  std::fputs("simavr: ", stderr);
+  std::vfprintf(stderr, format, ap);
+}
 
 std::uint16_t read16(const avr_t* avr, int low) {
   return std::uint16_t(avr->data[low] | (avr->data[low + 1] << 8));
@@ -38,6 +47,7 @@ void CycleSpans::add(std::uint64_t begin, std::uint64_t end) {
 }
 
 AvrBoard::AvrBoard(const std::string& elf_path, const MotorModel& motor) : model_(motor) {
+  avr_global_logger_set(log_errors_only);
   elf_firmware_t firmware{};
   if (elf_read_firmware(elf_path.c_str(), &firmware) != 0)
     throw std::runtime_error("cannot read firmware ELF " + elf_path);
@@ -214,4 +224,4 @@ std::uint64_t AvrBoard::on_motor_tick(avr_t* avr, std::uint64_t when, void* self
   return when + motor_tick_cycles;
 }
 
-}  // namespace ibvs::firmware_test
+}  // namespace ibvs::firmware_sim

@@ -1,6 +1,7 @@
 // The motor controller's board, simulated cycle by cycle: the firmware ELF runs in simavr's
 // atmega8 core; two DC motors with encoders are driven by its Timer1 PWM and direction pins and
-// answer with quadrature edges on its encoder pins; its USART talks to the test.
+// answer with quadrature edges on its encoder pins; its USART talks to the caller (the tests in
+// tests/firmware/, and `ibvs_servo --serial avr` through a pseudo-terminal).
 //
 // The H-bridges read the duty from Timer1's registers (OCR1x / ICR1 in fast PWM mode 14, output
 // connected, pin an output) instead of timing the OC1x pin: simavr 1.6 raises the pin at TOP and
@@ -18,7 +19,7 @@
 struct avr_t;
 struct avr_irq_t;
 
-namespace ibvs::firmware_test {
+namespace ibvs::firmware_sim {
 
 /// A wheel's DC motor behind its H-bridge, and its encoder.
 struct MotorModel {
@@ -69,6 +70,7 @@ class AvrBoard {
   };
   const std::vector<Received>& telemetry() const { return telemetry_; }
   const std::vector<std::uint8_t>& sent_bytes() const { return sent_bytes_; }
+  void clear_sent_bytes() { sent_bytes_.clear(); }
   const hal::protocol::DecoderStats& telemetry_stats() const { return decoder_.stats(); }
 
   double wheel_speed(int wheel) const { return motors_[wheel].speed; }  ///< true [rad/s]
@@ -132,4 +134,4 @@ class AvrBoard {
   std::uint32_t static_ram_bytes_ = 0;
 };
 
-}  // namespace ibvs::firmware_test
+}  // namespace ibvs::firmware_sim
