@@ -103,6 +103,13 @@ void AvrBoard::run_for(double seconds) {
   }
 }
 
+void AvrBoard::reset() {
+  avr_reset(avr_);  // this also clears the cycle timers
+  // The encoder pins and the motors are outside the chip: they go on as they stand.
+  for (int i = 0; i < 4; ++i) avr_raise_irq(encoder_pins_[i], pin_level_[i]);
+  avr_cycle_timer_register(avr_, motor_tick_cycles, on_motor_tick, this);
+}
+
 double AvrBoard::time() const { return double(avr_->cycle) / frequency; }
 std::uint64_t AvrBoard::cycle() const { return avr_->cycle; }
 

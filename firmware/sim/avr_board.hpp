@@ -50,6 +50,9 @@ class AvrBoard {
   AvrBoard(const AvrBoard&) = delete;
   AvrBoard& operator=(const AvrBoard&) = delete;
 
+  /// A reset of the chip (its reset pin, a brown-out, the hardware watchdog): the firmware starts
+  /// again from its reset vector; the motors keep turning and slow down by themselves.
+  void reset();
   /// Runs the firmware for `seconds` of simulated time. Throws if the core crashed or stopped.
   void run_for(double seconds);
   double time() const;  ///< simulated seconds since power-up

@@ -83,6 +83,26 @@ TEST(Firmware, StartsStoppedAndTripsTheWatchdog200msAfterPowerUp) {
   }
 }
 
+// A reset while driving (reset pin, brown-out, hardware watchdog): the firmware starts again
+// stopped, and only a new command moves the wheels.
+TEST(Firmware, AResetWhileDrivingLeavesTheWheelsStopped) {
+  AvrBoard board(IBVS_FIRMWARE_ELF);
+  board.run_for(0.01);
+  std::uint8_t seq = drive(board, 0.5, 5000, 5000);
+  ASSERT_GT(board.duty(AvrBoard::right), 0.0);
+  board.reset();
+  const std::size_t telemetry_before = board.telemetry().size();
+  board.run_for(0.3);
+  EXPECT_EQ(board.duty(AvrBoard::right), 0.0);
+  EXPECT_EQ(board.duty(AvrBoard::left), 0.0);
+  EXPECT_LT(std::abs(board.wheel_speed(AvrBoard::right)), 0.05) << "coasted to rest";
+  ASSERT_GT(board.telemetry().size(), telemetry_before);
+  EXPECT_TRUE(board.telemetry().back().frame.flags & p::flag::stopped);
+  EXPECT_TRUE(board.telemetry().back().frame.flags & p::flag::watchdog_tripped);
+  drive(board, 0.5, 1000, 1000, seq);
+  EXPECT_GT(board.duty(AvrBoard::right), 0.0) << "it listens again";
+}
+
 TEST(Firmware, SendsTheBytesTheLibraryEncodes) {
   AvrBoard board(IBVS_FIRMWARE_ELF);
   board.run_for(0.06);
