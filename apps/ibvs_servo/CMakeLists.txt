@@ -89,6 +89,16 @@ if(IBVS_BUILD_TESTS)
   set(IBVS_SERVO_TEST_EXTRA -DTERM_AFTER=2)
   ibvs_servo_test(servo_sigterm_stops_cleanly 0 "ended: stop_request"
                   --config ${_example} --duration 1000 --quiet)
+  # Every catchable terminating signal ends the loop the same way: stop frame, log closed.
+  foreach(sig HUP QUIT USR1 ALRM)
+    set(IBVS_SERVO_TEST_EXTRA -DTERM_AFTER=2 -DSIGNAL=${sig})
+    ibvs_servo_test(servo_sig${sig}_stops_cleanly 0 "stop requested by SIG${sig}\nended: stop_request"
+                    --config ${_example} --duration 1000 --quiet)
+  endforeach()
+  # A reader that goes away (ibvs_servo | head -n 2) is no reason to die driving.
+  set(IBVS_SERVO_TEST_EXTRA "-DPIPE_TO=head -n 2")
+  ibvs_servo_test(servo_closed_stdout_runs_on 0 "exit 0"
+                  --config ${_example} --duration 20)
   set(IBVS_SERVO_TEST_EXTRA "")
   # --teach rewrites the target line of a copy of the example in place; the copy then reads back.
   # The simulated robot is taught at the goal, so it must see the example's dots again (260, 180)

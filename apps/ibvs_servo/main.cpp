@@ -49,17 +49,29 @@ using hal::IoStatus;
 enum Exit : int { exit_ok = 0, exit_hardware = 1, exit_usage = 2, exit_goal_missed = 3 };
 
 std::atomic<bool> g_stop{false};
-static_assert(std::atomic<bool>::is_always_lock_free);
+std::atomic<int> g_signal{0};
+static_assert(std::atomic<bool>::is_always_lock_free && std::atomic<int>::is_always_lock_free);
 
-extern "C" void on_signal(int) { g_stop.store(true, std::memory_order_relaxed); }
+extern "C" void on_signal(int number) {
+  g_signal.store(number, std::memory_order_relaxed);
+  g_stop.store(true, std::memory_order_relaxed);
+}
 
+/// Every catchable signal whose default would end the process ends the loop instead, which then
+/// sends the stop frame and closes the log. SIGPIPE is ignored: a closed stdout (ibvs_servo |
+/// head) or link is an EPIPE error where it happens.
 void install_signal_handlers() {
   struct sigaction sa {};
   sa.sa_handler = on_signal;
   sigemptyset(&sa.sa_mask);
   sa.sa_flags = 0;  // no SA_RESTART: a blocking poll returns at once
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
+  for (const int s : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2, SIGALRM, SIGVTALRM,
+                      SIGPROF, SIGXCPU, SIGXFSZ, SIGPWR})
+    sigaction(s, &sa, nullptr);
+  struct sigaction ignore {};
+  ignore.sa_handler = SIG_IGN;
+  sigemptyset(&ignore.sa_mask);
+  sigaction(SIGPIPE, &ignore, nullptr);
 }
 
 int fail(const char* what, IoStatus s, const std::string& path) {
@@ -248,11 +260,13 @@ int servo_with(Source& camera, Law& law, Driver& wheels, const ServoConfig& c, c
   const LoopSummary sum = run_servo(camera, dots, law, wheels, K, s_star, lo, g_stop, observe);
   if (log) std::fflush(log);
 
+  if (const int sig = g_signal.load(); sum.end == LoopEnd::stop_request && sig != 0)
+    std::printf("stop requested by SIG%s\n", sigabbrev_np(sig));
   std::printf(
       "ended: %s after %.2f s, %ld periods (driving %ld, camera stopped %ld, dots lost %ld, law "
-      "stopped %ld)\n",
+      "stopped %ld, stalls %ld)\n",
       to_string(sum.end), sum.time, sum.periods, sum.driving, sum.camera_stopped, sum.dots_lost,
-      sum.law_stopped);
+      sum.law_stopped, sum.stalls);
   if constexpr (is_parking<Law>) {
     std::printf("estimate (reverse passes: %d): ", law.last().park.passes);
     print_park_status(law);

@@ -43,6 +43,11 @@ struct LoopOptions {
       1.0;                 ///< RMS distance of the dots from their goal [pixel] counted as there
   double goal_hold = 0.5;  ///< [s] the error must stay under the tolerance before exit_at_goal ends
   bool exit_at_goal = false;
+  /// [s] the motor controller's watchdog (docs/protocol.md). When the loop sent nothing for
+  /// longer (the process was stopped, the machine stalled), the wheels have stopped: the law
+  /// restarts from rest, so that its acceleration limit counts from zero, not from the last
+  /// command.
+  double controller_watchdog = 0.2;
 };
 
 /// What one period looked like, beyond the StepReport.
@@ -58,7 +63,8 @@ struct LoopSummary {
   hal::IoStatus camera = hal::IoStatus::ok;  ///< the camera's last status
   long periods = 0;
   long driving = 0, camera_stopped = 0, dots_lost = 0, law_stopped = 0;
-  double time = 0;             ///< [s] when it ended
+  long stalls = 0;  ///< periods after which the law restarted from rest (see controller_watchdog)
+  double time = 0;  ///< [s] when it ended
   double first_at_goal = NAN;  ///< [s] the goal was first reached
   double rms_px = NAN;         ///< the last measured RMS pixel error
   Convergence convergence = Convergence::converging;
@@ -108,8 +114,10 @@ LoopSummary run_servo(Source& source, Extract& extract, Law& law, Driver& driver
       sum.end = LoopEnd::stop_request;
       break;
     }
-    const loop::StepReport<S, N> r =
-        loop::servo_step(source, extract, law, driver, options.camera_timeout);
+    const loop::StepReport<S, N> r = loop::servo_step(
+        source, extract, law, driver, options.camera_timeout,
+        [&] { return sum.periods > 0 && now() - last_time > options.controller_watchdog; });
+    if (r.restarted) ++sum.stalls;
     LoopTick tick;
     tick.time = now();
     ++sum.periods;

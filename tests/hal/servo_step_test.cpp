@@ -64,21 +64,22 @@ template <class S> struct Setup {
   Intrinsics<S> camera{S(600), S(600), S(320), S(240)};
   Features<S, 4> desired_pixels, seen_pixels;
   IbvsLaw<S, 4> law;
-  Setup()
+  explicit Setup(S max_acceleration = std::numeric_limits<S>::infinity())
       : desired_pixels(pixels(260, 180, 380, 300)),
         seen_pixels(pixels(250, 195, 340, 285)),
         law(DiffDrive<S>{S(0.03), S(0.2)},
             CameraMount<S>::forward_looking(Vec3<S>(S(0.1), S(0), S(0.2))),
             camera.template normalized_features<4>(desired_pixels), Depths<S, 4>::Constant(S(1)),
-            options()) {}
+            options(max_acceleration)) {}
   static Features<S, 4> pixels(S u0, S v0, S u1, S v1) {
     Features<S, 4> f;
     f << u0, v0, u1, v0, u1, v1, u0, v1;
     return f;
   }
-  static LawOptions<S> options() {
+  static LawOptions<S> options(S max_acceleration) {
     LawOptions<S> o;
     o.limits.max_speed = S(10);
+    o.limits.max_acceleration = max_acceleration;
     return o;
   }
   Features<S, 4> seen() const { return camera.template normalized_features<4>(seen_pixels); }
@@ -145,6 +146,28 @@ TYPED_TEST(ServoStep, StopsInTheSamePeriodWhenDotsCameraOrLawFail) {
   EXPECT_EQ(r.link, IoStatus::disconnected);
   EXPECT_EQ(mcu.sequence_gaps(), 0u);
   EXPECT_EQ(mcu.decoder_stats().frames, 6u);
+}
+
+// A stall reported by the caller restarts the law before it steps: the command is the one a
+// fresh law gives, not one limited from the speed before the stall.
+TYPED_TEST(ServoStep, AfterAStallTheLawStartsFromRest) {
+  using S = TypeParam;
+  Setup<S> driven(S(20)), fresh(S(20));  // 20 rad/s²: 0.67 rad/s per period
+  loop::NoWheels<S> wheels;
+  ScriptedCamera camera{{IoStatus::ok, IoStatus::ok, IoStatus::ok, IoStatus::ok}};
+  ScriptedDots<S> dots{{driven.seen(), driven.seen(), driven.seen(), driven.seen()},
+                       {true, true, true, true}};
+  for (int k = 0; k < 3; ++k) {
+    const auto r = loop::servo_step(camera, dots, driven.law, wheels, 100ms);
+    ASSERT_EQ(r.outcome, StepOutcome::driving);
+    EXPECT_FALSE(r.restarted);
+  }
+  const Command<S> before = driven.law.step(driven.seen());
+  const auto r = loop::servo_step(camera, dots, driven.law, wheels, 100ms, [] { return true; });
+  EXPECT_TRUE(r.restarted);
+  const Command<S> first = fresh.law.step(fresh.seen());
+  EXPECT_EQ(r.command.wheels, first.wheels) << "the same as a law that never ran";
+  EXPECT_NE(r.command.wheels, before.wheels) << "smooth start and limits count from rest";
 }
 
 TYPED_TEST(ServoStep, ADryRunDrivesNothingAndAllocatesNothing) {

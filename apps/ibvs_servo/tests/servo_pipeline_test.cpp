@@ -11,6 +11,7 @@
 #include <cmath>
 #include <optional>
 #include <string>
+#include <type_traits>
 
 #include <ibvs/hal/protocol_wheel_driver.hpp>
 #include <ibvs/loop/parking_servo_law.hpp>
@@ -166,6 +167,41 @@ TYPED_TEST(ServoPipeline, ParksFromThePaperLikeStartOnTheTruePose) {
   (void)p.link.pose_at(p.camera->time() + std::chrono::nanoseconds(1s) / p.config.fps);
   EXPECT_TRUE(p.link.controller().stopped());
   EXPECT_EQ(p.link.controller().decoder_stats().rejected(), 0u);
+}
+
+/// The simulated camera, with the loop's clock jumping by `stall` at `at`: the process was
+/// stopped (SIGSTOP ... SIGCONT) and the motor controller's watchdog stopped the wheels meanwhile.
+template <class Camera> struct StallingSource {
+  Camera* camera;
+  std::chrono::nanoseconds at, stall;
+  IoStatus next_frame(std::chrono::nanoseconds timeout, hal::CameraFrame& frame) {
+    return camera->next_frame(timeout, frame);
+  }
+  std::chrono::nanoseconds time() const {
+    const auto t = camera->time();
+    return t >= at ? t + stall : t;
+  }
+};
+
+// After a stall longer than the controller's watchdog the wheels stand still: the first command
+// is limited from rest (max_acceleration · period), not from the speed before the stall.
+TYPED_TEST(ServoPipeline, AfterAStallTheLimitsStartFromRest) {
+  using S = TypeParam;
+  Pipeline<S> p;
+  StallingSource<std::remove_reference_t<decltype(*p.camera)>> source{&*p.camera, 2s, 1s};
+  double before = 0, after = -1;
+  auto observe = [&](const loop::StepReport<S, kDots>& r, const servo::LoopTick& t) {
+    const double w = double(r.command.wheels.cwiseAbs().maxCoeff());
+    if (t.time < 2.0) before = w;
+    if (t.time >= 3.0 && after < 0) after = w;
+  };
+  const servo::LoopSummary sum = servo::run_servo(source, *p.dots, *p.law, *p.wheels, p.K, p.s_star,
+                                                  until_goal(4), p.stop, observe);
+  EXPECT_EQ(sum.stalls, 1);
+  const double step = p.config.limits.max_acceleration / p.config.fps;
+  EXPECT_GT(before, 2 * step) << "the robot was driving fast before the stall";
+  EXPECT_GE(after, 0.0);
+  EXPECT_LE(after, step * (1 + 1e-5)) << "the first command after the stall, from rest";
 }
 
 TYPED_TEST(ServoPipeline, ConvergesWithTenPercentOfTheFramesDropped) {

@@ -62,16 +62,25 @@ template <class S, int N> struct StepReport {
   Command<S> command{};                      ///< what the law computed (zero unless driving)
   Features<S, N> features = Features<S, N>::Zero();  ///< valid unless camera_stopped / dots_lost
   hal::CameraFrame frame{};  ///< the frame used (valid until the source's next call)
+  bool restarted = false;    ///< the frame came after a stall: the law restarted from rest
 };
 
-/// One period. Allocates nothing beyond what the four parts do.
-template <class Source, class Extract, class Law, class Driver>
+/// servo_step's default: no stall is ever detected.
+struct NeverStalled {
+  constexpr bool operator()() const { return false; }
+};
+
+/// One period. Allocates nothing beyond what the four parts do. `stalled()` is asked once a
+/// frame has arrived: true when so much time passed since the last command that the motor
+/// controller's watchdog has stopped the wheels; the law then restarts from rest, so that its
+/// acceleration limit counts from zero.
+template <class Source, class Extract, class Law, class Driver, class Stalled = NeverStalled>
 requires hal::FrameSource<Source> && ServoLaw<Law> && hal::WheelDriver<Driver> &&
     std::same_as<typename Law::Scalar, typename Driver::Scalar> &&
-    FeatureExtractor<Extract, typename Law::Scalar, Law::points>
+    FeatureExtractor<Extract, typename Law::Scalar, Law::points> && std::predicate<Stalled&>
         StepReport<typename Law::Scalar, Law::points> servo_step(
             Source& source, Extract& extract, Law& law, Driver& driver,
-            std::chrono::nanoseconds camera_timeout) {
+            std::chrono::nanoseconds camera_timeout, Stalled stalled = {}) {
   StepReport<typename Law::Scalar, Law::points> r;
   auto stop_because = [&](StepOutcome why) {
     if constexpr (requires { law.reset(); }) law.reset();  // the next good step starts from rest
@@ -81,6 +90,10 @@ requires hal::FrameSource<Source> && ServoLaw<Law> && hal::WheelDriver<Driver> &
   };
   r.camera = source.next_frame(camera_timeout, r.frame);
   if (r.camera != hal::IoStatus::ok) return stop_because(StepOutcome::camera_stopped);
+  if (stalled()) {
+    if constexpr (requires { law.reset(); }) law.reset();
+    r.restarted = true;
+  }
   if (!extract(std::as_const(r.frame), r.features)) return stop_because(StepOutcome::dots_lost);
   r.command = law.step(r.features);
   r.law_status = r.command.status;
