@@ -158,7 +158,7 @@ inline CliResult parse_command_line(int argc, const char* const* argv) {
       if (r.ok() && (at == std::string::npos ||
                      !detail::parse_real(std::string_view(text).substr(0, at), dot) ||
                      !detail::parse_real(std::string_view(text).substr(at + 1), t) || dot < 1 ||
-                     dot > 4 || dot != std::floor(dot) || t < 0))
+                     dot > 4 || dot != std::floor(dot) || t < 0 || t > kMaxSeconds))
         r.error = "--sim-hide-dot wants I@T: a dot 1-4 and a time in seconds, got '" + text + "'";
       else if (r.ok())
         o.sim_hide_dot = int(dot), o.sim_hide_at = t;

@@ -11,8 +11,10 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <limits>
+#include <set>
 #include <sstream>
 #include <string>
 #include <string_view>
@@ -20,10 +22,12 @@
 
 #include <ibvs/camera.hpp>
 #include <ibvs/gain.hpp>
+#include <ibvs/hal/protocol.hpp>
 #include <ibvs/ibvs_law.hpp>
 #include <ibvs/kinematics.hpp>
 #include <ibvs/law_type.hpp>
 #include <ibvs/limits.hpp>
+#include <ibvs/number_text.hpp>
 #include <ibvs/park/parking.hpp>
 #include <ibvs/pose/target_layout.hpp>
 #include <ibvs/twist.hpp>
@@ -31,11 +35,19 @@
 namespace ibvs::servo {
 
 inline constexpr int kDots = 4;
+inline constexpr double kProtocolMaxWheelSpeed =
+    double(hal::protocol::max_raw_speed) / hal::protocol::counts_per_rad_s;  ///< [rad/s] 32.767
+inline constexpr int kMaxFrameSide = 4096;  ///< [pixel] what V4L2 webcams deliver
+inline constexpr int kMaxFps = 240;
+inline constexpr unsigned kFrameBits = 120;  ///< a 12-byte frame, 10 bits a byte on the wire
+inline constexpr double kMaxTimeout = 3600;  ///< [s]
+inline constexpr double kMaxSeconds = 1e9;   ///< [s] the longest time the loop's clock takes
 
-/// A time the configuration gives in seconds, as the loop's clock counts it.
+/// A time the configuration gives in seconds, as the loop's clock counts it: clamped to
+/// 0 ... 1e9 s (NaN gives 0), so that the conversion never overflows.
 inline std::chrono::nanoseconds nanoseconds_from_seconds(double seconds) {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-      std::chrono::duration<double>(seconds));
+  const double s = seconds > 0 ? std::min(seconds, kMaxSeconds) : 0.0;
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(s));
 }
 
 struct ServoConfig {
@@ -186,24 +198,30 @@ inline std::vector<std::string_view> words(std::string_view s) {
   return out;
 }
 
-/// A real number, all of the word; "inf" only if allowed; never NaN.
+/// Whether a finite value survives the board's float (ibvs::LoopScalar on the BBB): not beyond
+/// ±3.4e38, and not so small that it becomes 0 or loses its precision (below 1.2e-38).
+inline bool fits_float(double v) {
+  const double a = std::abs(v);
+  return a == 0 || (a <= double(std::numeric_limits<float>::max()) &&
+                    a >= double(std::numeric_limits<float>::min()));
+}
+
+/// A real number, all of the word, that fits a float; "inf" only if allowed; never NaN.
 inline bool parse_real(std::string_view w, double& out, bool allow_infinity = false) {
-  if (allow_infinity && (w == "inf" || w == "off")) {
-    out = std::numeric_limits<double>::infinity();
-    return true;
-  }
   double v = 0;
-  const auto [p, ec] = std::from_chars(w.data(), w.data() + w.size(), v);
-  if (ec != std::errc() || p != w.data() + w.size() || !std::isfinite(v)) return false;
+  if (!ibvs::parse_real(w == "off" ? std::string_view("inf") : w, v, allow_infinity) ||
+      (std::isfinite(v) && !fits_float(v)))
+    return false;
   out = v;
   return true;
 }
 
 inline bool parse_integer(std::string_view w, long& out) {
-  long v = 0;
-  const auto [p, ec] = std::from_chars(w.data(), w.data() + w.size(), v);
-  if (ec != std::errc() || p != w.data() + w.size()) return false;
-  out = v;
+  long long v = 0;
+  if (!ibvs::parse_integer(w, std::numeric_limits<long>::min(), std::numeric_limits<long>::max(),
+                           v))
+    return false;
+  out = long(v);
   return true;
 }
 
@@ -229,7 +247,7 @@ inline ConfigResult parse_config(std::string_view text, const ServoConfig& defau
   };
 
   std::string section;
-  std::vector<std::string> seen;  // "section.key" already given
+  std::set<std::string> seen;  // "section.key" already given
   bool dots_given = false;
   int line_no = 0;
   std::size_t pos = 0;
@@ -267,19 +285,17 @@ inline ConfigResult parse_config(std::string_view text, const ServoConfig& defau
       continue;
     }
     const std::string where = section + "." + key;
-    bool duplicate = false;
-    for (const auto& s : seen) duplicate = duplicate || s == where;
-    if (duplicate) {
+    if (!seen.insert(where).second) {
       error(line_no, "'" + where + "' is given twice");
       continue;
     }
-    seen.push_back(where);
 
     const auto w = detail::words(value);
     auto one_real = [&](double& out, bool allow_infinity = false) {
       if (w.size() != 1 || !parse_real(w[0], out, allow_infinity))
         error(line_no, "'" + where + "' wants one number" + (allow_infinity ? " or 'inf'" : "") +
-                           ", got '" + std::string(value) + "'");
+                           " that a float holds (1.2e-38 ... 3.4e38), got '" + std::string(value) +
+                           "'");
     };
     auto one_integer = [&](int& out) {
       long v = 0;
@@ -401,8 +417,8 @@ inline ConfigResult parse_config(std::string_view text, const ServoConfig& defau
         for (int i = 0; i < kDots; ++i) c.target_depths(i) = w.size() == 1 ? z[0] : z[i];
     } else if (section == "link" && key == "baud") {
       long b = 0;
-      if (w.size() != 1 || !detail::parse_integer(w[0], b) || b <= 0)
-        error(line_no, "'link.baud' wants a positive integer");
+      if (w.size() != 1 || !detail::parse_integer(w[0], b) || b <= 0 || b > 4000000)
+        error(line_no, "'link.baud' wants a rate in bits per second, 1 ... 4000000");
       else
         c.baud = unsigned(b);
     } else if (section == "link" && key == "camera_timeout")
@@ -446,9 +462,22 @@ inline ConfigResult parse_config(std::string_view text, const ServoConfig& defau
   if (!(c.robot.wheel_separation > 0)) error(0, "robot.wheel_separation must be > 0");
   if (!c.limits.valid())
     error(0, "robot.max_wheel_speed and max_wheel_acceleration must be > 0 (or inf)");
+  if (!(c.limits.max_speed <= kProtocolMaxWheelSpeed))
+    error(0,
+          "robot.max_wheel_speed must be at most 32.767 rad/s, what the wheel protocol carries "
+          "(docs/protocol.md)");
+  if (c.width > kMaxFrameSide || c.height > kMaxFrameSide)
+    error(0, "camera.width and camera.height must be at most 4096 pixels");
+  if (c.fps > kMaxFps) error(0, "camera.fps must be at most 240");
+  if (c.baud < kFrameBits * 2 * unsigned(c.fps))
+    error(0, "link.baud " + std::to_string(c.baud) + " cannot carry a " +
+                 std::to_string(kFrameBits) +
+                 "-bit frame per camera period with a 2x margin: " + "at " + std::to_string(c.fps) +
+                 " fps it must be at least " + std::to_string(kFrameBits * 2 * unsigned(c.fps)));
   if (!(c.intrinsics.px > 0) || !(c.intrinsics.py > 0))
     error(0, "camera.px and camera.py must be > 0");
-  if (!c.gain.valid()) error(0, "law gain must be finite and >= 0");
+  if (!c.gain.valid() || !(c.gain.at_zero > 0) || !(c.gain.at_infinity > 0))
+    error(0, "law gain must be finite and > 0 for every error: give λ0 >= λ∞ > 0 and λ'0 >= 0");
   if (!(c.smooth_start >= 0)) error(0, "law.smooth_start must be >= 0");
   if (!(c.position_tolerance > 0) || !(c.heading_tolerance > 0))
     error(0, "law.position_tolerance and law.heading_tolerance must be > 0");
@@ -457,7 +486,9 @@ inline ConfigResult parse_config(std::string_view text, const ServoConfig& defau
   if (c.has_layout && pose::TargetLayout<double, kDots>::on_wall(c.layout).check() != Status::ok)
     error(0, "target.layout: the dots lie (nearly) on one line");
   if (!(c.target_depths.minCoeff() > 0)) error(0, "target.depth must be > 0");
-  if (!(c.camera_timeout > 0) || !(c.write_timeout > 0)) error(0, "link timeouts must be > 0");
+  if (!(c.camera_timeout > 0) || !(c.write_timeout > 0) || !(c.camera_timeout <= kMaxTimeout) ||
+      !(c.write_timeout <= kMaxTimeout))
+    error(0, "link timeouts must be > 0 and at most 3600 s");
   if (!(c.sim_dot_radius > 0)) error(0, "sim.dot_radius must be > 0");
   if (!(c.sim_noise >= 0) || !(c.sim_blur >= 0) || !(c.sim_wheel_lag >= 0))
     error(0, "sim.noise, sim.blur and sim.wheel_lag must be >= 0");
@@ -471,13 +502,23 @@ inline ConfigResult parse_config(std::string_view text, const ServoConfig& defau
   return result;
 }
 
-/// Reads and parses a file.
+inline constexpr std::size_t kMaxConfigBytes = 1 << 20;
+
+/// Reads and parses a file: a regular file of at most 1 MiB.
 inline ConfigResult load_config(const std::string& path, const ServoConfig& defaults = {}) {
-  std::ifstream in(path);
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec) return {defaults, {{0, "cannot read " + path + ": " + ec.message()}}};
+  if (!std::filesystem::is_regular_file(status))
+    return {defaults, {{0, path + " is not a regular file"}}};
+  std::ifstream in(path, std::ios::binary);
   if (!in) return {defaults, {{0, "cannot read " + path}}};
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_config(text.str(), defaults);
+  std::string text(kMaxConfigBytes + 1, '\0');
+  in.read(text.data(), std::streamsize(text.size()));
+  text.resize(std::size_t(in.gcount()));
+  if (text.size() > kMaxConfigBytes)
+    return {defaults, {{0, path + " is larger than 1 MiB: not a configuration"}}};
+  return parse_config(text, defaults);
 }
 
 /// `text` (a configuration file) with its [target] dots replaced by `pixels` (what --teach saw):

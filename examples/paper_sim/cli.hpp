@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <ibvs/ibvs.hpp>
+#include <ibvs/number_text.hpp>
 #include <ibvs/sim/sim.hpp>
 
 namespace paper_sim {
@@ -79,10 +80,8 @@ Figures need gnuplot (Debian: apt-get install -y gnuplot-nox).
 }
 
 inline double parse_number(const std::string& option, const std::string& text) {
-  if (text == "inf") return std::numeric_limits<double>::infinity();
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(v))
+  double v = 0;
+  if (!ibvs::parse_real(text, v, true))
     throw UsageError(option + ": '" + text + "' is not a number");
   return v;
 }

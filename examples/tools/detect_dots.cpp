@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include <ibvs/number_text.hpp>
 #include <ibvs/vision/blob_detector.hpp>
 #include <ibvs/vision/pgm.hpp>
 
@@ -59,6 +60,27 @@ void draw_annotations(GrayImage& img, std::span<const Blob<double>> blobs, bool 
 
 }  // namespace
 
+/// The option's value as a number in [lo, hi], or a message and exit status 2.
+double number(const std::string& option, const std::string& text, double lo, double hi) {
+  double v = 0;
+  if (!ibvs::parse_real(text, v) || v < lo || v > hi) {
+    std::fprintf(stderr, "ibvs_detect_dots: %s wants a number in [%g, %g], got '%s'\n",
+                 option.c_str(), lo, hi, text.c_str());
+    std::exit(2);
+  }
+  return v;
+}
+
+int whole(const std::string& option, const std::string& text, long long lo, long long hi) {
+  long long v = 0;
+  if (!ibvs::parse_integer(text, lo, hi, v)) {
+    std::fprintf(stderr, "ibvs_detect_dots: %s wants an integer in [%lld, %lld], got '%s'\n",
+                 option.c_str(), lo, hi, text.c_str());
+    std::exit(2);
+  }
+  return int(v);
+}
+
 int main(int argc, char** argv) {
   DetectorConfig config;
   config.threshold_mode = ThresholdMode::local;
@@ -87,18 +109,18 @@ int main(int argc, char** argv) {
         config.threshold_mode = ThresholdMode::local;
       } else {
         config.threshold_mode = ThresholdMode::fixed;
-        config.threshold = std::atoi(v.c_str());
+        config.threshold = whole(a, v, 0, 255);
       }
     } else if (a == "--min-area") {
-      config.min_area = std::atoi(next().c_str());
+      config.min_area = whole(a, next(), 1, 1 << 24);
     } else if (a == "--max-area") {
-      config.max_area = std::atoi(next().c_str());
+      config.max_area = whole(a, next(), 1, 1 << 24);
     } else if (a == "--min-fit") {
-      config.min_ellipse_fit = std::atof(next().c_str());
+      config.min_ellipse_fit = number(a, next(), 0, 1);
     } else if (a == "--max-aspect") {
-      config.max_aspect = std::atof(next().c_str());
+      config.max_aspect = number(a, next(), 1, 1e6);
     } else if (a == "--margin") {
-      config.refine_margin = std::atoi(next().c_str());
+      config.refine_margin = whole(a, next(), 0, 16);
     } else if (!a.empty() && a[0] != '-' && input.empty()) {
       input = a;
     } else {

@@ -9,6 +9,7 @@
 
 #include <Eigen/Geometry>
 
+#include <ibvs/number_text.hpp>
 #include <ibvs/sim/dot_renderer.hpp>
 #include <ibvs/vision/pgm.hpp>
 
@@ -37,17 +38,24 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const auto num = [&]() {
-      if (i + 1 >= argc) {
+      double v = 0;
+      if (i + 1 >= argc || !ibvs::parse_real(argv[i + 1], v)) {
+        if (i + 1 < argc)
+          std::fprintf(stderr, "ibvs_render_target: %s wants a number, got '%s'\n", a.c_str(),
+                       argv[i + 1]);
         usage(stderr);
         std::exit(2);
       }
-      return std::atof(argv[++i]);
+      ++i;
+      return v;
     };
     if (a == "--help" || a == "-h") {
       usage(stdout);
       return 0;
     } else if (a == "--pose") {
-      x = num(), y = num(), theta = num();
+      x = num();
+      y = num();
+      theta = num();
     } else if (a == "--tilt") {
       tilt = num();
     } else if (a == "--noise") {

@@ -12,6 +12,7 @@
 
 #include <chrono>
 
+#include <ibvs/number_text.hpp>
 #include <ibvs/sim/dot_scene.hpp>
 #include <ibvs/vision/blob_detector.hpp>
 #include <ibvs/vision/dot_tracker.hpp>
@@ -116,6 +117,27 @@ int timing() {
 
 }  // namespace
 
+/// The option's value as a number in [lo, hi], or a message and exit status 2.
+double number(const std::string& option, const char* text, double lo, double hi) {
+  double v = 0;
+  if (!ibvs::parse_real(text, v) || v < lo || v > hi) {
+    std::fprintf(stderr, "ibvs_vision_accuracy: %s wants a number in [%g, %g], got '%s'\n",
+                 option.c_str(), lo, hi, text);
+    std::exit(2);
+  }
+  return v;
+}
+
+long long whole(const std::string& option, const char* text, long long lo, long long hi) {
+  long long v = 0;
+  if (!ibvs::parse_integer(text, lo, hi, v)) {
+    std::fprintf(stderr, "ibvs_vision_accuracy: %s wants an integer in [%lld, %lld], got '%s'\n",
+                 option.c_str(), lo, hi, text);
+    std::exit(2);
+  }
+  return v;
+}
+
 int main(int argc, char** argv) {
   int trials = 500;
   double tilt = 0, blur = 0;
@@ -126,15 +148,15 @@ int main(int argc, char** argv) {
       usage();
       return 0;
     } else if (a == "--trials" && i + 1 < argc) {
-      trials = std::atoi(argv[++i]);
+      trials = int(whole(a, argv[++i], 1, 10000000));
     } else if (a == "--tilt" && i + 1 < argc) {
-      tilt = std::atof(argv[++i]);
+      tilt = number(a, argv[++i], 0, 89);
     } else if (a == "--seed" && i + 1 < argc) {
-      seed = unsigned(std::atoi(argv[++i]));
+      seed = unsigned(whole(a, argv[++i], 0, 4294967295LL));
     } else if (a == "--timing") {
       return timing();
     } else if (a == "--blur" && i + 1 < argc) {
-      blur = std::atof(argv[++i]);
+      blur = number(a, argv[++i], 0, 100);
     } else {
       usage();
       return 2;

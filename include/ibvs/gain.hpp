@@ -31,10 +31,12 @@ template <class S> struct Gain {
     return span * std::exp(-slope_at_zero * x / span) + at_infinity;
   }
 
-  /// Finite, non-negative, and monotone between λ0 and λ∞.
+  /// Finite, non-negative, and falling from λ0 to λ∞. With λ0 < λ∞ and λ'0 > 0 the formula
+  /// would not rise to λ∞ but fall without bound, below zero.
   bool valid() const {
     return std::isfinite(at_zero) && std::isfinite(at_infinity) && std::isfinite(slope_at_zero) &&
-           at_zero >= S(0) && at_infinity >= S(0) && slope_at_zero >= S(0);
+           at_zero >= S(0) && at_infinity >= S(0) && slope_at_zero >= S(0) &&
+           (at_zero >= at_infinity || slope_at_zero == S(0));
   }
 };
 

@@ -34,6 +34,19 @@ TYPED_TEST(ControlParts, AdaptiveGainHasItsEndsAndSlope) {
   for (S x = S(0); x < S(1); x += S(0.01)) EXPECT_GE(g(x), g(x + S(0.01)));      // monotone
   EXPECT_FALSE(Gain<S>::constant(std::numeric_limits<S>::quiet_NaN()).valid());
   EXPECT_FALSE(Gain<S>::adaptive(S(1), S(-1), S(1)).valid());
+  // λ0 < λ∞ with a slope: the formula falls below zero instead of rising to λ∞.
+  const Gain<S> rising = Gain<S>::adaptive(S(0.1), S(1), S(1));
+  EXPECT_LT(rising(S(5)), S(0));
+  EXPECT_FALSE(rising.valid());
+  EXPECT_TRUE(Gain<S>::adaptive(S(0.1), S(1), S(0)).valid()) << "no slope: the constant λ0";
+  EXPECT_TRUE(rc::check("a valid gain stays between λ∞ and λ0", [] {
+    const S a = S(*real(0, 5)), b = S(*real(0, 5)), slope = S(*real(0, 50));
+    const Gain<S> falling = Gain<S>::adaptive(std::max(a, b), std::min(a, b), slope);
+    RC_ASSERT(falling.valid());
+    const S x = S(*real(0, 100));
+    RC_ASSERT(falling(x) >= std::min(a, b) * (S(1) - tolerance<S>()) - tolerance<S>());
+    RC_ASSERT(falling(x) <= std::max(a, b) * (S(1) + tolerance<S>()) + tolerance<S>());
+  }));
 }
 
 // ---- limits ----

@@ -74,6 +74,22 @@ TEST(Pgm, BadFilesGiveNamedStatuses) {
   EXPECT_EQ(read_pgm("/nonexistent/frame.pgm", img), PgmStatus::cannot_open);
 }
 
+// A 119-byte file whose header says 65535 × 65535 (4.3 GB) is refused by the 16 Mpixel cap; a
+// header within the cap but with the pixels missing is truncated before the image is touched.
+TEST(Pgm, HostileHeadersAllocateNothingForPixelsThatAreNotThere) {
+  GrayImage img(3, 2);
+  std::stringstream huge("P5\n65535 65535\n255\n" + std::string(100, 'x'));
+  EXPECT_EQ(read_pgm(huge, img), PgmStatus::bad_header);
+  std::stringstream big("P5\n4096 4096\n255\n" + std::string(100, 'x'));
+  EXPECT_EQ(read_pgm(big, img), PgmStatus::truncated);
+  std::stringstream ascii("P2\n4096 4096\n255\n1 2 3");
+  EXPECT_EQ(read_pgm(ascii, img), PgmStatus::truncated);
+  EXPECT_EQ(img.width(), 3) << "the image is resized only once every pixel was read";
+  EXPECT_EQ(img.height(), 2);
+  std::stringstream cap("P5\n4097 4096\n255\n");
+  EXPECT_EQ(read_pgm(cap, img), PgmStatus::bad_header);
+}
+
 // The local threshold's tile statistics on uniform blocks of 0s and 255s at both extreme levels,
 // in widths and heights that would show a 16-bit or byte lane overflowing.
 TEST(BlockSums, UniformBlocksAtExtremeLevels) {

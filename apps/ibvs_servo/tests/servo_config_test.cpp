@@ -1,5 +1,7 @@
 // ibvs_servo's configuration file and command line (apps/ibvs_servo): the example file reads as
 // documented, every value written reads back the same, mistakes are errors with line numbers.
+#include <fstream>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -87,7 +89,7 @@ TEST(ServoConfig, EveryConfigurationReadsBackExactly) {
   EXPECT_TRUE(rc::check("parse(format(c)) == c", [] {
     ServoConfig c;
     c.robot = {*real(0.01, 0.2), *real(0.05, 1.0)};
-    c.limits.max_speed = *rc::gen::element(1.5, 32.0, std::numeric_limits<double>::infinity());
+    c.limits.max_speed = *rc::gen::element(1.5, 32.0, 32.767);
     c.limits.max_acceleration = *rc::gen::element(3.25, std::numeric_limits<double>::infinity());
     c.width = *rc::gen::inRange(100, 2000);
     c.height = *rc::gen::inRange(100, 2000);
@@ -99,7 +101,7 @@ TEST(ServoConfig, EveryConfigurationReadsBackExactly) {
                                       InteractionModel::mean);
     c.inversion = *rc::gen::element(Inversion::joint, Inversion::factored);
     c.gain = *rc::gen::element(0, 1)
-                 ? Gain<double>::constant(*real(0, 3))
+                 ? Gain<double>::constant(*real(0.01, 3))
                  : Gain<double>::adaptive(*real(2, 4), *real(0.1, 1), *real(0, 30));
     c.smooth_start = *real(0, 10);
     c.law_type = *rc::gen::element(LawType::ibvs, LawType::park);
@@ -116,7 +118,7 @@ TEST(ServoConfig, EveryConfigurationReadsBackExactly) {
     c.has_target = *rc::gen::arbitrary<bool>();
     for (int i = 0; i < 8; ++i) c.target_pixels(i) = *real(0, 99);
     for (int i = 0; i < 4; ++i) c.target_depths(i) = *real(0.2, 5);
-    c.baud = *rc::gen::element(9600u, 115200u, 921600u);
+    c.baud = *rc::gen::element(38400u, 115200u, 921600u);  // 120 fps needs 28800
     c.camera_timeout = *real(0.01, 1);
     c.write_timeout = *real(0.001, 0.1);
     const std::string text = servo::format_config(c);
@@ -179,12 +181,52 @@ TEST(ServoConfig, MistakesAreErrorsWithTheirLine) {
   EXPECT_FALSE(r.config.has_target) << "a bad dots line gives no target";
 }
 
+// Hostile files: a directory, a file that never ends, one too large, 40 k keys (the duplicate
+// check is a set: 40 k keys took 20 s with the old linear scan per line).
+TEST(ServoConfig, LoadsOnlyARegularFileOfBoundedSize) {
+  EXPECT_NE(servo::load_config("/").errors.at(0).message.find("not a regular file"),
+            std::string::npos);
+  EXPECT_NE(servo::load_config("/dev/zero").errors.at(0).message.find("not a regular file"),
+            std::string::npos);
+  const std::string big = ::testing::TempDir() + "ibvs_big.ini";
+  {
+    std::ofstream out(big);
+    out << std::string(servo::kMaxConfigBytes + 1, '#');
+  }
+  EXPECT_NE(servo::load_config(big).errors.at(0).message.find("larger than 1 MiB"),
+            std::string::npos);
+  std::string many = "[robot]\n";
+  for (int i = 0; i < 40000; ++i) many += "key" + std::to_string(i) + " = 1\n";
+  EXPECT_EQ(servo::parse_config(many).errors.size(), 40000u) << "every unknown key is named";
+  std::remove(big.c_str());
+}
+
 TEST(ServoConfig, ValuesThatParseButCannotWorkAreRefused) {
   EXPECT_TRUE(
       has_error(servo::parse_config("[robot]\nwheel_radius = 0\n"), 0, "wheel_radius must be > 0"));
   EXPECT_TRUE(
       has_error(servo::parse_config("[robot]\nmax_wheel_speed = -1\n"), 0, "max_wheel_speed"));
-  EXPECT_TRUE(servo::parse_config("[robot]\nmax_wheel_speed = inf\n").ok());
+  // Beyond what the protocol carries, the driver could only send stops.
+  EXPECT_TRUE(has_error(servo::parse_config("[robot]\nmax_wheel_speed = inf\n"), 0, "32.767"));
+  EXPECT_TRUE(has_error(servo::parse_config("[robot]\nmax_wheel_speed = 40\n"), 0, "32.767"));
+  EXPECT_TRUE(servo::parse_config("[robot]\nmax_wheel_speed = 32.767\n").ok());
+  EXPECT_TRUE(servo::parse_config("[robot]\nmax_wheel_acceleration = inf\n").ok());
+  // A gain that falls below zero for large errors (λ0 < λ∞ with λ'0 > 0), or reaches zero.
+  EXPECT_TRUE(has_error(servo::parse_config("[law]\nadaptive_gain = 0.1 1 1\n"), 0, "gain"));
+  EXPECT_TRUE(has_error(servo::parse_config("[law]\nadaptive_gain = 1 0 1\n"), 0, "gain"));
+  EXPECT_TRUE(servo::parse_config("[law]\nadaptive_gain = 1 0.2 5\n").ok());
+  // Numbers the board's float cannot hold.
+  EXPECT_TRUE(has_error(servo::parse_config("[robot]\nwheel_radius = 1e39\n"), 2, "a float holds"));
+  EXPECT_TRUE(
+      has_error(servo::parse_config("[robot]\nwheel_radius = 1e-40\n"), 2, "a float holds"));
+  // A rate that wraps around 32 bits, or cannot carry the command stream.
+  EXPECT_TRUE(has_error(servo::parse_config("[link]\nbaud = 4295082496\n"), 2, "link.baud"));
+  EXPECT_TRUE(has_error(servo::parse_config("[link]\nbaud = 4800\n"), 0, "at least 7200"));
+  EXPECT_TRUE(servo::parse_config("[link]\nbaud = 9600\n").ok());
+  // Frames larger than a webcam delivers, and timeouts beyond an hour.
+  EXPECT_TRUE(has_error(servo::parse_config("[camera]\nwidth = 100000\nheight = 100000\n"), 0,
+                        "at most 4096"));
+  EXPECT_TRUE(has_error(servo::parse_config("[link]\ncamera_timeout = 1e30\n"), 0, "3600"));
   EXPECT_TRUE(
       has_error(servo::parse_config("[robot]\nwheel_radius = inf\n"), 2, "wants one number"));
   EXPECT_TRUE(has_error(servo::parse_config("[law]\ngain = -0.5\n"), 0, "gain"));

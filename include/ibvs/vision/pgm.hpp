@@ -2,6 +2,7 @@
 // and the debugging tools. Not for the control path: it does I/O and allocates.
 #pragma once
 
+#include <algorithm>
 #include <cctype>
 #include <cstdint>
 #include <fstream>
@@ -17,7 +18,7 @@ enum class PgmStatus : std::uint8_t {
   ok,
   cannot_open,        ///< the file could not be opened
   not_pgm,            ///< no P5/P2 magic number
-  bad_header,         ///< width, height or maxval missing, non-positive or too large
+  bad_header,         ///< width, height or maxval missing, non-positive, or over 16 Mpixel
   unsupported_depth,  ///< maxval > 255 (16-bit PGM)
   truncated,          ///< fewer pixels than the header announces
   write_failed,
@@ -61,30 +62,46 @@ inline long read_pgm_number(std::istream& in) {
 }
 }  // namespace detail
 
-/// Reads a P5 or P2 image; a maxval below 255 is rescaled to 0-255.
+/// The largest image read_pgm accepts: 16 Mpixel (4096 × 4096).
+inline constexpr long max_pgm_pixels = 4096L * 4096L;
+
+/// Reads a P5 or P2 image; a maxval below 255 is rescaled to 0-255. Nothing is allocated for
+/// pixels that are not there: they are read in chunks first, so a header that promises more
+/// than the file holds costs only what the file holds.
 inline PgmStatus read_pgm(std::istream& in, GrayImage& image) {
   char magic[2] = {0, 0};
   if (!in.read(magic, 2) || magic[0] != 'P' || (magic[1] != '5' && magic[1] != '2'))
     return PgmStatus::not_pgm;
   const long w = detail::read_pgm_number(in), h = detail::read_pgm_number(in),
              maxval = detail::read_pgm_number(in);
-  if (w <= 0 || h <= 0 || maxval <= 0 || w > 65535 || h > 65535) return PgmStatus::bad_header;
+  if (w <= 0 || h <= 0 || maxval <= 0 || w > 65535 || h > 65535 || w * h > max_pgm_pixels)
+    return PgmStatus::bad_header;
   if (maxval > 255) return PgmStatus::unsupported_depth;
-  image.resize(static_cast<int>(w), static_cast<int>(h));
+  const long n = w * h;
+  std::string pixels;
   if (magic[1] == '5') {
     in.get();  // the single white-space character after maxval
-    in.read(reinterpret_cast<char*>(image.data()), w * h);
-    if (in.gcount() != w * h) return PgmStatus::truncated;
+    constexpr long chunk = 1 << 16;
+    while (long(pixels.size()) < n) {
+      const long want = std::min(chunk, n - long(pixels.size()));
+      const std::size_t at = pixels.size();
+      pixels.resize(at + std::size_t(want));
+      in.read(pixels.data() + at, want);
+      if (in.gcount() != want) return PgmStatus::truncated;
+    }
   } else {
-    for (long i = 0; i < w * h; ++i) {
+    for (long i = 0; i < n; ++i) {
       const long v = detail::read_pgm_number(in);
       if (v < 0) return PgmStatus::truncated;
-      image.data()[i] = static_cast<std::uint8_t>(v > maxval ? maxval : v);
+      pixels.push_back(static_cast<char>(v > maxval ? maxval : v));
     }
   }
-  if (maxval != 255)
-    for (long i = 0; i < w * h; ++i)
-      image.data()[i] = static_cast<std::uint8_t>((image.data()[i] * 255 + maxval / 2) / maxval);
+  image.resize(static_cast<int>(w), static_cast<int>(h));
+  for (long i = 0; i < n; ++i) {
+    const long v = static_cast<std::uint8_t>(pixels[std::size_t(i)]);
+    image.data()[i] =
+        static_cast<std::uint8_t>(maxval == 255 ? v : (v * 255 + maxval / 2) / maxval);
+  }
   return PgmStatus::ok;
 }
 
