@@ -78,6 +78,13 @@ if(IBVS_BUILD_TESTS)
                   --config ${_example} --exit-at-goal --duration 40 --quiet --sim-drop-frames 0.1)
   ibvs_servo_test(servo_sim_dead_controller_is_a_serial_error 1 "serial link failed: disconnected"
                   --config ${_example} --duration 5 --quiet --sim-kill-controller 1)
+  # The log: a write error ends the run with status 1; it never overwrites the configuration.
+  ibvs_servo_test(servo_log_write_error_is_reported 1 "cannot write the log /dev/full: No space"
+                  --config ${_example} --log /dev/full --duration 5 --quiet)
+  file(COPY_FILE ${_example} ${CMAKE_CURRENT_BINARY_DIR}/log_target.ini)
+  ibvs_servo_test(servo_log_is_never_the_config 2 "is the configuration file"
+                  --config ${CMAKE_CURRENT_BINARY_DIR}/log_target.ini
+                  --log ${CMAKE_CURRENT_BINARY_DIR}/log_target.ini --duration 1 --quiet)
   ibvs_servo_test(servo_sim_dry_run 0 "ended: duration after 2.0"
                   --config ${_example} --dry-run --duration 2 --quiet)
   ibvs_servo_test(servo_missing_camera_is_a_hardware_error 1 "cannot open camera /dev/video-ibvs-none: no_such_device"

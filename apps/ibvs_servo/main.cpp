@@ -33,6 +33,7 @@
 
 #include "servo_cli.hpp"
 #include "servo_config.hpp"
+#include "replace_file.hpp"
 #include "servo_loop.hpp"
 #include "sim_world.hpp"
 #if IBVS_SERVO_FIRMWARE
@@ -134,20 +135,9 @@ int teach(Source& camera, const ServoConfig& c, const std::string& config_path) 
                    check.errors.empty() ? "no dots" : check.errors.front().message.c_str());
       return exit_usage;
     }
-    const std::string tmp = config_path + ".tmp";
-    {
-      std::ofstream out(tmp);
-      out << updated;
-      if (!out) {
-        std::fprintf(stderr, "ibvs_servo: --teach: cannot write %s\n", tmp.c_str());
-        return exit_hardware;
-      }
-    }
-    std::error_code ec;
-    std::filesystem::rename(tmp, config_path, ec);
-    if (ec) {
-      std::fprintf(stderr, "ibvs_servo: --teach: cannot replace %s: %s\n", config_path.c_str(),
-                   ec.message().c_str());
+    if (const ReplaceResult r = replace_file(config_path, updated); !r.ok()) {
+      std::fprintf(stderr, "ibvs_servo: --teach: %s (%s %s)\n", r.error.c_str(),
+                   config_path.c_str(), r.replaced ? "was replaced" : "is unchanged");
       return exit_hardware;
     }
     std::printf("taught: dots =");
@@ -241,6 +231,7 @@ int servo_with(Source& camera, Law& law, Driver& wheels, const ServoConfig& c, c
         std::fprintf(log, ",%.5f,%.5f", w(0), w(1));
       }
       std::fputc('\n', log);
+      if (std::ferror(log)) g_stop.store(true);  // a log that cannot be written ends the run
     }
     ++frames_at_status;
     if (!o.quiet && t.time >= next_status) {
@@ -258,7 +249,8 @@ int servo_with(Source& camera, Law& law, Driver& wheels, const ServoConfig& c, c
   };
 
   const LoopSummary sum = run_servo(camera, dots, law, wheels, K, s_star, lo, g_stop, observe);
-  if (log) std::fflush(log);
+  const bool log_failed = log && (std::fflush(log) != 0 || std::ferror(log));
+  const int log_errno = errno;
 
   if (const int sig = g_signal.load(); sum.end == LoopEnd::stop_request && sig != 0)
     std::printf("stop requested by SIG%s\n", sigabbrev_np(sig));
@@ -290,25 +282,33 @@ int servo_with(Source& camera, Law& law, Driver& wheels, const ServoConfig& c, c
         "%.2f deg off\n",
         p.x, p.y, p.theta, 1e3 * std::hypot(p.x, p.y), std::abs(wrap_angle(p.theta)) * kDegrees);
   }
-  switch (sum.end) {
-    case LoopEnd::link_failed:
-      std::fprintf(stderr, "ibvs_servo: serial link failed: %s: the robot may not have stopped\n",
-                   hal::to_string(sum.link));
-      return exit_hardware;
-    case LoopEnd::camera_lost:
-      std::fprintf(stderr, "ibvs_servo: camera lost: %s (wheels stopped)\n",
-                   hal::to_string(sum.camera));
-      return exit_hardware;
-    case LoopEnd::duration:
-      if (o.exit_at_goal) {
-        std::fprintf(stderr, "ibvs_servo: the goal was not reached in %.1f s\n", sum.time);
-        return exit_goal_missed;
-      }
-      return exit_ok;
-    case LoopEnd::goal:
-    case LoopEnd::stop_request: return exit_ok;
+  const int status = [&] {
+    switch (sum.end) {
+      case LoopEnd::link_failed:
+        std::fprintf(stderr, "ibvs_servo: serial link failed: %s: the robot may not have stopped\n",
+                     hal::to_string(sum.link));
+        return exit_hardware;
+      case LoopEnd::camera_lost:
+        std::fprintf(stderr, "ibvs_servo: camera lost: %s (wheels stopped)\n",
+                     hal::to_string(sum.camera));
+        return exit_hardware;
+      case LoopEnd::duration:
+        if (o.exit_at_goal) {
+          std::fprintf(stderr, "ibvs_servo: the goal was not reached in %.1f s\n", sum.time);
+          return exit_goal_missed;
+        }
+        return exit_ok;
+      case LoopEnd::goal:
+      case LoopEnd::stop_request: return exit_ok;
+    }
+    return exit_ok;
+  }();
+  if (log_failed) {
+    std::fprintf(stderr, "ibvs_servo: cannot write the log %s: %s\n", o.log.c_str(),
+                 std::strerror(log_errno));
+    return exit_hardware;
   }
-  return exit_ok;
+  return status;
 }
 
 /// Parking's configuration in the loop's scalar and its goal, taught by showing: the pose the
@@ -455,6 +455,12 @@ int main(int argc, char** argv) {
 
   std::FILE* log = nullptr;
   if (!o.log.empty() && !o.teach) {
+    std::error_code same_ec;
+    if (!o.config.empty() && std::filesystem::equivalent(o.log, o.config, same_ec)) {
+      std::fprintf(stderr, "ibvs_servo: --log %s is the configuration file: give another path\n",
+                   o.log.c_str());
+      return exit_usage;
+    }
     log = std::fopen(o.log.c_str(), "w");
     if (!log) {
       std::fprintf(stderr, "ibvs_servo: cannot write the log %s: %s\n", o.log.c_str(),

@@ -2,6 +2,7 @@
 include(GoogleTest)  # for gtest_discover_tests in this directory
 set(IBVS_TEST_AREA app)
 ibvs_add_test_binary(ibvs_servo_tests
+  replace_file_test.cpp
   servo_config_test.cpp
   servo_pipeline_test.cpp
 )
