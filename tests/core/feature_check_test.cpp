@@ -225,7 +225,7 @@ TYPED_TEST(FeatureCheck, EdgeCaseSeparations) {
 
 /// Random features for check_features: scattered, near a line, with coincident pairs, out of
 /// range or non-finite, and random options, including degenerate ones.
-template <class S, int N> bool check_features_keeps_its_verdicts() {
+template <class S, int N> [[nodiscard]] bool check_features_keeps_its_verdicts() {
   return rc::check(std::string("check_features = reference, N = ") + std::to_string(N), [] {
     FeatureCheckOptions<S> o;
     switch (*rc::gen::inRange(0, 10)) {
