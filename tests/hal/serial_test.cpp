@@ -125,6 +125,52 @@ TEST_F(PtyFixture, ConfiguresRatesAbove460800) {
   }
 }
 
+/// A serial port with an output queue that a peer drains, or not: what UartPort reports through
+/// TIOCOUTQ for a UART whose peer pushes back (a USB CDC-ACM device that stopped reading). A
+/// pseudo-terminal's slave always reports 0, so this stands in for it.
+struct QueuedPort {
+  std::vector<std::uint8_t> queue;
+  hal::IoResult write(std::span<const std::uint8_t> bytes, std::chrono::nanoseconds) {
+    queue.insert(queue.end(), bytes.begin(), bytes.end());
+    return {IoStatus::ok, bytes.size()};
+  }
+  hal::IoResult read(std::span<std::uint8_t>, std::chrono::nanoseconds) {
+    return {IoStatus::timeout, 0};
+  }
+  std::size_t pending_output() const { return queue.size(); }
+  void discard_output() { queue.clear(); }
+};
+static_assert(hal::SerialPort<QueuedPort>);
+
+// A peer that stops reading: the queue never holds more than the newest frame, the stop is the
+// next frame the peer would read, and after max_undrained frames in a row the driver says
+// timeout. (Before, 57 s of commands piled up ahead of the stop.)
+TEST(ProtocolWheelDriver, AStalledPeerNeverHasStaleCommandsAheadOfTheStop) {
+  QueuedPort port;
+  hal::ProtocolWheelDriverd<QueuedPort> driver(port, 20ms);
+  using D = decltype(driver);
+  for (int k = 1; k < D::max_undrained; ++k) {
+    ASSERT_EQ(driver.send(WheelSpeeds<double>(1.0, 1.0)), IoStatus::ok) << k;
+    EXPECT_EQ(port.pending_output(), hal::protocol::frame_size) << k;
+  }
+  EXPECT_EQ(driver.stale_frames(), std::uint32_t(D::max_undrained - 2));
+  EXPECT_EQ(driver.stop(), IoStatus::ok);
+  EXPECT_EQ(driver.send(WheelSpeeds<double>(1.0, 1.0)), IoStatus::timeout)
+      << "the peer has not read for max_undrained frames";
+  EXPECT_EQ(driver.stop(), IoStatus::timeout);
+  // What the peer would read now: one frame, the stop.
+  ASSERT_EQ(port.queue.size(), hal::protocol::frame_size);
+  hal::protocol::Decoder d;
+  hal::protocol::Frame f;
+  bool complete = false;
+  for (const std::uint8_t b : port.queue) complete = d.push(b, f);
+  ASSERT_TRUE(complete);
+  EXPECT_EQ(f.flags, hal::protocol::flag::stop);
+  port.queue.clear();  // the peer reads again: the driver counts afresh
+  EXPECT_EQ(driver.send(WheelSpeeds<double>(0.5, 0.5)), IoStatus::ok);
+  EXPECT_EQ(driver.stale_frames(), std::uint32_t(D::max_undrained + 1));
+}
+
 TEST_F(PtyFixture, EveryByteValueArrivesIntactInBothDirections) {
   std::vector<std::uint8_t> pattern;
   for (int round = 0; round < 8; ++round)

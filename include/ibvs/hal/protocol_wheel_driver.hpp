@@ -4,6 +4,8 @@
 
 #include <array>
 #include <chrono>
+#include <concepts>
+#include <cstddef>
 #include <cstdint>
 #include <span>
 
@@ -25,6 +27,11 @@ template <class S> struct Telemetry {
 /// Satisfies WheelDriver. Each send() or stop() writes one frame with the next sequence number.
 /// A speed the protocol cannot carry (NaN, ±∞, |ω| > 32.767 rad/s) is never sent: the driver
 /// sends a stop frame instead and returns IoStatus::invalid_argument (or the link's error).
+///
+/// A port that tells what is still unsent (pending_output(), discard_output(): UartPort) never
+/// holds more than the newest frame: a whole earlier frame still waiting is stale and is thrown
+/// away, so a stop is never queued behind old commands. When that happened max_undrained times in
+/// a row, the peer has stopped reading: the frame is still written, and timeout is returned.
 template <class S, SerialPort Port> class ProtocolWheelDriver {
  public:
   using Scalar = S;
@@ -78,17 +85,36 @@ template <class S, SerialPort Port> class ProtocolWheelDriver {
 
   /// The sequence number the next frame will carry.
   std::uint8_t next_sequence() const { return sequence_; }
+  /// Frames thrown away unsent because a newer one replaced them.
+  std::uint32_t stale_frames() const { return stale_frames_; }
+  static constexpr int max_undrained = 10;  ///< frames in a row: a third of a second at 30 fps
   const protocol::DecoderStats& telemetry_stats() const { return decoder_.stats(); }
 
  private:
   IoStatus write(const protocol::FrameBytes& bytes) {
     ++sequence_;  // wraps 255 → 0
-    return port_->write(std::span<const std::uint8_t>(bytes), write_timeout_).status;
+    bool peer_stalled = false;
+    if constexpr (requires(Port & p) {
+                    { p.pending_output() } -> std::convertible_to<std::size_t>;
+                    p.discard_output();
+                  }) {
+      if (port_->pending_output() >= protocol::frame_size) {
+        port_->discard_output();
+        ++stale_frames_;
+        peer_stalled = ++undrained_ >= max_undrained;
+      } else {
+        undrained_ = 0;
+      }
+    }
+    const IoStatus s = port_->write(std::span<const std::uint8_t>(bytes), write_timeout_).status;
+    return s == IoStatus::ok && peer_stalled ? IoStatus::timeout : s;
   }
 
   Port* port_;
   std::chrono::nanoseconds write_timeout_;
   std::uint8_t sequence_ = 0;
+  std::uint32_t stale_frames_ = 0;
+  int undrained_ = 0;
   protocol::Decoder decoder_{};
 };
 

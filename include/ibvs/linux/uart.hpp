@@ -4,6 +4,7 @@
 
 #include <cerrno>
 #include <chrono>
+#include <cstddef>
 #include <cstdint>
 #include <span>
 
@@ -106,6 +107,17 @@ class UartPort {
     return port_.read(buffer, timeout);
   }
 
+  /// Bytes written but not yet sent (TIOCOUTQ); 0 when closed or unknown. A pseudo-terminal's
+  /// slave has no queue of its own (its bytes go straight to the master) and always says 0.
+  std::size_t pending_output() const {
+    int queued = 0;
+    if (!port_.is_open() || ::ioctl(port_.native_handle(), TIOCOUTQ, &queued) != 0) return 0;
+    return queued > 0 ? std::size_t(queued) : 0;
+  }
+  /// Throws away what was written but not yet sent (tcflush, TCOFLUSH).
+  void discard_output() {
+    if (port_.is_open()) ::tcflush(port_.native_handle(), TCOFLUSH);
+  }
   /// Waits (at most `timeout`) until every written byte has left the UART. tcdrain() has no
   /// timeout, so this polls TIOCOUTQ.
   IoStatus drain(std::chrono::nanoseconds timeout) {
