@@ -63,7 +63,7 @@ inline long read_pgm_number(std::istream& in) {
 }  // namespace detail
 
 /// The largest image read_pgm accepts: 16 Mpixel (4096 × 4096).
-inline constexpr long max_pgm_pixels = 4096L * 4096L;
+inline constexpr std::int64_t max_pgm_pixels = 4096 * 4096;
 
 /// Reads a P5 or P2 image; a maxval below 255 is rescaled to 0-255. Nothing is allocated for
 /// pixels that are not there: they are read in chunks first, so a header that promises more
@@ -74,10 +74,11 @@ inline PgmStatus read_pgm(std::istream& in, GrayImage& image) {
     return PgmStatus::not_pgm;
   const long w = detail::read_pgm_number(in), h = detail::read_pgm_number(in),
              maxval = detail::read_pgm_number(in);
-  if (w <= 0 || h <= 0 || maxval <= 0 || w > 65535 || h > 65535 || w * h > max_pgm_pixels)
+  // In 64 bits: long is 32 bits on the board, where 65535 × 65535 would wrap.
+  if (w <= 0 || h <= 0 || maxval <= 0 || std::int64_t(w) * h > max_pgm_pixels)
     return PgmStatus::bad_header;
   if (maxval > 255) return PgmStatus::unsupported_depth;
-  const long n = w * h;
+  const long n = w * h;  // at most 2^24
   std::string pixels;
   if (magic[1] == '5') {
     in.get();  // the single white-space character after maxval
