@@ -2,7 +2,6 @@
 
 #include <avr/interrupt.h>
 #include <avr/io.h>
-#include <util/atomic.h>
 
 #include "board.h"
 #include <util/setbaud.h>
@@ -13,7 +12,6 @@
 
 static volatile uint8_t rx_buffer[RX_SIZE];
 static volatile uint8_t rx_head, rx_tail;
-static volatile uint16_t rx_overruns;
 static volatile uint8_t tx_buffer[TX_SIZE];
 static volatile uint8_t tx_head, tx_tail;
 
@@ -32,10 +30,7 @@ void uart_init(void) {
 ISR(USART_RXC_vect) {
   const uint8_t byte = UDR;
   const uint8_t next = (uint8_t)((rx_head + 1u) & (RX_SIZE - 1u));
-  if (next == rx_tail) {
-    ++rx_overruns;
-    return;
-  }
+  if (next == rx_tail) return; /* full: the byte is lost, the decoder resynchronises */
   rx_buffer[rx_head] = byte;
   rx_head = next;
 }
@@ -70,10 +65,4 @@ uint8_t uart_send(const uint8_t* bytes, uint8_t n) {
   tx_head = head;
   UCSRB |= _BV(UDRIE);
   return 1;
-}
-
-uint16_t uart_rx_overruns(void) {
-  uint16_t n;
-  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { n = rx_overruns; }
-  return n;
 }

@@ -12,7 +12,5 @@ uint8_t uart_receive(uint8_t* byte);
 uint8_t uart_pending(void);
 /* Queues n bytes for sending, all or none; 0 if they do not fit. */
 uint8_t uart_send(const uint8_t* bytes, uint8_t n);
-/* Bytes lost because the receive queue was full. */
-uint16_t uart_rx_overruns(void);
 
 #endif /* IBVS_FIRMWARE_UART_H */

@@ -5,7 +5,6 @@
 // motors that the firmware's PWM drives.
 #pragma once
 
-#include <array>
 #include <chrono>
 #include <optional>
 #include <span>
@@ -51,12 +50,7 @@ class FirmwareMotorLink {
   /// robot to `t`, and passes the firmware's telemetry back (dropped if the servo side's input
   /// is full).
   Pose2<double> pose_at(ns t) {
-    std::array<std::uint8_t, 64> chunk{};
-    for (int reads = 0; reads < 64; ++reads) {
-      const hal::IoResult r = pty_.master().read(chunk, ns(0));
-      if (r.status != hal::IoStatus::ok || r.bytes == 0) break;
-      board_->send(chunk.data(), r.bytes);
-    }
+    board_->send_from(pty_.master());
     robot_->advance_to(t);
     const std::vector<std::uint8_t>& out = board_->sent_bytes();
     if (!out.empty()) {

@@ -469,11 +469,10 @@ inline ConfigResult parse_config(std::string_view text, const ServoConfig& defau
   if (c.width > kMaxFrameSide || c.height > kMaxFrameSide)
     error(0, "camera.width and camera.height must be at most 4096 pixels");
   if (c.fps > kMaxFps) error(0, "camera.fps must be at most 240");
-  if (c.baud < kFrameBits * 2 * unsigned(c.fps))
+  if (const unsigned least = kFrameBits * 2 * unsigned(c.fps); c.baud < least)
     error(0, "link.baud " + std::to_string(c.baud) + " cannot carry a " +
-                 std::to_string(kFrameBits) +
-                 "-bit frame per camera period with a 2x margin: " + "at " + std::to_string(c.fps) +
-                 " fps it must be at least " + std::to_string(kFrameBits * 2 * unsigned(c.fps)));
+                 std::to_string(kFrameBits) + "-bit frame per camera period with a 2x margin: at " +
+                 std::to_string(c.fps) + " fps it must be at least " + std::to_string(least));
   if (!(c.intrinsics.px > 0) || !(c.intrinsics.py > 0))
     error(0, "camera.px and camera.py must be > 0");
   if (!c.gain.valid() || !(c.gain.at_zero > 0) || !(c.gain.at_infinity > 0))

@@ -9,12 +9,15 @@
 #pragma once
 
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <deque>
 #include <string>
 #include <vector>
 
+#include "ibvs/hal/io_status.hpp"
 #include "ibvs/hal/protocol.hpp"
+#include "ibvs/hal/serial_port.hpp"
 
 struct avr_t;
 struct avr_irq_t;
@@ -61,6 +64,15 @@ class AvrBoard {
   /// Queues bytes for the USART's input; they arrive at the line rate the firmware set.
   void send(const std::uint8_t* bytes, std::size_t n);
   void send(const hal::protocol::FrameBytes& frame) { send(frame.data(), frame.size()); }
+  /// Sends whatever `port` has to read now (the far end of the servo side's link).
+  template <hal::SerialPort Port> void send_from(Port& port) {
+    std::array<std::uint8_t, 64> chunk{};
+    for (int reads = 0; reads < 64; ++reads) {  // bounded even when flooded
+      const hal::IoResult r = port.read(chunk, std::chrono::nanoseconds(0));
+      if (r.status != hal::IoStatus::ok || r.bytes == 0) break;
+      send(chunk.data(), r.bytes);
+    }
+  }
   /// Sends a wheel command [mrad/s] encoded by the library.
   void send_command(std::uint8_t sequence, std::int16_t right_mrad, std::int16_t left_mrad,
                     std::uint8_t flags = 0);

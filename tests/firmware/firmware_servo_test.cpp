@@ -36,12 +36,7 @@ struct RobotBehindMemoryPort {
   ibvs::test::MemoryPort* controller_end;
 
   ibvs::Pose2<double> pose_at(ns t) {
-    std::array<std::uint8_t, 64> chunk{};
-    for (;;) {
-      const ibvs::hal::IoResult r = controller_end->read(chunk, ns(0));
-      if (r.status != ibvs::hal::IoStatus::ok) break;
-      robot->board().send(chunk.data(), r.bytes);
-    }
+    robot->board().send_from(*controller_end);
     return robot->advance_to(t);
   }
 };

@@ -33,15 +33,27 @@ std::uint8_t drive(AvrBoard& board, double seconds, std::int16_t right, std::int
   return sequence;
 }
 
-/// The wheels' mean speeds [rad/s] from the motor model's encoder over `seconds` of driving.
+/// The wheels' angles [rad] as the motor model's encoders count them (two quadrature steps per
+/// channel-A edge).
+std::array<double, 2> encoder_angles(const AvrBoard& board) {
+  const double per_step = std::numbers::pi / ibvs::firmware_sim::MotorModel{}.edges_per_rev;
+  return {double(board.encoder_position(AvrBoard::right)) * per_step,
+          double(board.encoder_position(AvrBoard::left)) * per_step};
+}
+
+/// The wheels' mean speeds [rad/s] since `start` (encoder_angles then) over `seconds`.
+std::array<double, 2> mean_speeds_since(const AvrBoard& board, const std::array<double, 2>& start,
+                                        double seconds) {
+  const std::array<double, 2> now = encoder_angles(board);
+  return {(now[0] - start[0]) / seconds, (now[1] - start[1]) / seconds};
+}
+
+/// The wheels' mean speeds [rad/s] over `seconds` of driving at (right, left).
 std::array<double, 2> mean_speeds(AvrBoard& board, double seconds, std::int16_t right,
                                   std::int16_t left, std::uint8_t& sequence) {
-  const long r0 = board.encoder_position(AvrBoard::right);
-  const long l0 = board.encoder_position(AvrBoard::left);
+  const std::array<double, 2> start = encoder_angles(board);
   sequence = drive(board, seconds, right, left, sequence);
-  const double per_step = std::numbers::pi / ibvs::firmware_sim::MotorModel{}.edges_per_rev;
-  return {double(board.encoder_position(AvrBoard::right) - r0) * per_step / seconds,
-          double(board.encoder_position(AvrBoard::left) - l0) * per_step / seconds};
+  return mean_speeds_since(board, start, seconds);
 }
 
 /// Time (since power-up) at which the firmware accepted the frame whose last byte was decoded
@@ -174,17 +186,14 @@ TEST(Firmware, RefusedAndDamagedFramesChangeNothingAndDoNotFeedTheWatchdog) {
   refused.push_back(f);
   std::size_t i = 0;
   const double t0 = board.time();
-  const long r0 = board.encoder_position(AvrBoard::right);
-  const long l0 = board.encoder_position(AvrBoard::left);
+  const std::array<double, 2> start = encoder_angles(board);
   while (board.time() + command_period < accepted + 0.18) {
     board.send(refused[i++ % refused.size()]);
     board.run_for(command_period);
   }
-  const double per_step = std::numbers::pi / ibvs::firmware_sim::MotorModel{}.edges_per_rev;
-  const double dt = board.time() - t0;
-  EXPECT_NEAR(double(board.encoder_position(AvrBoard::right) - r0) * per_step / dt, 2.0, 0.03)
-      << "the set point stayed";
-  EXPECT_NEAR(double(board.encoder_position(AvrBoard::left) - l0) * per_step / dt, 1.0, 0.03);
+  const std::array<double, 2> mean = mean_speeds_since(board, start, board.time() - t0);
+  EXPECT_NEAR(mean[0], 2.0, 0.03) << "the set point stayed";
+  EXPECT_NEAR(mean[1], 1.0, 0.03);
   EXPECT_GT(board.duty(AvrBoard::right), 0.0);
   board.run_for(accepted + 0.2 + loop_period + 0.002 - board.time());
   EXPECT_LE(board.duty(AvrBoard::right), 0.0) << "the watchdog ran from the last good frame";

@@ -82,8 +82,11 @@ requires hal::FrameSource<Source> && ServoLaw<Law> && hal::WheelDriver<Driver> &
             Source& source, Extract& extract, Law& law, Driver& driver,
             std::chrono::nanoseconds camera_timeout, Stalled stalled = {}) {
   StepReport<typename Law::Scalar, Law::points> r;
+  auto restart_law = [&] {
+    if constexpr (requires { law.reset(); }) law.reset();
+  };
   auto stop_because = [&](StepOutcome why) {
-    if constexpr (requires { law.reset(); }) law.reset();  // the next good step starts from rest
+    restart_law();  // the next good step starts from rest
     r.link = driver.stop();
     r.outcome = r.link == hal::IoStatus::ok ? why : StepOutcome::link_failed;
     return r;
@@ -91,7 +94,7 @@ requires hal::FrameSource<Source> && ServoLaw<Law> && hal::WheelDriver<Driver> &
   r.camera = source.next_frame(camera_timeout, r.frame);
   if (r.camera != hal::IoStatus::ok) return stop_because(StepOutcome::camera_stopped);
   if (stalled()) {
-    if constexpr (requires { law.reset(); }) law.reset();
+    restart_law();
     r.restarted = true;
   }
   if (!extract(std::as_const(r.frame), r.features)) return stop_because(StepOutcome::dots_lost);
