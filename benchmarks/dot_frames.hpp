@@ -11,6 +11,8 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -72,9 +74,14 @@ inline DotFrames render_dot_frames(int width, int height, double focal, int coun
   const auto camera_at = [&](double x, double y, double theta) {
     return sim::camera_pose_in_world(Pose2<double>{x, y, theta}, f.mount);
   };
+  const auto check = [](sim::RenderStatus s) {  // a benchmark on a blank frame measures nothing
+    if (s == sim::RenderStatus::ok) return;
+    std::fprintf(stderr, "render_dot_frames: %s\n", sim::to_string(s));
+    std::exit(1);
+  };
   vision::GrayImage scratch(width, height);
-  renderer.render(scratch.mutable_view(), f.K, camera_at(0, 0, 0), Eigen::Vector3d::UnitX(), discs,
-                  f.goal_truth);
+  check(renderer.render(scratch.mutable_view(), f.K, camera_at(0, 0, 0), Eigen::Vector3d::UnitX(),
+                        discs, f.goal_truth));
   // Amplitudes that keep the per-frame motion the same whatever the count (see the header).
   const double per_turn = double(count) / (2 * M_PI);
   for (int k = 0; k < count; ++k) {
@@ -84,8 +91,8 @@ inline DotFrames render_dot_frames(int width, int height, double focal, int coun
     const double y = 0.0015 * per_turn * std::sin(2 * phi);
     f.frames.emplace_back(width, height);
     f.truth.emplace_back();
-    renderer.render(f.frames.back().mutable_view(), f.K, camera_at(x, y, theta),
-                    Eigen::Vector3d::UnitX(), discs, f.truth.back());
+    check(renderer.render(f.frames.back().mutable_view(), f.K, camera_at(x, y, theta),
+                          Eigen::Vector3d::UnitX(), discs, f.truth.back()));
   }
   return f;
 }

@@ -79,8 +79,11 @@ struct WallScene {
     sim::DotRenderer<double> renderer(o, 11);
     std::array<sim::DotTruth<double>, 4> truth{};
     image.resize(640, 480);
-    renderer.render(image.mutable_view(), K, camera(x, y, theta), Eigen::Vector3d::UnitX(), discs,
-                    truth);
+    if (renderer.render(image.mutable_view(), K, camera(x, y, theta), Eigen::Vector3d::UnitX(),
+                        discs, truth) != sim::RenderStatus::ok) {
+      std::fputs("ibvs_stage_workload: the wall scene did not render\n", stderr);
+      std::exit(1);  // a workload on a blank frame measures nothing
+    }
     std::array<Vec2<S>, 4> c{};
     for (std::size_t i = 0; i < 4; ++i) c[i] = truth[i].projected_centre.cast<S>();
     return c;

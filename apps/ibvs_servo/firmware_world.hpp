@@ -29,7 +29,7 @@ class FirmwareMotorLink {
 
   /// Loads `elf` into a board at power-up and opens the terminal. False, with `why`, if either
   /// fails.
-  bool open(const ServoConfig& c, const std::string& elf, std::string& why) {
+  [[nodiscard]] bool open(const ServoConfig& c, const std::string& elf, std::string& why) {
     try {
       board_.emplace(elf);
     } catch (const std::exception& e) {

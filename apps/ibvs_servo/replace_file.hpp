@@ -19,7 +19,7 @@
 
 namespace ibvs::servo {
 
-struct ReplaceResult {
+struct [[nodiscard]] ReplaceResult {
   std::string error;      ///< empty when the new contents are on disk
   bool replaced = false;  ///< the old contents are gone (also when only the final sync failed)
   bool ok() const { return error.empty(); }

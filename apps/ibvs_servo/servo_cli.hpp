@@ -32,7 +32,7 @@ struct CliOptions {
   double sim_kill_controller = NAN;  ///< [s] the simulated motor controller dies then; NaN: never
 };
 
-struct CliResult {
+struct [[nodiscard]] CliResult {
   CliOptions options;
   std::string error;  ///< empty when the command line is usable
   bool ok() const { return error.empty(); }

@@ -27,6 +27,7 @@
 #include <ibvs/kinematics.hpp>
 #include <ibvs/law_type.hpp>
 #include <ibvs/limits.hpp>
+#include <ibvs/linux/v4l2_camera.hpp>
 #include <ibvs/number_text.hpp>
 #include <ibvs/park/parking.hpp>
 #include <ibvs/pose/target_layout.hpp>
@@ -37,7 +38,7 @@ namespace ibvs::servo {
 inline constexpr int kDots = 4;
 inline constexpr double kProtocolMaxWheelSpeed =
     double(hal::protocol::max_raw_speed) / hal::protocol::counts_per_rad_s;  ///< [rad/s] 32.767
-inline constexpr int kMaxFrameSide = 4096;  ///< [pixel] what V4L2 webcams deliver
+inline constexpr int kMaxFrameSide = linux_hal::max_frame_side;              ///< [pixel] 4096
 inline constexpr int kMaxFps = 240;
 inline constexpr unsigned kFrameBits = 120;  ///< a 12-byte frame, 10 bits a byte on the wire
 inline constexpr double kMaxTimeout = 3600;  ///< [s]
@@ -170,7 +171,7 @@ struct ConfigError {
   std::string message;
 };
 
-struct ConfigResult {
+struct [[nodiscard]] ConfigResult {
   ServoConfig config;
   std::vector<ConfigError> errors;
   bool ok() const { return errors.empty(); }
@@ -207,7 +208,7 @@ inline bool fits_float(double v) {
 }
 
 /// A real number, all of the word, that fits a float; "inf" only if allowed; never NaN.
-inline bool parse_real(std::string_view w, double& out, bool allow_infinity = false) {
+[[nodiscard]] inline bool parse_real(std::string_view w, double& out, bool allow_infinity = false) {
   double v = 0;
   if (!ibvs::parse_real(w == "off" ? std::string_view("inf") : w, v, allow_infinity) ||
       (std::isfinite(v) && !fits_float(v)))
@@ -216,7 +217,7 @@ inline bool parse_real(std::string_view w, double& out, bool allow_infinity = fa
   return true;
 }
 
-inline bool parse_integer(std::string_view w, long& out) {
+[[nodiscard]] inline bool parse_integer(std::string_view w, long& out) {
   long long v = 0;
   if (!ibvs::parse_integer(w, std::numeric_limits<long>::min(), std::numeric_limits<long>::max(),
                            v))

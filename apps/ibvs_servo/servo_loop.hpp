@@ -14,10 +14,11 @@
 #include <ibvs/camera.hpp>
 #include <ibvs/loop/servo_step.hpp>
 #include <ibvs/monitor.hpp>
+#include <ibvs/nodiscard.hpp>
 
 namespace ibvs::servo {
 
-enum class LoopEnd : std::uint8_t {
+enum class IBVS_NODISCARD_ENUM LoopEnd : std::uint8_t {
   duration,      ///< the run's time was up
   stop_request,  ///< SIGINT / SIGTERM (or the caller's flag)
   goal,          ///< at the goal (exit_at_goal): the law says so, or the image error held
@@ -57,7 +58,7 @@ struct LoopTick {
   Convergence convergence = Convergence::converging;
 };
 
-struct LoopSummary {
+struct [[nodiscard]] LoopSummary {
   LoopEnd end = LoopEnd::duration;
   hal::IoStatus link = hal::IoStatus::ok;  ///< the link's last status (the failure for link_failed)
   hal::IoStatus camera = hal::IoStatus::ok;  ///< the camera's last status

@@ -91,7 +91,8 @@ class SimulatedMotorLink {
       alive_ = false;
     }
     if (alive_) {
-      controller_->receive(controller_->time());
+      // Nothing received, or a link error: the controller's own watchdog stops the wheels.
+      (void)controller_->receive(controller_->time());
       controller_->advance(t);
     }
     return controller_->pose();

@@ -94,15 +94,21 @@ int main(int argc, char** argv) {
   const ibvs::Intrinsics<double> K{600, 600, 319.5, 239.5};
   std::vector<ibvs::sim::DotTruth<double>> truth(discs.size());
   ibvs::vision::GrayImage img(640, 480);
-  renderer.render(img.mutable_view(), K, {R, Eigen::Vector3d(x, y, 0.3)}, Eigen::Vector3d::UnitX(),
-                  discs, truth);
-  if (distractor) {
+  ibvs::sim::RenderStatus rendered =
+      renderer.render(img.mutable_view(), K, {R, Eigen::Vector3d(x, y, 0.3)},
+                      Eigen::Vector3d::UnitX(), discs, truth);
+  if (distractor && rendered == ibvs::sim::RenderStatus::ok) {
     const std::vector<ibvs::sim::ImageBlob<double>> blobs{
         {truth[1].image_centroid + Eigen::Vector2d(0, 3.2 * truth[1].semi_major),
          0.8 * truth[1].semi_major, 40},
         {truth[3].image_centroid + Eigen::Vector2d(40, -30), 1.0, 30}};
-    renderer.render(img.mutable_view(), K, {R, Eigen::Vector3d(x, y, 0.3)},
-                    Eigen::Vector3d::UnitX(), discs, {}, blobs);
+    rendered = renderer.render(img.mutable_view(), K, {R, Eigen::Vector3d(x, y, 0.3)},
+                               Eigen::Vector3d::UnitX(), discs, {}, blobs);
+  }
+  if (rendered != ibvs::sim::RenderStatus::ok) {
+    std::fprintf(stderr, "ibvs_render_target: nothing to render from there (%s)\n",
+                 ibvs::sim::to_string(rendered));
+    return 1;
   }
   std::puts("dot,projected_u,projected_v,centroid_u,centroid_v,semi_major,semi_minor");
   for (std::size_t i = 0; i < truth.size(); ++i)

@@ -86,8 +86,10 @@ int timing() {
   ibvs::sim::DotRenderer<double> renderer(o, 3);
   ibvs::vision::GrayImage img(640, 480);
   ibvs::sim::DotTruth<double> truth[4];
-  renderer.render(img.mutable_view(), {600, 600, 319.5, 239.5},
-                  {R, Eigen::Vector3d(1.0, 0.02, 0.3)}, Eigen::Vector3d::UnitX(), discs, truth);
+  if (renderer.render(img.mutable_view(), {600, 600, 319.5, 239.5},
+                      {R, Eigen::Vector3d(1.0, 0.02, 0.3)}, Eigen::Vector3d::UnitX(), discs,
+                      truth) != ibvs::sim::RenderStatus::ok)
+    return 1;
   const int reps = 300;
   for (ibvs::vision::ThresholdMode mode :
        {ibvs::vision::ThresholdMode::otsu, ibvs::vision::ThresholdMode::local}) {
@@ -96,7 +98,8 @@ int timing() {
     ibvs::vision::BlobDetector<float> det(c, {.max_width = 640, .max_height = 480});
     const auto t0 = clock::now();
     std::size_t n = 0;
-    for (int k = 0; k < reps; ++k) det.detect(img.view()), n += det.blobs().size();
+    for (int k = 0; k < reps; ++k)
+      if (det.detect(img.view()) == ibvs::vision::DetectionStatus::ok) n += det.blobs().size();
     const double ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count() / reps;
     std::printf("full-frame detection (%s, float): %.3f ms/frame, %zu blobs\n",
                 mode == ibvs::vision::ThresholdMode::otsu ? "otsu" : "local", ms, n / reps);

@@ -52,7 +52,7 @@ template <class S> struct LawOptions {
 };
 
 /// One control step's output. Whenever status is not ok the wheel speeds are zero: stop.
-template <class S> struct Command {
+template <class S> struct [[nodiscard]] Command {
   WheelSpeeds<S> wheels = WheelSpeeds<S>::Zero();
   Status status = Status::ok;
   bool limited = false;  ///< the wheel limits changed the command

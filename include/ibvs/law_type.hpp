@@ -15,7 +15,7 @@ enum class LawType : std::uint8_t {
 constexpr const char* to_string(LawType l) { return l == LawType::park ? "park" : "ibvs"; }
 
 /// "ibvs" or "park" into `out`; false (and `out` unchanged) for anything else.
-constexpr bool parse_law_type(std::string_view text, LawType& out) {
+[[nodiscard]] constexpr bool parse_law_type(std::string_view text, LawType& out) {
   if (text == "ibvs")
     out = LawType::ibvs;
   else if (text == "park")

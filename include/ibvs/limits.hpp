@@ -27,7 +27,8 @@ template <class S> struct WheelLimits {
   /// previous command had another curvature and is too far away to reach within one step), the
   /// change is scaled instead, ω = previous + c·(k_speed·wanted − previous), which keeps both
   /// bounds and turns towards the wanted curvature as fast as allowed.
-  WheelSpeeds<S> apply(const WheelSpeeds<S>& wanted, const WheelSpeeds<S>& previous, S dt) const {
+  [[nodiscard]] WheelSpeeds<S> apply(const WheelSpeeds<S>& wanted, const WheelSpeeds<S>& previous,
+                                     S dt) const {
     const S top = wanted.cwiseAbs().maxCoeff();
     const S k_speed = top > max_speed ? max_speed / top : S(1);
     const S step = max_acceleration * dt;

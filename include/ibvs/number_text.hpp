@@ -12,7 +12,8 @@
 namespace ibvs {
 
 /// A finite real number that is all of `text`; "inf" only if `allow_infinity`.
-inline bool parse_real(std::string_view text, double& out, bool allow_infinity = false) {
+[[nodiscard]] inline bool parse_real(std::string_view text, double& out,
+                                     bool allow_infinity = false) {
   if (allow_infinity && text == "inf") {
     out = std::numeric_limits<double>::infinity();
     return true;
@@ -25,7 +26,8 @@ inline bool parse_real(std::string_view text, double& out, bool allow_infinity =
 }
 
 /// An integer that is all of `text`, within [lo, hi].
-inline bool parse_integer(std::string_view text, long long lo, long long hi, long long& out) {
+[[nodiscard]] inline bool parse_integer(std::string_view text, long long lo, long long hi,
+                                        long long& out) {
   long long v = 0;
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
   if (ec != std::errc() || end != text.data() + text.size() || v < lo || v > hi) return false;

@@ -4,9 +4,11 @@
 
 #include <cstdint>
 
+#include "ibvs/nodiscard.hpp"
+
 namespace ibvs {
 
-enum class Status : std::uint8_t {
+enum class IBVS_NODISCARD_ENUM Status : std::uint8_t {
   ok,                      ///< a command was computed
   invalid_configuration,   ///< unusable parameters no status below names (a simulation's own)
   non_finite_input,        ///< a feature or depth is NaN or infinite

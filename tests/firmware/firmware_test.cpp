@@ -174,9 +174,10 @@ TEST(Firmware, RefusedAndDamagedFramesChangeNothingAndDoNotFeedTheWatchdog) {
   const std::int16_t too_fast = std::int16_t(top_speed * 1000 + 1);
   std::vector<p::FrameBytes> refused;
   p::FrameBytes f{};
-  p::encode({p::FrameType::wheel_command, 1, 0, too_fast, 0}, f);  // beyond the motors
+  ASSERT_EQ(p::encode({p::FrameType::wheel_command, 1, 0, too_fast, 0}, f),
+            p::FrameCheck::ok);  // beyond the motors
   refused.push_back(f);
-  p::encode({p::FrameType::wheel_command, 2, 0, 3000, 3000}, f);
+  ASSERT_EQ(p::encode({p::FrameType::wheel_command, 2, 0, 3000, 3000}, f), p::FrameCheck::ok);
   f[10] ^= 0x01;  // bad CRC
   refused.push_back(f);
   f = {0xA5, 0x5A, 0x01, 0x06, 3, 0x01, 0xE8, 0x03, 0, 0, 0, 0};  // stop with a speed
@@ -225,7 +226,8 @@ TEST(Firmware, NoWheelMovesOnRandomOrDamagedBytes) {
   for (int k = 0; k < 6000; ++k) stream.push_back(std::uint8_t(byte(rng)));
   for (int k = 0; k < 300; ++k) {
     p::FrameBytes f{};
-    p::encode({p::FrameType::wheel_command, std::uint8_t(k), 0, 5000, -5000}, f);
+    ASSERT_EQ(p::encode({p::FrameType::wheel_command, std::uint8_t(k), 0, 5000, -5000}, f),
+              p::FrameCheck::ok);
     const int flips = 1 + k % 3;
     for (int b = 0; b < flips; ++b)
       f[std::size_t(byte(rng) % 10 + 2)] ^= std::uint8_t(1 << (k + b) % 8);

@@ -6,6 +6,11 @@ ibvs_add_test_binary(ibvs_hal_tests
   v4l2_test.cpp
   servo_step_test.cpp
 )
+# In the fault suite too (label faults): a peer that stops reading. A pseudo-terminal cannot say
+# what it holds unsent, so this is shown on a port that can, as a UART can.
+add_test(NAME faults.stalled_peer_gets_no_stale_commands
+         COMMAND ibvs_hal_tests --gtest_filter=ProtocolWheelDriver.AStalledPeer*)
+set_tests_properties(faults.stalled_peer_gets_no_stale_commands PROPERTIES LABELS faults)
 
 # libFuzzer target for the protocol decoder: clang only, opt-in (scripts/fuzz turns it on).
 option(IBVS_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)

@@ -177,14 +177,15 @@ TYPED_TEST(ProtocolScalar, EncoderRefusesWhatTheWireCannotCarry) {
 TYPED_TEST(ProtocolScalar, EncodeAndDecodeAllocateNothing) {
   using S = TypeParam;
   p::Decoder d;
-  std::size_t frames = 0;
+  std::size_t frames = 0, encoded = 0;
   std::size_t allocations = 0;
   {
     AllocationCounter counter;
     for (int i = 0; i < 1000; ++i) {
       p::FrameBytes b{};
-      p::encode_wheel_command<S>(std::uint8_t(i), WheelSpeeds<S>(S(i) * S(0.01), -S(i) * S(0.02)),
-                                 b);
+      encoded += p::encode_wheel_command<S>(std::uint8_t(i),
+                                            WheelSpeeds<S>(S(i) * S(0.01), -S(i) * S(0.02)),
+                                            b) == p::FrameCheck::ok;
       b[3] = (i % 7 == 0) ? 0x09 : b[3];  // some bad frames on the way
       p::Frame f;
       for (const std::uint8_t byte : b) frames += d.push(byte, f) ? 1 : 0;
@@ -192,6 +193,7 @@ TYPED_TEST(ProtocolScalar, EncodeAndDecodeAllocateNothing) {
     allocations = counter.count();
   }
   EXPECT_EQ(allocations, 0u);
+  EXPECT_EQ(encoded, 1000u);        // up to ±19.98 rad/s: all within the protocol's range
   EXPECT_EQ(frames, 1000u - 143u);  // every 7th of 1000 (i = 0, 7, ..., 994) broken
   EXPECT_EQ(d.stats().bad_length, 143u);
 }

@@ -340,7 +340,8 @@ TYPED_TEST(OverPty, TheWatchdogIsNotFedByDamagedFrames) {
   // Every 50 ms a frame with one bit flipped: 300 ms later the watchdog has tripped.
   for (int k = 1; k <= 6; ++k) {
     p::FrameBytes bad{};
-    p::encode_wheel_command<S>(std::uint8_t(k), WheelSpeeds<S>(S(1), S(1)), bad);
+    ASSERT_EQ(p::encode_wheel_command<S>(std::uint8_t(k), WheelSpeeds<S>(S(1), S(1)), bad),
+              p::FrameCheck::ok);
     bad[std::size_t(k) + 4] ^= 0x10;
     ASSERT_EQ(this->uart.write(bad, kPatience).status, IoStatus::ok);
     const auto deadline = std::chrono::steady_clock::now() + kPatience;
@@ -380,20 +381,22 @@ TYPED_TEST(OverPty, SendingAndReceivingAllocateNothing) {
   config.telemetry_period = 10ms;
   sim::SimulatedMotorController<S, FdPort> mcu(this->pty.master(), config);
   std::size_t allocations = 0;
-  int accepted = 0;
+  int accepted = 0, stepped = 0, telemetry = 0;
   {
     AllocationCounter counter;
     for (int k = 0; k < 50; ++k) {
       const auto now = k * 33ms;
       if (driver.send(WheelSpeeds<S>(S(k) * S(0.1), S(1))) != IoStatus::ok) break;
       if (mcu.wait_for_command(now, kPatience) == IoStatus::ok) ++accepted;
-      mcu.step(now);
+      stepped += mcu.step(now) == IoStatus::ok;
       hal::Telemetry<S> t;
-      driver.receive_telemetry(0ns, t);
+      telemetry += driver.receive_telemetry(0ns, t) == IoStatus::ok;
     }
     allocations = counter.count();
   }
   EXPECT_EQ(accepted, 50);
+  EXPECT_EQ(stepped, 50);
+  EXPECT_GT(telemetry, 0);
   EXPECT_EQ(allocations, 0u);
 }
 

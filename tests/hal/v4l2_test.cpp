@@ -88,6 +88,11 @@ TEST(V4l2Camera, ASizeOfZeroIsRefusedBeforeTouchingTheDevice) {
   linux_hal::CaptureConfig config;
   config.width = 0;
   EXPECT_EQ(camera.open("/dev/null", config), IoStatus::invalid_argument);
+  config.width = linux_hal::max_frame_side + 1;  // 4097: more than a webcam delivers
+  EXPECT_EQ(camera.open("/dev/null", config), IoStatus::invalid_argument);
+  config.width = 640;
+  config.height = 100000;
+  EXPECT_EQ(camera.open("/dev/null", config), IoStatus::invalid_argument);
 }
 
 TEST(V4l2Camera, AClosedCameraGivesNoFrame) {
@@ -135,6 +140,25 @@ TEST(V4l2Format, AcceptsOnlyTheAskedFormatAndSize) {
   got.pixelformat = V4L2_PIX_FMT_MJPEG;
   EXPECT_FALSE(linux_hal::format_accepted(got, V4L2_PIX_FMT_MJPEG, 640, 480))
       << "compressed formats are not decoded here";
+}
+
+// A driver's answer is input too: a row pitch beyond twice the row (here 2^31, whose product
+// with the height wraps a 32-bit size) or a size beyond what was asked is refused.
+TEST(V4l2Format, RefusesAnAbsurdPitchOrSize) {
+  v4l2_pix_format got{};
+  got.width = 640;
+  got.height = 480;
+  got.pixelformat = V4L2_PIX_FMT_GREY;
+  got.bytesperline = 1280;  // padded rows, as some drivers give
+  EXPECT_TRUE(linux_hal::format_accepted(got, V4L2_PIX_FMT_GREY, 640, 480));
+  got.bytesperline = 1281;
+  EXPECT_FALSE(linux_hal::format_accepted(got, V4L2_PIX_FMT_GREY, 640, 480));
+  got.bytesperline = 0x8000'0000u;
+  EXPECT_FALSE(linux_hal::format_accepted(got, V4L2_PIX_FMT_GREY, 640, 480));
+  got.bytesperline = 0;
+  got.width = got.height = 65535;
+  EXPECT_FALSE(linux_hal::format_accepted(got, V4L2_PIX_FMT_GREY, 65535, 65535))
+      << "beyond max_frame_side even when the driver agrees";
 }
 
 TEST(YuyvToGray, KeepsTheLumaOfEveryPixelAndSkipsRowPadding) {

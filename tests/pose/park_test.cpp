@@ -203,9 +203,12 @@ TYPED_TEST(ParkTest, ParkingStepAllocatesNothing) {
   const auto frame =
       sensor.ideal(sim::Target<S, 4>{config.layout.points}, {S(-1), S(0.2), S(-0.1)}, config.mount);
   AllocationCounter counter;
-  for (int i = 0; i < 5; ++i) parking.step(&frame.pixels);
-  parking.step(nullptr);
+  Status last_seen = Status::ok;
+  for (int i = 0; i < 5; ++i) last_seen = parking.step(&frame.pixels).command().status;
+  const int coasting = parking.step(nullptr).belief.coasting_frames;
   EXPECT_EQ(counter.count(), 0u);
+  EXPECT_EQ(last_seen, Status::ok);
+  EXPECT_EQ(coasting, 1) << "a frame without dots: the filter coasts";
 }
 
 /// The paper's layout seen by an ideal camera with no command delay (the robots below move by

@@ -73,7 +73,7 @@ TYPED_TEST(PoseFilterTest, StandingStillAddsNoUncertaintySoFramesAverageDown) {
     PoseFilter<S> g({S(0.03), S(0.2)}, o);
     PlanarPoseEstimate<S> m = measurement<S>(at, S(0.01));
     m.covariance = rested;
-    g.update(m);
+    EXPECT_EQ(g.update(m), PoseUpdate::started);
     g.predict(WheelSpeeds<S>(S(0), S(1e-3)), S(0.5));
     return g.covariance().trace() - rested.trace();
   };
@@ -113,7 +113,7 @@ TYPED_TEST(PoseFilterTest, RestartsAfterTooManyRejections) {
   pose::PoseFilterOptions<S> o;
   o.restart_after = 5;
   PoseFilter<S> f({S(0.03), S(0.2)}, o);
-  f.update(measurement<S>({S(0), S(0), S(0)}, S(0.01)));
+  ASSERT_EQ(f.update(measurement<S>({S(0), S(0), S(0)}, S(0.01))), PoseUpdate::started);
   // The robot was carried away: every frame is far from the prediction.
   for (int i = 0; i < 5; ++i)
     EXPECT_EQ(f.update(measurement<S>({S(1), S(0.5), S(0.3)}, S(0.01))),
@@ -168,7 +168,7 @@ TYPED_TEST(PoseFilterTest, NormalizedErrorStaysWithinChiSquareBounds) {
               .asDiagonal();
       m.rms = S(0.1);
       m.status = Status::ok;
-      f.update(m);
+      EXPECT_NE(f.update(m), PoseUpdate::rejected_fit);
       const Vec3<double> err(double(f.pose().x) - truth.x, double(f.pose().y) - truth.y,
                              wrap_angle<double>(double(f.pose().theta) - truth.theta));
       mean_nees[std::size_t(k)] +=
@@ -186,10 +186,12 @@ TYPED_TEST(PoseFilterTest, AllocatesNothing) {
   PoseFilter<S> f({S(0.03), S(0.2)});
   const auto m = measurement<S>({S(0), S(0), S(0)}, S(0.01));
   AllocationCounter counter;
-  f.update(m);
+  const PoseUpdate first = f.update(m);
   f.predict(WheelSpeeds<S>(S(3), S(2)), S(0.033));
-  f.update(m);
+  const PoseUpdate second = f.update(m);
   EXPECT_EQ(counter.count(), 0u);
+  EXPECT_EQ(first, PoseUpdate::started);
+  EXPECT_EQ(second, PoseUpdate::accepted);
 }
 
 }  // namespace

@@ -64,8 +64,9 @@ struct RenderedCamera {
   template <class S> std::array<Vec2<S>, 4> shoot(const Scenario& sc, const Pose2<double>& pose,
                                                   vision::GrayImage* into = nullptr) {
     vision::GrayImage& image = into ? *into : frame;
-    renderer.render(image.mutable_view(), vga_intrinsics(), camera_in_world(sc, pose),
-                    Eigen::Vector3d::UnitX(), sc.discs, truth);
+    EXPECT_EQ(renderer.render(image.mutable_view(), vga_intrinsics(), camera_in_world(sc, pose),
+                              Eigen::Vector3d::UnitX(), sc.discs, truth),
+              sim::RenderStatus::ok);
     std::array<Vec2<S>, 4> centres{};
     for (std::size_t i = 0; i < 4; ++i) centres[i] = truth[i].projected_centre.cast<S>();
     return centres;

@@ -396,9 +396,10 @@ TYPED_TEST(Detector, LocalThresholdSurvivesAnIlluminationGradientThatDefeatsOtsu
   const auto target = wall_target();
   std::array<sim::DotTruth<double>, 4> truth{};
   vision::GrayImage img(640, 480);
-  sim::DotRenderer<double>(o).render(img.mutable_view(), vga_intrinsics(),
-                                     robot_camera(0.5, 0.05, 0), Eigen::Vector3d::UnitX(), target,
-                                     truth);
+  ASSERT_EQ(sim::DotRenderer<double>(o).render(img.mutable_view(), vga_intrinsics(),
+                                               robot_camera(0.5, 0.05, 0), Eigen::Vector3d::UnitX(),
+                                               target, truth),
+            sim::RenderStatus::ok);
   const auto dots_found = [&](const BlobDetector<S>& det) {
     int n = 0;
     for (const auto& t : truth) {
@@ -410,9 +411,10 @@ TYPED_TEST(Detector, LocalThresholdSurvivesAnIlluminationGradientThatDefeatsOtsu
     return n;
   };
   BlobDetector<S> otsu_detector({}, {.max_width = 640});
-  otsu_detector.detect(img.view());
+  const DetectionStatus otsu_status = otsu_detector.detect(img.view());
   // Otsu splits the shaded background instead: not exactly the four dots.
-  EXPECT_TRUE(otsu_detector.blobs().size() != 4u || dots_found(otsu_detector) < 4);
+  EXPECT_TRUE(otsu_status != DetectionStatus::ok || otsu_detector.blobs().size() != 4u ||
+              dots_found(otsu_detector) < 4);
   BlobDetector<S> local({.threshold_mode = ThresholdMode::local},
                         {.max_width = 640, .max_height = 480});
   ASSERT_EQ(local.detect(img.view()), DetectionStatus::ok);
@@ -597,11 +599,14 @@ TYPED_TEST(Detector, DetectionAllocatesNothing) {
   BlobDetector<S> det({}, {.max_width = 128});
   ASSERT_EQ(det.detect(scene.image.view()), DetectionStatus::ok);
   BlobDetector<S> local({.threshold_mode = ThresholdMode::local}, {.max_width = 128});
+  int failures = 0;
   AllocationCounter counter;
   for (int k = 0; k < 10; ++k)
-    det.detect(scene.image.view()), local.detect(scene.image.view()),
-        det.detect_single(scene.image.view());
+    failures += (det.detect(scene.image.view()) != DetectionStatus::ok) +
+                (local.detect(scene.image.view()) != DetectionStatus::ok) +
+                (det.detect_single(scene.image.view()) != DetectionStatus::ok);
   EXPECT_EQ(counter.count(), 0u);
+  EXPECT_EQ(failures, 0);
   EXPECT_EQ(local.blobs().size(), 1u);
 }
 

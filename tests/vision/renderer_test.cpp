@@ -80,8 +80,10 @@ TYPED_TEST(Renderer, PerspectiveBiasGrowsWithTheSquareOfTheRadius) {
   const sim::CameraPose<S> pose{R.cast<S>(), t.cast<S>()};
   sim::DotTruth<S> big, small;
   const sim::Disc<S> d1{Vec3<S>::Zero(), S(0.04)}, d2{Vec3<S>::Zero(), S(0.02)};
-  renderer.render(img.mutable_view(), K, pose, Vec3<S>::UnitZ(), {&d1, 1}, {&big, 1});
-  renderer.render(img.mutable_view(), K, pose, Vec3<S>::UnitZ(), {&d2, 1}, {&small, 1});
+  ASSERT_EQ(renderer.render(img.mutable_view(), K, pose, Vec3<S>::UnitZ(), {&d1, 1}, {&big, 1}),
+            sim::RenderStatus::ok);
+  ASSERT_EQ(renderer.render(img.mutable_view(), K, pose, Vec3<S>::UnitZ(), {&d2, 1}, {&small, 1}),
+            sim::RenderStatus::ok);
   const double b1 = double((big.image_centroid - big.projected_centre).norm());
   const double b2 = double((small.image_centroid - small.projected_centre).norm());
   EXPECT_GT(b1, 0.5);
@@ -96,9 +98,12 @@ TYPED_TEST(Renderer, NoiseIsDeterministicAndHasTheAskedSigma) {
   vision::GrayImage a(100, 100), b(100, 100), c(100, 100);
   const Intrinsics<S> K{S(500), S(500), S(50), S(50)};
   const sim::CameraPose<S> pose{Mat3<S>::Identity(), Vec3<S>(S(0), S(0), S(-1))};
-  sim::DotRenderer<S>(o, 42).render(a.mutable_view(), K, pose, Vec3<S>::UnitZ(), {}, {});
-  sim::DotRenderer<S>(o, 42).render(b.mutable_view(), K, pose, Vec3<S>::UnitZ(), {}, {});
-  sim::DotRenderer<S>(o, 43).render(c.mutable_view(), K, pose, Vec3<S>::UnitZ(), {}, {});
+  ASSERT_EQ(sim::DotRenderer<S>(o, 42).render(a.mutable_view(), K, pose, Vec3<S>::UnitZ(), {}, {}),
+            sim::RenderStatus::ok);
+  ASSERT_EQ(sim::DotRenderer<S>(o, 42).render(b.mutable_view(), K, pose, Vec3<S>::UnitZ(), {}, {}),
+            sim::RenderStatus::ok);
+  ASSERT_EQ(sim::DotRenderer<S>(o, 43).render(c.mutable_view(), K, pose, Vec3<S>::UnitZ(), {}, {}),
+            sim::RenderStatus::ok);
   double s1 = 0, s2 = 0;
   int differ = 0;
   for (int i = 0; i < 100 * 100; ++i) {
@@ -120,11 +125,15 @@ TYPED_TEST(Renderer, DistractorsBlurAndGradientAreDrawn) {
   const Intrinsics<S> K{S(500), S(500), S(40), S(30)};
   const sim::CameraPose<S> pose{Mat3<S>::Identity(), Vec3<S>(S(0), S(0), S(-1))};
   const sim::ImageBlob<S> blob{Vec2<S>(S(10), S(10)), S(3), S(0)};
-  sim::DotRenderer<S>(o).render(img.mutable_view(), K, pose, Vec3<S>::UnitZ(), {}, {}, {&blob, 1});
+  ASSERT_EQ(sim::DotRenderer<S>(o).render(img.mutable_view(), K, pose, Vec3<S>::UnitZ(), {}, {},
+                                          {&blob, 1}),
+            sim::RenderStatus::ok);
   EXPECT_EQ(img.at(10, 10), 0);
   EXPECT_LT(img.at(0, 40), img.at(79, 40));  // brighter to the right
   o.blur_sigma = S(1.5);
-  sim::DotRenderer<S>(o).render(img.mutable_view(), K, pose, Vec3<S>::UnitZ(), {}, {}, {&blob, 1});
+  ASSERT_EQ(sim::DotRenderer<S>(o).render(img.mutable_view(), K, pose, Vec3<S>::UnitZ(), {}, {},
+                                          {&blob, 1}),
+            sim::RenderStatus::ok);
   EXPECT_GT(img.at(10, 10), 20);   // blurred: the centre is no longer black
   EXPECT_LT(img.at(10, 14), 190);  // and the edge has spread
 }

@@ -90,8 +90,9 @@ Sequence render(const std::vector<Shot>& shots, double noise = 2.0) {
     const sim::CameraPose<double> pose = robot_camera(s.x, s.y, s.theta, s.roll);
     // Truth first, of every disc; then the frame without the hidden ones.
     vision::GrayImage img(640, 480);
-    renderer.render(img.mutable_view(), vga_intrinsics(), pose, Eigen::Vector3d::UnitX(), discs,
-                    truth);
+    EXPECT_EQ(renderer.render(img.mutable_view(), vga_intrinsics(), pose, Eigen::Vector3d::UnitX(),
+                              discs, truth),
+              sim::RenderStatus::ok);
     for (std::size_t i = 0; i < 4; ++i)
       if (s.hidden[i]) discs[i].radius = 0;
     std::vector<sim::ImageBlob<double>> distractors;
@@ -100,8 +101,9 @@ Sequence render(const std::vector<Shot>& shots, double noise = 2.0) {
       distractors.push_back({truth[1].image_centroid + Eigen::Vector2d(0, 3.2 * r), 0.8 * r, 40});
     }
     std::array<sim::DotTruth<double>, 4> unused{};
-    renderer.render(img.mutable_view(), vga_intrinsics(), pose, Eigen::Vector3d::UnitX(), discs,
-                    unused, distractors);
+    EXPECT_EQ(renderer.render(img.mutable_view(), vga_intrinsics(), pose, Eigen::Vector3d::UnitX(),
+                              discs, unused, distractors),
+              sim::RenderStatus::ok);
     seq.frames.push_back(std::move(img));
     seq.truth.push_back(truth);
   }
@@ -113,8 +115,10 @@ template <class S> std::array<Vec2<S>, 4> desired_pixels() {
   const auto target = wall_target();
   std::array<sim::DotTruth<double>, 4> truth{};
   vision::GrayImage img(640, 480);
-  sim::DotRenderer<double>().render(img.mutable_view(), vga_intrinsics(), robot_camera(1.5, 0, 0),
-                                    Eigen::Vector3d::UnitX(), target, truth);
+  EXPECT_EQ(sim::DotRenderer<double>().render(img.mutable_view(), vga_intrinsics(),
+                                              robot_camera(1.5, 0, 0), Eigen::Vector3d::UnitX(),
+                                              target, truth),
+            sim::RenderStatus::ok);
   std::array<Vec2<S>, 4> d{};
   for (std::size_t i = 0; i < 4; ++i) d[i] = truth[i].projected_centre.cast<S>();
   return d;
@@ -128,10 +132,12 @@ std::vector<std::array<DotStatus, 4>> run(DotTracker<S, 4>& tracker, const Seque
   std::vector<std::array<DotStatus, 4>> statuses;
   EXPECT_EQ(tracker.initialise(seq.frames[0].view(), desired_pixels<S>()), InitStatus::ok);
   for (std::size_t f = 0; f < seq.frames.size(); ++f) {
-    tracker.track(seq.frames[f].view());
+    const TrackingStatus whole = tracker.track(seq.frames[f].view());
     std::array<DotStatus, 4> st{};
+    int tracked = 0;
     for (std::size_t i = 0; i < 4; ++i) {
       st[i] = tracker.dot(int(i)).status;
+      tracked += st[i] == DotStatus::tracked;
       if (st[i] == DotStatus::tracked) {
         EXPECT_FALSE(shots[f].hidden[i])
             << "frame " << f << " dot " << i << " is hidden but reported tracked";
@@ -142,6 +148,10 @@ std::vector<std::array<DotStatus, 4>> run(DotTracker<S, 4>& tracker, const Seque
         EXPECT_LT(e, tol) << "frame " << f << " dot " << i;
       }
     }
+    EXPECT_EQ(whole, tracked == 4   ? TrackingStatus::all_tracked
+                     : tracked == 0 ? TrackingStatus::all_lost
+                                    : TrackingStatus::some_lost)
+        << "frame " << f;
     statuses.push_back(st);
   }
   return statuses;
@@ -150,7 +160,7 @@ std::vector<std::array<DotStatus, 4>> run(DotTracker<S, 4>& tracker, const Seque
 std::vector<Shot> approach(int frames) {
   std::vector<Shot> shots;
   for (int k = 0; k < frames; ++k) {
-    const double s = double(k) / (frames - 1);
+    const double s = frames > 1 ? double(k) / (frames - 1) : 0.0;  // one frame: the start
     shots.push_back({1.3 * s, 0.25 * (1 - s), -0.12 * (1 - s)});
   }
   return shots;
@@ -307,8 +317,7 @@ TYPED_TEST(Tracking, StrideLargerThanWidthTracksTheSame) {
     if (!b.initialised()) {
       ASSERT_EQ(b.initialise(v, desired_pixels<S>()), InitStatus::ok);
     }
-    a.track(f.view());
-    b.track(v);
+    EXPECT_EQ(a.track(f.view()), b.track(v));
     for (int i = 0; i < 4; ++i) EXPECT_EQ(a.dot(i).centre, b.dot(i).centre);
   }
 }

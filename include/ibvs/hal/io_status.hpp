@@ -5,9 +5,11 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "ibvs/nodiscard.hpp"
+
 namespace ibvs::hal {
 
-enum class IoStatus : std::uint8_t {
+enum class IBVS_NODISCARD_ENUM IoStatus : std::uint8_t {
   ok,                     ///< done
   timeout,                ///< nothing (or not everything) happened before the deadline
   no_such_device,         ///< the path does not exist (ENOENT)
@@ -49,7 +51,7 @@ constexpr const char* to_string(IoStatus s) {
 
 /// A status and how many bytes moved before it happened (a partial transfer before a timeout
 /// or a hang-up still reports the bytes that went through).
-struct IoResult {
+struct [[nodiscard]] IoResult {
   IoStatus status = IoStatus::ok;
   std::size_t bytes = 0;
 

@@ -12,6 +12,7 @@
 #include <span>
 
 #include "ibvs/hal/protocol_core.h"
+#include "ibvs/nodiscard.hpp"
 #include "ibvs/types.hpp"
 
 namespace ibvs::hal::protocol {
@@ -59,7 +60,7 @@ struct Frame {
 };
 
 /// Why a frame was refused (by encode() or by the decoder).
-enum class FrameCheck : std::uint8_t {
+enum class IBVS_NODISCARD_ENUM FrameCheck : std::uint8_t {
   ok = IBVS_WIRE_OK,
   unknown_type = IBVS_WIRE_UNKNOWN_TYPE,  ///< type byte is neither wheel_command nor telemetry
   bad_length = IBVS_WIRE_BAD_LENGTH,      ///< length byte is not payload_size
@@ -136,7 +137,7 @@ template <class S> FrameCheck encode_wheel_command(std::uint8_t sequence,
 
 /// Encodes the stop command: stop flag, both speeds zero.
 constexpr void encode_stop(std::uint8_t sequence, std::span<std::uint8_t, frame_size> out) {
-  encode(Frame{FrameType::wheel_command, sequence, flag::stop, 0, 0}, out);
+  (void)encode(Frame{FrameType::wheel_command, sequence, flag::stop, 0, 0}, out);  // always valid
 }
 
 /// Counts of what the decoder saw (frames, garbage_bytes, unknown_type, bad_length, bad_crc,
@@ -161,7 +162,7 @@ class Decoder {
 
   /// Feeds one byte. Returns true when it completed a valid frame, which is then in `out`.
   /// At most one frame completes per byte.
-  constexpr bool push(std::uint8_t byte, Frame& out) {
+  [[nodiscard]] constexpr bool push(std::uint8_t byte, Frame& out) {
     ibvs_wire_frame f{};
     if (!ibvs_wire_decoder_push(&state_, &stats_, byte, &f)) return false;
     out = detail::from_wire(f);

@@ -10,8 +10,10 @@
 
 #ifdef __cplusplus
 #define IBVS_WIRE_FN constexpr inline
+#define IBVS_WIRE_RESULT [[nodiscard]]
 #else
 #define IBVS_WIRE_FN static inline
+#define IBVS_WIRE_RESULT __attribute__((warn_unused_result)) /* a check's result must be read */
 #endif
 
 /* Frame: A5 5A | type | length=6 | sequence | flags | right (i16 LE) | left (i16 LE) | CRC (LE) */
@@ -90,13 +92,13 @@ IBVS_WIRE_FN uint16_t ibvs_wire_crc16(const uint8_t* bytes, uint8_t n) {
   return crc;
 }
 
-IBVS_WIRE_FN int ibvs_wire_known_type(uint8_t type) {
+IBVS_WIRE_RESULT IBVS_WIRE_FN int ibvs_wire_known_type(uint8_t type) {
   return type == IBVS_WIRE_TYPE_WHEEL_COMMAND || type == IBVS_WIRE_TYPE_TELEMETRY;
 }
 
 /* Checks the fields of a frame; |speed| above max_abs (in counts) is out of range. */
-IBVS_WIRE_FN enum ibvs_wire_check ibvs_wire_check_fields(const struct ibvs_wire_frame* f,
-                                                         int16_t max_abs) {
+IBVS_WIRE_RESULT IBVS_WIRE_FN enum ibvs_wire_check ibvs_wire_check_fields(
+    const struct ibvs_wire_frame* f, int16_t max_abs) {
   if (!ibvs_wire_known_type(f->type)) return IBVS_WIRE_UNKNOWN_TYPE;
   const uint8_t allowed = f->type == IBVS_WIRE_TYPE_WHEEL_COMMAND
                               ? (uint8_t)IBVS_WIRE_COMMAND_FLAGS
@@ -112,7 +114,8 @@ IBVS_WIRE_FN enum ibvs_wire_check ibvs_wire_check_fields(const struct ibvs_wire_
 }
 
 /* Writes the 12 bytes of f into out, or leaves out untouched and says why not. */
-IBVS_WIRE_FN enum ibvs_wire_check ibvs_wire_encode(const struct ibvs_wire_frame* f, uint8_t* out) {
+IBVS_WIRE_RESULT IBVS_WIRE_FN enum ibvs_wire_check ibvs_wire_encode(const struct ibvs_wire_frame* f,
+                                                                    uint8_t* out) {
   const enum ibvs_wire_check c = ibvs_wire_check_fields(f, IBVS_WIRE_MAX_COUNT);
   if (c != IBVS_WIRE_OK) return c;
   const uint16_t r = (uint16_t)f->right;
@@ -153,8 +156,9 @@ IBVS_WIRE_FN int16_t ibvs_wire_read_i16(const uint8_t* p) {
 /* Feeds one byte; returns 1 when it completed a valid frame, which is then in *out. After a
  * refused candidate it drops only the candidate's first byte and rescans the rest, so a real
  * frame that starts inside garbage or inside a damaged frame is still found. */
-IBVS_WIRE_FN int ibvs_wire_decoder_push(struct ibvs_wire_decoder* d, struct ibvs_wire_stats* s,
-                                        uint8_t byte, struct ibvs_wire_frame* out) {
+IBVS_WIRE_RESULT IBVS_WIRE_FN int ibvs_wire_decoder_push(struct ibvs_wire_decoder* d,
+                                                         struct ibvs_wire_stats* s, uint8_t byte,
+                                                         struct ibvs_wire_frame* out) {
   d->buffer[d->count++] = byte;
   for (;;) {
     if (d->count == 0) return 0;

@@ -28,8 +28,11 @@
 
 namespace ibvs::linux_hal {
 
+/// [pixel] The largest frame side asked of a driver: UVC webcams top out at 4096 (4K).
+inline constexpr int max_frame_side = 4096;
+
 struct CaptureConfig {
-  int width = 640;
+  int width = 640;  ///< 1 … max_frame_side
   int height = 480;
   int frames_per_second = 30;  ///< asked of the driver when it supports setting it; 0: leave as is
   int buffer_count = 4;        ///< mmap buffers asked for (the driver may give 2 … 8)
@@ -53,14 +56,17 @@ inline IoStatus check_capabilities(const v4l2_capability& cap) {
 }
 
 /// Whether the format the driver answered to VIDIOC_S_FMT is what was asked: the same pixel
-/// format (GREY or YUYV) and exactly the asked size (the intrinsics were calibrated at a size).
+/// format (GREY or YUYV), exactly the asked size (the intrinsics were calibrated at a size), and
+/// a row pitch that holds a row but is not absurd: at most twice the row, so that pitch × height
+/// cannot overflow and stays what an mmap buffer can hold.
 inline bool format_accepted(const v4l2_pix_format& got, std::uint32_t asked_format, int width,
                             int height) {
   if (got.pixelformat != asked_format) return false;
   if (asked_format != V4L2_PIX_FMT_GREY && asked_format != V4L2_PIX_FMT_YUYV) return false;
-  if (int(got.width) != width || int(got.height) != height) return false;
-  const std::uint32_t bytes_per_pixel = asked_format == V4L2_PIX_FMT_YUYV ? 2 : 1;
-  return got.bytesperline == 0 || got.bytesperline >= got.width * bytes_per_pixel;
+  if (width <= 0 || height <= 0 || width > max_frame_side || height > max_frame_side) return false;
+  if (got.width != std::uint32_t(width) || got.height != std::uint32_t(height)) return false;
+  const std::uint32_t row = got.width * (asked_format == V4L2_PIX_FMT_YUYV ? 2 : 1);
+  return got.bytesperline == 0 || (got.bytesperline >= row && got.bytesperline <= 2 * row);
 }
 
 /// Y (luma) of a YUYV (Y0 U Y1 V) image into a packed gray image of width×height.
@@ -92,7 +98,8 @@ class V4l2Camera {
 
   IoStatus open(const char* path, const CaptureConfig& config = {}) {
     stop();
-    if (config.width <= 0 || config.height <= 0 || config.frames_per_second < 0)
+    if (config.width <= 0 || config.height <= 0 || config.width > max_frame_side ||
+        config.height > max_frame_side || config.frames_per_second < 0)
       return IoStatus::invalid_argument;
     UniqueFd fd(::open(path, O_RDWR | O_NONBLOCK | O_CLOEXEC));
     if (!fd.valid()) return status_from_open_errno(errno);
@@ -156,8 +163,7 @@ class V4l2Camera {
       buf.memory = V4L2_MEMORY_MMAP;
       buf.index = std::uint32_t(i);
       if (xioctl(fd_.get(), VIDIOC_QUERYBUF, &buf) != 0) return fail(status_from_io_errno(errno));
-      if (std::size_t(buf.length) < std::size_t(stride_) * std::size_t(height_))
-        return fail(IoStatus::format_not_supported);
+      if (buf.length < frame_bytes()) return fail(IoStatus::format_not_supported);
       void* p =
           ::mmap(nullptr, buf.length, PROT_READ | PROT_WRITE, MAP_SHARED, fd_.get(), buf.m.offset);
       if (p == MAP_FAILED) return fail(IoStatus::io_error);
@@ -200,8 +206,11 @@ class V4l2Camera {
           return IoStatus::io_error;         // an error condition and no frame: do not spin
         return status_from_io_errno(errno);  // ENODEV: unplugged → disconnected
       }
-      if ((buf.flags & V4L2_BUF_FLAG_ERROR) || buf.index >= std::uint32_t(buffer_count_)) {
-        xioctl(fd_.get(), VIDIOC_QBUF, &buf);  // a damaged frame: give it back, wait for the next
+      // A damaged or short frame (bytesused under pitch × height; 0 means "all" to some drivers):
+      // give it back and wait for the next.
+      if ((buf.flags & V4L2_BUF_FLAG_ERROR) || buf.index >= std::uint32_t(buffer_count_) ||
+          (buf.bytesused != 0 && buf.bytesused < frame_bytes())) {
+        xioctl(fd_.get(), VIDIOC_QBUF, &buf);
         continue;
       }
       held_ = int(buf.index);
@@ -250,6 +259,9 @@ class V4l2Camera {
     std::uint8_t* data = nullptr;
     std::size_t length = 0;
   };
+
+  /// Bytes of one frame: format_accepted() keeps this under 2 · 2 · 4096² (64 MiB).
+  std::uint32_t frame_bytes() const { return stride_ * std::uint32_t(height_); }
 
   IoStatus fail(IoStatus s) {
     stop();

@@ -14,6 +14,7 @@
 #include "ibvs/hal/io_status.hpp"
 #include "ibvs/hal/wheel_driver.hpp"
 #include "ibvs/ibvs_law.hpp"
+#include "ibvs/nodiscard.hpp"
 #include "ibvs/types.hpp"
 
 namespace ibvs::loop {
@@ -35,7 +36,7 @@ concept ServoLaw = requires {
   { law.step(s) } -> std::same_as<Command<typename L::Scalar>>;
 };
 
-enum class StepOutcome : std::uint8_t {
+enum class IBVS_NODISCARD_ENUM StepOutcome : std::uint8_t {
   driving,         ///< wheel speeds from the law were sent
   camera_stopped,  ///< no frame (timeout, unplugged): stop sent
   dots_lost,       ///< the features are not all there: stop sent
@@ -54,7 +55,7 @@ constexpr const char* to_string(StepOutcome o) {
   return "unknown";
 }
 
-template <class S, int N> struct StepReport {
+template <class S, int N> struct [[nodiscard]] StepReport {
   StepOutcome outcome = StepOutcome::camera_stopped;
   hal::IoStatus camera = hal::IoStatus::ok;  ///< what next_frame() said
   hal::IoStatus link = hal::IoStatus::ok;    ///< what send() or stop() said

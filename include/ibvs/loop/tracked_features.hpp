@@ -33,7 +33,7 @@ template <class S, int N> class TrackedFeatures {
   }
 
   /// True with `s` filled when all N dots were measured in `frame`. Allocates nothing.
-  bool operator()(const hal::CameraFrame& frame, Features<S, N>& s) {
+  [[nodiscard]] bool operator()(const hal::CameraFrame& frame, Features<S, N>& s) {
     const vision::GrayImageView& image = frame.image;
     if (!tracker_.initialised() || lost_frames_ >= reacquire_after_) {
       last_init_ = tracker_.initialise(image, desired_);

@@ -16,6 +16,7 @@
 #include "ibvs/ibvs_law.hpp"
 #include "ibvs/kinematics.hpp"
 #include "ibvs/limits.hpp"
+#include "ibvs/nodiscard.hpp"
 #include "ibvs/pose/target_layout.hpp"
 #include "ibvs/status.hpp"
 #include "ibvs/twist.hpp"
@@ -36,7 +37,7 @@ enum class ParkMode : std::uint8_t {
 };
 
 /// What a monitor reports.
-enum class ParkOutcome : std::uint8_t {
+enum class IBVS_NODISCARD_ENUM ParkOutcome : std::uint8_t {
   converging,       ///< on the way
   parked,           ///< the estimate has been within tolerance for hold_time
   fov_guard,        ///< re-centring the target
@@ -135,7 +136,7 @@ template <class S> struct PoseBelief {
   int coasting_frames = 0;  ///< frames since the last accepted measurement
 };
 
-template <class S> struct ParkCommand {
+template <class S> struct [[nodiscard]] ParkCommand {
   Command<S> command{};
   ParkMode mode = ParkMode::wait;
   ParkOutcome outcome = ParkOutcome::pose_unreliable;

@@ -29,7 +29,7 @@ template <class S, int N> struct ParkingConfig {
 };
 
 /// One period of parking.
-template <class S, int N> struct ParkingStep {
+template <class S, int N> struct [[nodiscard]] ParkingStep {
   ParkCommand<S> park{};
   pose::PlanarPoseEstimate<S> measurement{};  ///< this frame's fit (status no_convergence if none)
   pose::PoseUpdate update = pose::PoseUpdate::rejected_fit;

@@ -268,7 +268,7 @@ template <class S> struct PlanarMotionOptions {
 /// The robot's pose in the goal robot frame (x forward of the goal, y to its left, θ counter-
 /// clockwise [m, rad]), and `residual`: the RMS over the points of ‖π(H x*_i) − x_i‖, the planar
 /// model's transfer error in normalized image units.
-template <class S> struct PlanarMotion {
+template <class S> struct [[nodiscard]] PlanarMotion {
   Pose2<S> pose{};
   Status status = Status::ok;
   S residual = S(0);

@@ -41,7 +41,7 @@ template <class S> struct PlanarPoseOptions {
 
 /// An estimate of the robot's pose in the layout's frame. Anything but `ok` comes with the pose
 /// of the last iterate (or zeros) and must not be used.
-template <class S> struct PlanarPoseEstimate {
+template <class S> struct [[nodiscard]] PlanarPoseEstimate {
   Pose2<S> pose{};
   Mat3<S> covariance = Mat3<S>::Zero();         ///< of (x, y, θ): σ²(JᵀJ)⁻¹ at the solution
   S rms = std::numeric_limits<S>::quiet_NaN();  ///< reprojection error over the 2N coordinates [px]

@@ -11,6 +11,7 @@
 
 #include "ibvs/angle.hpp"
 #include "ibvs/kinematics.hpp"
+#include "ibvs/nodiscard.hpp"
 #include "ibvs/pose/planar_pose.hpp"
 #include "ibvs/status.hpp"
 #include "ibvs/types.hpp"
@@ -33,7 +34,7 @@ template <class S> struct PoseFilterOptions {
 };
 
 /// What update() did with a measurement.
-enum class PoseUpdate : std::uint8_t {
+enum class IBVS_NODISCARD_ENUM PoseUpdate : std::uint8_t {
   started,              ///< the first measurement (or the first after a restart) set the state
   accepted,             ///< fused
   rejected_fit,         ///< the estimate failed, or its reprojection RMS is above max_rms

@@ -52,7 +52,7 @@ template <class S, int N> bool write_csv(std::FILE* out, const std::vector<StepR
 }
 
 template <class S, int N>
-bool write_csv(const std::string& path, const std::vector<StepRecord<S, N>>& log) {
+[[nodiscard]] bool write_csv(const std::string& path, const std::vector<StepRecord<S, N>>& log) {
   std::FILE* f = std::fopen(path.c_str(), "w");
   if (!f) return false;
   const bool ok = write_csv<S, N>(f, log);

@@ -32,6 +32,7 @@
 #include <Eigen/LU>
 
 #include "ibvs/camera.hpp"
+#include "ibvs/nodiscard.hpp"
 #include "ibvs/types.hpp"
 #include "ibvs/vision/gray_image.hpp"
 
@@ -76,7 +77,12 @@ template <class S> struct DotTruth {
   bool inside_image = false;  ///< the whole ellipse lies inside the frame
 };
 
-enum class RenderStatus : std::uint8_t { ok, invalid_image, invalid_intrinsics, invalid_pose };
+enum class IBVS_NODISCARD_ENUM RenderStatus : std::uint8_t {
+  ok,
+  invalid_image,
+  invalid_intrinsics,
+  invalid_pose
+};
 
 constexpr const char* to_string(RenderStatus s) {
   switch (s) {

@@ -34,6 +34,7 @@ struct DotSceneParams {
 struct DotScene {
   vision::GrayImage image;
   DotTruth<double> truth;
+  RenderStatus status = RenderStatus::ok;  ///< not ok: the parameters give no picture
 };
 
 /// Renders the scene into a square image just large enough for the dot and a margin.
@@ -67,8 +68,8 @@ inline DotScene render_dot_scene(const DotSceneParams& p) {
   DotScene scene;
   scene.image.resize(size, size);
   const Disc<double> disc{Eigen::Vector3d::Zero(), R};
-  renderer.render(scene.image.mutable_view(), K, {look * Rm, P}, Eigen::Vector3d::UnitZ(),
-                  {&disc, 1}, {&scene.truth, 1});
+  scene.status = renderer.render(scene.image.mutable_view(), K, {look * Rm, P},
+                                 Eigen::Vector3d::UnitZ(), {&disc, 1}, {&scene.truth, 1});
   return scene;
 }
 

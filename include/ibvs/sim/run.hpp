@@ -57,7 +57,7 @@ template <class S> bool reached_goal(const RunSummary<S>& s, const GoalCriteria<
          s.max_wheel_speed <= c.max_wheel_speed;
 }
 
-template <class S, int N> struct RunResult {
+template <class S, int N> struct [[nodiscard]] RunResult {
   std::vector<StepRecord<S, N>> log;
   RunSummary<S> summary;
   Pose2<S> final_pose{};

@@ -115,8 +115,8 @@ template <class S, hal::SerialPort Port> class SimulatedMotorController {
     if (stopped_) flags |= hal::protocol::flag::stopped;
     if (watchdog_tripped_) flags |= hal::protocol::flag::watchdog_tripped;
     hal::protocol::FrameBytes bytes{};
-    hal::protocol::encode({hal::protocol::FrameType::telemetry, last_sequence_, flags, r, l},
-                          bytes);
+    (void)hal::protocol::encode(  // always ok: to_counts keeps r and l in range
+        {hal::protocol::FrameType::telemetry, last_sequence_, flags, r, l}, bytes);
     const hal::IoResult w = port_->write(std::span<const std::uint8_t>(bytes), ns(0));
     return w.status == hal::IoStatus::timeout ? hal::IoStatus::ok : w.status;
   }

@@ -14,6 +14,7 @@
 #include "ibvs/kinematics.hpp"
 #include "ibvs/monitor.hpp"
 #include "ibvs/law_type.hpp"
+#include "ibvs/nodiscard.hpp"
 #include "ibvs/park/parking.hpp"
 #include "ibvs/sim/camera_sensor.hpp"
 #include "ibvs/sim/depth_estimate.hpp"
@@ -74,7 +75,7 @@ template <class S> SimulationConfig<S, 4> paper_scenario() {
 }
 
 /// What became of a step's image.
-enum class StepOutcome : std::uint8_t {
+enum class IBVS_NODISCARD_ENUM StepOutcome : std::uint8_t {
   commanded,    ///< all points seen, the law gave a command
   law_stopped,  ///< all points seen, the law refused them (see law_status) and stopped
   target_lost,  ///< a point is behind the camera or out of the image: no features, stop

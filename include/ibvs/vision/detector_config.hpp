@@ -4,6 +4,8 @@
 
 #include <cstdint>
 
+#include "ibvs/nodiscard.hpp"
+
 namespace ibvs::vision {
 
 enum class Polarity : std::uint8_t {
@@ -40,7 +42,7 @@ struct DetectorCapacity {
   int max_blobs = 64;
 };
 
-enum class DetectionStatus : std::uint8_t {
+enum class IBVS_NODISCARD_ENUM DetectionStatus : std::uint8_t {
   ok,                   ///< at least one blob
   no_blob,              ///< the region was searched and no blob passed the filters
   invalid_image,        ///< null data, non-positive size or stride < width

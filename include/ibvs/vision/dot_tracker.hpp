@@ -16,6 +16,7 @@
 #include <cstdint>
 
 #include "ibvs/camera.hpp"
+#include "ibvs/nodiscard.hpp"
 #include "ibvs/types.hpp"
 #include "ibvs/vision/blob_detector.hpp"
 #include "ibvs/vision/dot_ordering.hpp"
@@ -25,16 +26,17 @@ namespace ibvs::vision {
 
 enum class DotStatus : std::uint8_t { tracked, lost };
 
-enum class TrackingStatus : std::uint8_t {
+enum class IBVS_NODISCARD_ENUM TrackingStatus : std::uint8_t {
   all_tracked,  ///< every dot found in this frame
   some_lost,    ///< at least one dot found and at least one lost: the features are incomplete
   all_lost,
   not_initialised,  ///< initialise() has not succeeded yet
   invalid_image,    ///< null data, non-positive size or stride < width
-  frame_too_wide,   ///< wider (or, for full-frame detection, taller) than the tracker was built for
+  frame_too_wide,   ///< wider (or, for full-frame detection, taller) than the tracker was built
+                    ///< for
 };
 
-enum class InitStatus : std::uint8_t {
+enum class IBVS_NODISCARD_ENUM InitStatus : std::uint8_t {
   ok,
   invalid_image,
   frame_too_wide,

@@ -10,11 +10,12 @@
 #include <ostream>
 #include <string>
 
+#include "ibvs/nodiscard.hpp"
 #include "ibvs/vision/gray_image.hpp"
 
 namespace ibvs::vision {
 
-enum class PgmStatus : std::uint8_t {
+enum class IBVS_NODISCARD_ENUM PgmStatus : std::uint8_t {
   ok,
   cannot_open,        ///< the file could not be opened
   not_pgm,            ///< no P5/P2 magic number
