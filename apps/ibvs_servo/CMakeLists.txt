@@ -93,20 +93,31 @@ if(IBVS_BUILD_TESTS)
                   --camera /dev/null --dry-run)
   ibvs_servo_test(servo_real_camera_with_simulated_controller_is_refused 2 "use --camera sim, or --dry-run"
                   --camera /dev/video0)
-  set(IBVS_SERVO_TEST_EXTRA -DTERM_AFTER=2)
-  ibvs_servo_test(servo_sigterm_stops_cleanly 0 "ended: stop_request"
-                  --config ${_example} --duration 1000 --quiet)
-  # Every catchable terminating signal ends the loop the same way: stop frame, log closed.
-  foreach(sig HUP QUIT USR1 ALRM)
-    set(IBVS_SERVO_TEST_EXTRA -DTERM_AFTER=2 -DSIGNAL=${sig})
-    ibvs_servo_test(servo_sig${sig}_stops_cleanly 0 "stop requested by SIG${sig}\nended: stop_request"
-                    --config ${_example} --duration 1000 --quiet)
-  endforeach()
   # A reader that goes away (ibvs_servo | head -n 2) is no reason to die driving.
   set(IBVS_SERVO_TEST_EXTRA "-DPIPE_TO=head -n 2")
   ibvs_servo_test(servo_closed_stdout_runs_on 0 "exit 0"
                   --config ${_example} --duration 20)
   set(IBVS_SERVO_TEST_EXTRA "")
+  set_tests_properties(servo_sim_dead_controller_is_a_serial_error servo_log_write_error_is_reported
+                       servo_log_is_never_the_config servo_closed_stdout_runs_on
+                       PROPERTIES LABELS "servo;faults")
+
+  # The fault-injection suite: the programs run as a robot builder runs them, faults injected
+  # from outside (signals, a full disk, links, hostile files), judged on the wire and the disk.
+  # Native only: it starts the programs itself.
+  if(NOT CMAKE_CROSSCOMPILING AND TARGET ibvs_detect_dots)
+    include(GoogleTest)
+    add_executable(ibvs_servo_faults tests/servo_faults_test.cpp)
+    target_link_libraries(ibvs_servo_faults PRIVATE ibvs_test_support)
+    target_include_directories(ibvs_servo_faults PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_compile_definitions(ibvs_servo_faults PRIVATE
+      IBVS_SERVO_PROGRAM="$<TARGET_FILE:ibvs_servo>"
+      IBVS_DETECT_DOTS_PROGRAM="$<TARGET_FILE:ibvs_detect_dots>"
+      IBVS_SERVO_EXAMPLE_CONFIG="${_example}")
+    add_dependencies(ibvs_servo_faults ibvs_servo ibvs_detect_dots)
+    gtest_discover_tests(ibvs_servo_faults DISCOVERY_TIMEOUT 60 PROPERTIES LABELS faults TIMEOUT 300)
+  endif()
+
   # --teach rewrites the target line of a copy of the example in place; the copy then reads back.
   # The simulated robot is taught at the goal, so it must see the example's dots again (260, 180)
   # ... to within 0.05 px.

@@ -16,6 +16,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <type_traits>
 
 #include <sched.h>
 #include <sys/mman.h>
@@ -371,11 +372,12 @@ std::string check_law(const ServoConfig& c) {
 
 /// The wheel driver: protocol frames on a UART (or the simulated controller's terminal), or none.
 /// With --dry-run, `none` (if given) is the driver that takes the commands: the simulated robot of
-/// a dry run follows it.
-template <class Source> int with_wheels(Source& camera, const ServoConfig& c, const CliOptions& o,
-                                        std::FILE* log, const std::string* link_device,
-                                        const TruthColumns& truth,
-                                        loop::NoWheels<S>* none = nullptr) {
+/// a dry run follows it. Given `commanded`, what is sent is written there too: the simulated
+/// robot of a bench test follows it.
+template <class Source>
+int with_wheels(Source& camera, const ServoConfig& c, const CliOptions& o, std::FILE* log,
+                const std::string* link_device, const TruthColumns& truth,
+                loop::NoWheels<S>* none = nullptr, CommandedWheels<S>* commanded = nullptr) {
   if (o.dry_run) {
     loop::NoWheels<S> own;
     return servo(camera, none ? *none : own, c, o, log, truth);
@@ -386,6 +388,10 @@ template <class Source> int with_wheels(Source& camera, const ServoConfig& c, co
     return fail("cannot open serial port", s, path);
   const auto write_timeout = nanoseconds_from_seconds(c.write_timeout);
   hal::ProtocolWheelDriver<S, linux_hal::UartPort> wheels(uart, write_timeout);
+  if (commanded) {
+    RecordingWheels<decltype(wheels)> recorded(wheels, *commanded);
+    return servo(camera, recorded, c, o, log, truth);
+  }
   return servo(camera, wheels, c, o, log, truth);
 }
 
@@ -404,7 +410,13 @@ int main(int argc, char** argv) {
   }
 
   const ConfigResult config = o.config.empty() ? ConfigResult{} : load_config(o.config);
+  constexpr std::size_t shown_errors = 20;  // a hostile file must not flood the terminal
   for (const ConfigError& e : config.errors) {
+    if (&e - config.errors.data() == shown_errors) {
+      std::fprintf(stderr, "%s: ... and %zu more errors\n", o.config.c_str(),
+                   config.errors.size() - shown_errors);
+      break;
+    }
     if (e.line > 0)
       std::fprintf(stderr, "%s:%d: %s\n", o.config.c_str(), e.line, e.message.c_str());
     else
@@ -433,12 +445,6 @@ int main(int argc, char** argv) {
   }
   const bool sim_camera = o.camera == "sim", avr_serial = o.serial == "avr" && !o.dry_run;
   const bool sim_serial = (o.serial == "sim" || o.serial == "avr") && !o.dry_run;
-  if (sim_camera && !sim_serial && !o.dry_run) {
-    std::fprintf(stderr,
-                 "ibvs_servo: the simulated camera films the simulated robot: use --serial sim, "
-                 "--serial avr or --dry-run\n");
-    return exit_usage;
-  }
   if (!sim_camera && sim_serial && !o.teach) {
     std::fprintf(stderr,
                  "ibvs_servo: the simulated motor controller moves the simulated robot, which only "
@@ -499,11 +505,16 @@ int main(int argc, char** argv) {
   }
   const sim::SimulatedCameraOptions co = simulated_camera_options(c, o.sim_drop_frames);
   auto run_sim = [&](auto& camera, const std::string* device,
-                     std::function<WheelSpeeds<double>()> wheels, loop::NoWheels<S>* none) {
+                     std::function<WheelSpeeds<double>()> wheels, loop::NoWheels<S>* none,
+                     CommandedWheels<S>* commanded = nullptr) {
     if (o.sim_hide_dot != 0)
       camera.hide_dot(o.sim_hide_dot - 1, nanoseconds_from_seconds(o.sim_hide_at));
     const TruthColumns truth{std::move(wheels), [&camera] { return camera.last_pose(); }};
     if (o.teach) return teach(camera, c, o.config);
+    if (commanded) {  // a real controller: frames at the camera's rate
+      RealTimeCamera<std::remove_reference_t<decltype(camera)>> paced(camera, co.period);
+      return with_wheels(paced, c, o, log, device, truth, none, commanded);
+    }
     return with_wheels(camera, c, o, log, device, truth, none);
   };
   if (avr_serial && !o.teach) {
@@ -539,6 +550,15 @@ int main(int argc, char** argv) {
                                                                    co, {&link});
     return run_sim(
         camera, &link.device(), [&link] { return link.controller().wheel_speeds(); }, nullptr);
+  }
+  if (!o.dry_run) {
+    // --serial PATH: the bench test of a real motor controller. The frames go to PATH in real
+    // time; the simulated robot moves as they command.
+    CommandedWheels<S> commanded;
+    CommandFollowingRobot<CommandedWheels<S>> robot(c.robot, c.sim_start, commanded);
+    sim::SimulatedCamera<kDots, PoseOf<CommandFollowingRobot<CommandedWheels<S>>>> camera(
+        c.intrinsics, c.mount(), *target, co, {&robot});
+    return run_sim(camera, &o.serial, nullptr, nullptr, &commanded);
   }
   // --dry-run: nothing is sent; the simulated robot turns its wheels exactly as commanded.
   loop::NoWheels<S> none;

@@ -2,7 +2,8 @@
 // controller of docs/protocol.md on the far end of a pseudo-terminal (the servo side opens the
 // slave like any UART, so every byte goes through termios and the same protocol code a board
 // would run), its watchdog, the wheels' lag, and the pose the simulated camera films from.
-// Without a link (--dry-run) the robot follows the commands exactly instead.
+// Without the simulated controller (--dry-run, or a bench test of a real one) the robot follows
+// the commands exactly instead.
 #pragma once
 
 #include <chrono>
@@ -10,6 +11,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <thread>
 
 #include <ibvs/sim/simulated_motor_controller.hpp>
 #include <ibvs/kinematics.hpp>
@@ -109,7 +111,62 @@ class SimulatedMotorLink {
   bool alive_ = true;
 };
 
-/// --dry-run with the simulated camera: the robot turns its wheels exactly as last commanded.
+/// What a simulated robot follows when no simulated controller turns its wheels: the speeds last
+/// commanded.
+template <class S> struct CommandedWheels { WheelSpeeds<S> last = WheelSpeeds<S>::Zero(); };
+
+/// A wheel driver that also writes what it commands into `commanded` (zero after a stop or a
+/// refused send), for the simulated robot of a bench test to follow.
+template <class Driver> class RecordingWheels {
+ public:
+  using Scalar = typename Driver::Scalar;
+  RecordingWheels(Driver& driver, CommandedWheels<Scalar>& commanded)
+      : driver_(&driver), commanded_(&commanded) {}
+
+  hal::IoStatus send(const WheelSpeeds<Scalar>& w) {
+    const hal::IoStatus s = driver_->send(w);
+    commanded_->last = s == hal::IoStatus::ok ? w : WheelSpeeds<Scalar>::Zero();
+    return s;
+  }
+  hal::IoStatus stop() {
+    commanded_->last.setZero();
+    return driver_->stop();
+  }
+
+ private:
+  Driver* driver_;
+  CommandedWheels<Scalar>* commanded_;
+};
+
+/// The simulated camera in real time, for a bench test: frame k comes k periods after the first,
+/// so that a real motor controller gets commands at the camera's rate. A frame whose time is more
+/// than a period past is skipped, as a camera driver overwrites what nobody read. It has no
+/// time(): the loop runs on the steady clock and sees a stalled process as one.
+template <class Camera> class RealTimeCamera {
+ public:
+  RealTimeCamera(Camera& camera, ns period) : camera_(&camera), period_(period) {}
+
+  hal::IoStatus next_frame(ns timeout, hal::CameraFrame& frame) {
+    for (;;) {
+      const hal::IoStatus s = camera_->next_frame(timeout, frame);
+      if (!started_) start_ = std::chrono::steady_clock::now() - camera_->time(), started_ = true;
+      const auto due = start_ + camera_->time();
+      if (s == hal::IoStatus::ok && due + period_ < std::chrono::steady_clock::now()) continue;
+      std::this_thread::sleep_until(due);
+      return s;
+    }
+  }
+
+ private:
+  Camera* camera_;
+  ns period_;
+  std::chrono::steady_clock::time_point start_{};
+  bool started_ = false;
+};
+
+/// The simulated robot without a simulated controller (--dry-run, a bench test): it turns its
+/// wheels exactly as last commanded. `Wheels` has the speeds in `last` (NoWheels,
+/// CommandedWheels).
 template <class Wheels> class CommandFollowingRobot {
  public:
   CommandFollowingRobot(const DiffDrive<double>& robot, const Pose2<double>& start,
