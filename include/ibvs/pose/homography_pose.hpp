@@ -263,6 +263,11 @@ template <class S> struct PlanarMotionOptions {
   /// RMS transfer error [normalized units] above which the planar model does not explain the
   /// images (≈ 6 px at f = 600): Status::no_planar_solution.
   S max_residual = S(0.01);
+  /// Of two minima that both explain the images, one whose transfer error is above
+  /// residual_ratio times the other's plus residual_floor (≈ 0.06 px at f = 600: exact images
+  /// leave both roots near 0) is not taken, however well its plane fits the desired points.
+  S residual_ratio = S(1.25);
+  S residual_floor = S(1e-4);
 };
 
 /// The robot's pose in the goal robot frame (x forward of the goal, y to its left, θ counter-
@@ -334,31 +339,44 @@ PlanarMotion<S> planar_motion_from_homography(const Features<S, N>& desired,
     const Vec2<S> n(std::cos(starts[k].phi), std::sin(starts[k].phi));
     starts[3 + k] = detail::linear_planar_fit<S, N>(n, Rm, desired, current);
   }
-  // Each refined; of those that explain the images, the one whose plane n*ᵀX*_i = d* the
-  // desired points fit best (the other root's plane is tilted against them).
-  detail::PlanarModel<S> best{};
-  S best_score = S(0), best_residual = std::numeric_limits<S>::infinity();
-  bool found = false;
-  for (const auto& start : starts) {
+  // Each refined. Of those that explain the images about as well as the best one does, the one
+  // whose plane n*ᵀX*_i = d* the desired points fit best (the other root's plane is tilted
+  // against them). A candidate whose transfer error is far above the best one's is another
+  // minimum, however well its plane fits.
+  std::array<detail::PlanarModel<S>, 5> refined;
+  std::array<S, 5> residuals;
+  residuals.fill(std::numeric_limits<S>::infinity());
+  std::array<bool, 5> in_front{};
+  S best_residual = std::numeric_limits<S>::infinity(), lowest = best_residual;
+  for (std::size_t k = 0; k < starts.size(); ++k) {
+    const auto& start = starts[k];
     if (!std::isfinite(start.alpha) || !start.tau.allFinite() || !std::isfinite(start.phi))
       continue;
-    const detail::PlanarModel<S> m = detail::refine<S, N>(start, Rm, desired, current);
-    bool front = false;
-    const S residual =
-        std::sqrt(detail::transfer_cost<S, N>(m, Rm, desired, current, &front) / S(N));
+    refined[k] = detail::refine<S, N>(start, Rm, desired, current);
+    residuals[k] = std::sqrt(
+        detail::transfer_cost<S, N>(refined[k], Rm, desired, current, &in_front[k]) / S(N));
+    lowest = std::min(lowest, residuals[k]);
+    if (in_front[k]) best_residual = std::min(best_residual, residuals[k]);
+  }
+  detail::PlanarModel<S> best{};
+  S best_score = S(0);
+  bool found = false;
+  for (std::size_t k = 0; k < starts.size(); ++k) {
+    const detail::PlanarModel<S>& m = refined[k];
     const Vec2<S> n(std::cos(m.phi), std::sin(m.phi));
     const Eigen::Matrix<S, 1, N> distances = n.transpose() * X.template topRows<2>();
     const S d = distances.mean();
     const S score = (distances.array() - d).matrix().norm() / d;
-    best_residual = std::min(best_residual, residual);
-    if (!front || !(d > S(0)) || !(residual <= options.max_residual)) continue;
+    if (!in_front[k] || !(d > S(0)) || !(residuals[k] <= options.max_residual) ||
+        !(residuals[k] <= options.residual_ratio * best_residual + options.residual_floor))
+      continue;
     if (!found || score < best_score) {
       best = m;
       best_score = score;
       found = true;
     }
   }
-  if (!found) return fail(Status::no_planar_solution, best_residual);
+  if (!found) return fail(Status::no_planar_solution, lowest);
   const S residual =
       std::sqrt(detail::transfer_cost<S, N>(best, Rm, desired, current, nullptr) / S(N));
 
