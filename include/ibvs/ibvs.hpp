@@ -9,6 +9,7 @@
 #include "ibvs/interaction.hpp"
 #include "ibvs/kinematics.hpp"
 #include "ibvs/law.hpp"
+#include "ibvs/lens_distortion.hpp"
 #include "ibvs/limits.hpp"
 #include "ibvs/monitor.hpp"
 #include "ibvs/pseudo_inverse.hpp"

@@ -25,7 +25,8 @@ ensure_packages() {
 # The build tools and libraries every build of this project needs.
 IBVS_BUILD_PACKAGES=(cmake ninja-build g++ libeigen3-dev)
 # What the tests add.
-IBVS_TEST_PACKAGES=(libgtest-dev libgmock-dev librapidcheck-dev libbenchmark-dev gnuplot-nox clang clang-format python3)
+IBVS_TEST_PACKAGES=(libgtest-dev libgmock-dev librapidcheck-dev libbenchmark-dev gnuplot-nox clang clang-format python3
+  libopencv-calib3d-dev)
 # The ATmega8 firmware (avr-gcc) and its tests in simavr.
 IBVS_FIRMWARE_PACKAGES=(gcc-avr binutils-avr avr-libc libsimavr-dev libelf-dev)
 # The BeagleBone Black cross build and its test run under qemu (multiarch armhf libraries).

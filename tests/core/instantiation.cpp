@@ -8,6 +8,7 @@
   template struct ibvs::DiffDrive<S>;                                                         \
   template struct ibvs::Pose2<S>;                                                             \
   template struct ibvs::Intrinsics<S>;                                                        \
+  template struct ibvs::LensDistortion<S>;                                                    \
   template struct ibvs::CameraMount<S>;                                                       \
   template struct ibvs::Gain<S>;                                                              \
   template struct ibvs::WheelLimits<S>;                                                       \
@@ -42,6 +43,9 @@
   template ibvs::Status ibvs::check_features<S, N>(const ibvs::Features<S, N>&,                    \
                                                    const ibvs::FeatureCheckOptions<S>&);           \
   template ibvs::Status ibvs::check_depths<S, N>(const ibvs::Depths<S, N>&);                       \
+  template ibvs::UndistortStatus ibvs::undistorted_features<S, N>(                                 \
+      const ibvs::Features<S, N>&, const ibvs::Intrinsics<S>&, const ibvs::LensDistortion<S>&,     \
+      ibvs::Features<S, N>&);                                                                      \
   template struct ibvs::PointCoordinates<S, N>;                                                    \
   template bool ibvs::any_pair_closer<S, N>(const ibvs::PointCoordinates<S, N>&, S) noexcept;      \
   template bool ibvs::points_are_collinear<S, N>(const ibvs::PointCoordinates<S, N>&, S) noexcept; \
