@@ -115,7 +115,8 @@ inline double max_centre_distance(const Features<double, 4>& a, const Features<d
 /// order, then frame to frame. Kept at the last frame it tracked (next() says which comes next).
 template <class S> class SequenceTracker {
  public:
-  explicit SequenceTracker(const DotFrames& f) : frames_(f), tracker_({}, f.width, f.height) {
+  explicit SequenceTracker(const DotFrames& f)
+      : frames_(f), tracker_({}, {.max_width = f.width, .max_height = f.height}) {
     std::array<Vec2<S>, 4> order{};
     for (std::size_t i = 0; i < 4; ++i) order[i] = f.goal_truth[i].projected_centre.cast<S>();
     ok_ = tracker_.initialise(f.frames[0].view(), order) == vision::InitStatus::ok;

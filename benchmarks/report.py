@@ -245,20 +245,6 @@ for kind in ("construct", "piece"):
         label = f"law construction {rest}" if kind == "construct" else rest
         emit(f"| {label} | {fmt_ns(ns(f))} | {fmt_ns(ns(d))} | {fmt_allocs(allocs(f))}, {fmt_allocs(allocs(d))} |")
 
-# --- experiments ------------------------------------------------------------------------
-exp = sorted(n for n in runs if n.startswith("experiment/"))
-if exp:
-    emit("\n### Experiments [ns]\n")
-    emit("Not library code (benchmarks/experiments_bench.cpp), next to the library piece it would replace.\n")
-    emit("| experiment | scalar | library | experiment | library/experiment | max_diff |")
-    emit("|---|---|---:|---:|---:|---:|")
-    for n in exp:
-        _, s, what, shape = n.split("/")
-        lib = f"piece/{s}/pseudo_inverse/{shape}" if what == "two_column_pinv" else f"piece/{s}/check_features/{shape}"
-        diff = runs[n].get("max_diff")
-        emit(f"| {what} {shape} | {s} | {fmt_ns(ns(lib))} | {fmt_ns(ns(n))} | {fmt_ratio(ratio(ns(lib), ns(n)))} | "
-             f"{'same verdicts' if diff is None else f'{diff:.1e}'} |")
-
 # --- allocations and errors ----------------------------------------------------------------
 ours = [n for n in runs if "visp" not in n and not n.startswith("PoseAccuracy/")]
 allocating = [n for n in ours if (allocs(n) or 0) > 0]

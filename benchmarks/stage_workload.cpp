@@ -75,7 +75,10 @@ struct WallScene {
   /// Renders the view from (x, y, θ); returns the projected dot centres.
   std::array<Vec2<S>, 4> render(vision::GrayImage& image, double x, double y, double theta) const {
     sim::DotRenderOptions<double> o;
-    o.background = 210, o.dot = 40, o.noise_sigma = 2.0, o.supersampling = 2;
+    o.background = 210;
+    o.dot = 40;
+    o.noise_sigma = 2.0;
+    o.supersampling = 2;
     sim::DotRenderer<double> renderer(o, 11);
     std::array<sim::DotTruth<double>, 4> truth{};
     image.resize(640, 480);

@@ -163,8 +163,10 @@ inline CliResult parse_command_line(int argc, const char* const* argv) {
                      !detail::parse_real(std::string_view(text).substr(at + 1), t) || dot < 1 ||
                      dot > 4 || dot != std::floor(dot) || t < 0 || t > kMaxSeconds))
         r.error = "--sim-hide-dot wants I@T: a dot 1-4 and a time in seconds, got '" + text + "'";
-      else if (r.ok())
-        o.sim_hide_dot = int(dot), o.sim_hide_at = t;
+      else if (r.ok()) {
+        o.sim_hide_dot = int(dot);
+        o.sim_hide_at = t;
+      }
     } else
       r.error = "unknown option '" + std::string(argv[i]) + "' (see --help)";
     if (!r.ok()) return r;

@@ -149,7 +149,10 @@ template <class Camera> class RealTimeCamera {
   hal::IoStatus next_frame(ns timeout, hal::CameraFrame& frame) {
     for (;;) {
       const hal::IoStatus s = camera_->next_frame(timeout, frame);
-      if (!started_) start_ = std::chrono::steady_clock::now() - camera_->time(), started_ = true;
+      if (!started_) {
+        start_ = std::chrono::steady_clock::now() - camera_->time();
+        started_ = true;
+      }
       const auto due = start_ + camera_->time();
       if (s == hal::IoStatus::ok && due + period_ < std::chrono::steady_clock::now()) continue;
       std::this_thread::sleep_until(due);

@@ -88,7 +88,10 @@ int main(int argc, char** argv) {
   R << -left, -Eigen::Vector3d::UnitZ(), forward;
   R = Eigen::AngleAxisd(tilt, left) * R;
   ibvs::sim::DotRenderOptions<double> o;
-  o.background = 205, o.dot = 35, o.noise_sigma = noise, o.blur_sigma = blur,
+  o.background = 205;
+  o.dot = 35;
+  o.noise_sigma = noise;
+  o.blur_sigma = blur;
   o.gradient_u = gradient;
   ibvs::sim::DotRenderer<double> renderer(o, seed);
   const ibvs::Intrinsics<double> K{600, 600, 319.5, 239.5};

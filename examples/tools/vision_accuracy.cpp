@@ -104,7 +104,7 @@ int timing() {
     std::printf("full-frame detection (%s, float): %.3f ms/frame, %zu blobs\n",
                 mode == ibvs::vision::ThresholdMode::otsu ? "otsu" : "local", ms, n / reps);
   }
-  ibvs::vision::DotTracker<float, 4> tracker({}, 640, 480);
+  ibvs::vision::DotTracker<float, 4> tracker({}, {.max_width = 640, .max_height = 480});
   std::array<ibvs::Vec2<float>, 4> desired{};
   for (int i = 0; i < 4; ++i) desired[std::size_t(i)] = truth[i].projected_centre.cast<float>();
   if (tracker.initialise(img.view(), desired) != ibvs::vision::InitStatus::ok) return 1;

@@ -55,7 +55,10 @@ struct RenderedCamera {
 
   static sim::DotRenderOptions<double> options() {
     sim::DotRenderOptions<double> o;
-    o.background = 205, o.dot = 35, o.noise_sigma = 2.0, o.blur_sigma = 0.4;
+    o.background = 205;
+    o.dot = 35;
+    o.noise_sigma = 2.0;
+    o.blur_sigma = 0.4;
     return o;
   }
 
@@ -81,7 +84,7 @@ template <class S> LoopResult run_loop(const Scenario& sc, bool from_frames) {
   vision::GrayImage& frame = camera.frame;
   // Teach by showing: the desired features are measured the same way at the goal.
   const std::array<Vec2<S>, 4> ideal_goal = camera.shoot<S>(sc, sc.goal);
-  vision::DotTracker<S, 4> tracker({}, 640);
+  vision::DotTracker<S, 4> tracker({}, {.max_width = 640});
   Features<S, 4> pixels_star;
   if (from_frames) {
     EXPECT_EQ(tracker.initialise(frame.view(), ideal_goal), vision::InitStatus::ok);
@@ -146,7 +149,7 @@ template <class S> Pose2<double> run_parking(const Scenario& sc, int& frames_inc
   RenderedCamera camera;
   const vision::GrayImage& frame = camera.frame;
   const std::array<Vec2<S>, 4> ideal_goal = camera.shoot<S>(sc, sc.goal);
-  vision::DotTracker<S, 4> tracker({}, 640);
+  vision::DotTracker<S, 4> tracker({}, {.max_width = 640});
   EXPECT_EQ(tracker.initialise(frame.view(), ideal_goal), vision::InitStatus::ok);
 
   park::ParkingConfig<S, 4> config;

@@ -114,7 +114,10 @@ TEST(BlockSums, UniformBlocksAtExtremeLevels) {
 
 TEST(Otsu, SplitsTwoModesAndRefusesOne) {
   Histogram h{};
-  h[40] = 300, h[45] = 100, h[200] = 500, h[210] = 50;
+  h[40] = 300;
+  h[45] = 100;
+  h[200] = 500;
+  h[210] = 50;
   const OtsuSplit s = otsu(h);
   EXPECT_GE(s.threshold, 45);
   EXPECT_LT(s.threshold, 200);
@@ -392,7 +395,10 @@ TYPED_TEST(Detector, LocalThresholdSurvivesAnIlluminationGradientThatDefeatsOtsu
   using S = TypeParam;
   // The wall target from 1.5 m with the gain going from 0.74 at the left edge to 1.26 at the right.
   sim::DotRenderOptions<double> o;
-  o.background = 205, o.dot = 35, o.noise_sigma = 2, o.gradient_u = 0.0008;
+  o.background = 205;
+  o.dot = 35;
+  o.noise_sigma = 2;
+  o.gradient_u = 0.0008;
   const auto target = wall_target();
   std::array<sim::DotTruth<double>, 4> truth{};
   vision::GrayImage img(640, 480);
@@ -454,7 +460,8 @@ TYPED_TEST(Detector, RunsAreExactAtEveryOffsetLengthAndThreshold) {
         runs.push_back({a, 3 * k + 1, n, 1});
       }
       DetectorConfig config = shapeless;
-      config.polarity = polarity, config.threshold = t;
+      config.polarity = polarity;
+      config.threshold = t;
       BlobDetector<S> det(config, {.max_width = 64, .max_height = kRows});
       ASSERT_EQ(det.detect(img.view()), DetectionStatus::ok) << t;
       ASSERT_EQ(det.blobs().size(), runs.size()) << t;
@@ -488,7 +495,8 @@ TYPED_TEST(Detector, RunsAreExactAtEveryOffsetLengthAndThreshold) {
   for (const auto& [polarity, t, img] : {std::tuple{Polarity::dark_on_light, 0, &black},
                                          std::tuple{Polarity::light_on_dark, 255, &gray}}) {
     DetectorConfig config = shapeless;
-    config.polarity = polarity, config.threshold = t;
+    config.polarity = polarity;
+    config.threshold = t;
     BlobDetector<S> det(config, {.max_width = 64});
     EXPECT_EQ(det.detect(img->view()), DetectionStatus::no_blob) << t;
     EXPECT_EQ(det.detect_single(img->view()), DetectionStatus::no_blob) << t;

@@ -58,7 +58,8 @@ TYPED_TEST(Renderer, TiltedDiscCoverageCentroidIsTheEllipseCentreNotTheProjected
   EXPECT_TRUE(rc::check([] {
     DotSceneParams p = *dot_scene_params(10, 16, 60);
     p.tilt = *test::real(0.5, 1.0);  // 29-57°: a perspective bias of at least 0.07 px at radius 10
-    p.background = 200, p.contrast = 160;
+    p.background = 200;
+    p.contrast = 160;
     const DotScene scene = render_dot_scene(p, 0.0);
     const Eigen::Vector2d c = coverage_centroid(scene.image, 200);
     RC_ASSERT((c - scene.truth.image_centroid).norm() < 0.02);
@@ -109,7 +110,8 @@ TYPED_TEST(Renderer, NoiseIsDeterministicAndHasTheAskedSigma) {
   for (int i = 0; i < 100 * 100; ++i) {
     EXPECT_EQ(a.data()[i], b.data()[i]);
     differ += a.data()[i] != c.data()[i];
-    s1 += a.data()[i], s2 += double(a.data()[i]) * a.data()[i];
+    s1 += a.data()[i];
+    s2 += double(a.data()[i]) * a.data()[i];
   }
   const double mean = s1 / 1e4, sd = std::sqrt(s2 / 1e4 - mean * mean);
   EXPECT_NEAR(mean, 128, 0.3);

@@ -80,7 +80,9 @@ struct Shot {
 
 Sequence render(const std::vector<Shot>& shots, double noise = 2.0) {
   sim::DotRenderOptions<double> o;
-  o.background = 210, o.dot = 40, o.noise_sigma = noise;
+  o.background = 210;
+  o.dot = 40;
+  o.noise_sigma = noise;
   sim::DotRenderer<double> renderer(o, 11);
   const auto target = wall_target();
   Sequence seq;
@@ -173,7 +175,7 @@ TYPED_TEST(Tracking, IdentityKeptThroughTheWholeApproach) {
   using S = TypeParam;
   const std::vector<Shot> shots = approach(40);
   const Sequence seq = render(shots);
-  DotTracker<S, 4> tracker({}, 640);
+  DotTracker<S, 4> tracker({}, {.max_width = 640});
   const auto statuses = run(tracker, seq, shots);
   for (const auto& st : statuses)
     for (DotStatus d : st) EXPECT_EQ(d, DotStatus::tracked);
@@ -190,7 +192,7 @@ TYPED_TEST(Tracking, IdentityKeptThroughFastRotation) {
   for (int k = 0; k < 60; ++k)
     shots.push_back({0.6, 0.05, 0.25 * std::sin(k * 0.18), 0.9 * std::sin(k * 0.12)});
   const Sequence seq = render(shots);
-  DotTracker<S, 4> tracker({}, 640);
+  DotTracker<S, 4> tracker({}, {.max_width = 640});
   const auto statuses = run(tracker, seq, shots);
   int tracked = 0;
   for (const auto& st : statuses)
@@ -207,7 +209,7 @@ TYPED_TEST(Tracking, TheFirstLookChangesNoCentreAndFollowsOnlyAPredictionThatHel
   const Sequence seq = render(shots);
   TrackerConfig<S> without;
   without.tight_window_margin = S(0);
-  DotTracker<S, 4> tight({}, 640), full(without, 640);
+  DotTracker<S, 4> tight({}, {.max_width = 640}), full(without, {.max_width = 640});
   ASSERT_EQ(tight.initialise(seq.frames[0].view(), desired_pixels<S>()), InitStatus::ok);
   ASSERT_EQ(full.initialise(seq.frames[0].view(), desired_pixels<S>()), InitStatus::ok);
   for (int i = 0; i < 4; ++i)
@@ -234,7 +236,7 @@ TYPED_TEST(Tracking, AHiddenDotIsLostThenRecovered) {
   std::vector<Shot> shots = approach(40);
   for (int k = 12; k < 22; ++k) shots[std::size_t(k)].hidden[2] = true;
   const Sequence seq = render(shots);
-  DotTracker<S, 4> tracker({}, 640);
+  DotTracker<S, 4> tracker({}, {.max_width = 640});
   const auto statuses = run(tracker, seq, shots);
   for (int k = 12; k < 22; ++k) EXPECT_EQ(statuses[std::size_t(k)][2], DotStatus::lost) << k;
   for (int k = 22; k < 40; ++k)
@@ -248,7 +250,7 @@ TYPED_TEST(Tracking, ADistractorNearADotIsNotTakenForIt) {
   for (int k = 15; k < 25; ++k)
     shots[std::size_t(k)].hidden[1] = true;  // the dot goes, its neighbour stays
   const Sequence seq = render(shots);
-  DotTracker<S, 4> tracker({}, 640);
+  DotTracker<S, 4> tracker({}, {.max_width = 640});
   const auto statuses = run(tracker, seq, shots);
   for (int k = 0; k < 15; ++k) EXPECT_EQ(statuses[std::size_t(k)][1], DotStatus::tracked) << k;
   for (int k = 15; k < 25; ++k) EXPECT_EQ(statuses[std::size_t(k)][1], DotStatus::lost) << k;
@@ -261,7 +263,7 @@ TYPED_TEST(Tracking, ADotLeavingTheImageIsLost) {
   std::vector<Shot> shots;
   for (int k = 0; k < 40; ++k) shots.push_back({1.0, 0.0, 0.012 * k});
   const Sequence seq = render(shots);
-  DotTracker<S, 4> tracker({}, 640);
+  DotTracker<S, 4> tracker({}, {.max_width = 640});
   const auto statuses = run(tracker, seq, shots);
   ASSERT_FALSE(seq.truth.back()[1].inside_image);
   EXPECT_EQ(statuses.back()[1], DotStatus::lost);
@@ -275,7 +277,7 @@ TYPED_TEST(Tracking, DegenerateFramesGiveAClearStatus) {
   using S = TypeParam;
   const std::vector<Shot> shots = approach(3);
   const Sequence seq = render(shots);
-  DotTracker<S, 4> tracker({}, 640);
+  DotTracker<S, 4> tracker({}, {.max_width = 640});
   EXPECT_EQ(tracker.track(seq.frames[0].view()), TrackingStatus::not_initialised);
   const vision::GrayImage black(640, 480, 0), white(640, 480, 255), tiny(6, 5, 128);
   EXPECT_EQ(tracker.initialise(black.view(), desired_pixels<S>()), InitStatus::too_few_dots);
@@ -293,7 +295,7 @@ TYPED_TEST(Tracking, DegenerateFramesGiveAClearStatus) {
     EXPECT_LT((tracker.dot(int(i)).centre.template cast<double>() - seq.truth[1][i].image_centroid)
                   .norm(),
               0.3);
-  DotTracker<S, 4> narrow({}, 320);
+  DotTracker<S, 4> narrow({}, {.max_width = 320});
   EXPECT_EQ(narrow.initialise(seq.frames[0].view(), desired_pixels<S>()),
             InitStatus::frame_too_wide);
   // A frame with three dots cannot start the tracker.
@@ -307,7 +309,7 @@ TYPED_TEST(Tracking, StrideLargerThanWidthTracksTheSame) {
   using S = TypeParam;
   const std::vector<Shot> shots = approach(5);
   const Sequence seq = render(shots);
-  DotTracker<S, 4> a({}, 640), b({}, 640);
+  DotTracker<S, 4> a({}, {.max_width = 640}), b({}, {.max_width = 640});
   ASSERT_EQ(a.initialise(seq.frames[0].view(), desired_pixels<S>()), InitStatus::ok);
   std::vector<std::uint8_t> padded(700 * 480, 0);  // dark padding: it would be a blob if read
   for (const vision::GrayImage& f : seq.frames) {
@@ -329,7 +331,7 @@ TYPED_TEST(Tracking, ATrackingStepAllocatesNothing) {
     shots[std::size_t(k)].hidden[0] = true;      // the re-detection path too
   shots[20].hidden = {true, true, true, false};  // and the full-frame one
   const Sequence seq = render(shots);
-  DotTracker<S, 4> tracker({}, 640);
+  DotTracker<S, 4> tracker({}, {.max_width = 640});
   ASSERT_EQ(tracker.initialise(seq.frames[0].view(), desired_pixels<S>()), InitStatus::ok);
   AllocationCounter counter;
   int all = 0;

@@ -26,7 +26,7 @@ template <class S, int N> class TrackedFeatures {
                   int max_height, const vision::TrackerConfig<S>& config = {},
                   int reacquire_after = 3)
       : camera_(camera),
-        tracker_(config, max_width, max_height),
+        tracker_(config, {.max_width = max_width, .max_height = max_height}),
         reacquire_after_(reacquire_after) {
     for (std::size_t i = 0; i < M; ++i)
       desired_[i] = desired_pixels.template segment<2>(2 * Eigen::Index(i));

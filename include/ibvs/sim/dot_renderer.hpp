@@ -157,7 +157,9 @@ template <class S> class DotRenderer {
           break;
         }
         const double u = u0 + px * Xc.x() / Xc.z(), v = v0 + py * Xc.y() / Xc.z();
-        umin = std::min(umin, u), umax = std::max(umax, u), vmin = std::min(vmin, v),
+        umin = std::min(umin, u);
+        umax = std::max(umax, u);
+        vmin = std::min(vmin, v);
         vmax = std::max(vmax, v);
       }
       tr.in_front = in_front;

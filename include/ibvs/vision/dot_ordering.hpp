@@ -45,7 +45,8 @@ Similarity<S> fit_similarity(const std::array<Vec2<S>, N>& reference,
       ++n;
     }
   if (n < 2) return sim;
-  wm /= S(n), zm /= S(n);
+  wm /= S(n);
+  zm /= S(n);
   std::complex<S> num(0, 0);
   S den = 0, zz = 0;
   for (std::size_t i = 0; i < N; ++i)

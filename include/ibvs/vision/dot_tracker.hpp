@@ -95,6 +95,12 @@ template <class S> struct TrackerConfig {
   ThresholdMode full_frame_threshold = ThresholdMode::local;
 };
 
+/// The largest frame a DotTracker is built for; its buffers are allocated once, for this size.
+struct TrackerCapacity {
+  int max_width = 1920;   ///< [pixel]
+  int max_height = 1088;  ///< [pixel]
+};
+
 template <class S> struct TrackedDot {
   Vec2<S> centre = Vec2<S>::Zero();        ///< last measured centre [pixel]
   Vec2<S> displacement = Vec2<S>::Zero();  ///< centre change over the last frame [pixel/frame]
@@ -116,11 +122,11 @@ template <class S, int N> class DotTracker {
   static constexpr int kMaxCandidates = 16;
 
  public:
-  explicit DotTracker(const TrackerConfig<S>& config = {}, int max_width = 1920,
-                      int max_height = 1088)
+  explicit DotTracker(const TrackerConfig<S>& config = {}, const TrackerCapacity& capacity = {})
       : config_(config),
-        detector_(config.detector,
-                  {.max_width = max_width, .max_height = max_height, .max_blobs = kMaxCandidates}) {
+        detector_(config.detector, {.max_width = capacity.max_width,
+                                    .max_height = capacity.max_height,
+                                    .max_blobs = kMaxCandidates}) {
     config_.max_candidates = std::clamp(config_.max_candidates, N, kMaxCandidates);
   }
 
@@ -433,10 +439,12 @@ template <class S, int N> class DotTracker {
     DetectorConfig& c = detector_.config();
     const ThresholdMode own_mode = c.threshold_mode;
     const int own_threshold = c.threshold;
-    c.threshold_mode = mode, c.threshold = threshold;
+    c.threshold_mode = mode;
+    c.threshold = threshold;
     const DetectionStatus ds =
         one_dot ? detector_.detect_single(image, region) : detector_.detect(image, region);
-    c.threshold_mode = own_mode, c.threshold = own_threshold;
+    c.threshold_mode = own_mode;
+    c.threshold = own_threshold;
     return ds;
   }
 
