@@ -370,17 +370,16 @@ std::string check_law(const ServoConfig& c) {
   return {};
 }
 
-/// The wheel driver: protocol frames on a UART (or the simulated controller's terminal), or none.
-/// With --dry-run, `none` (if given) is the driver that takes the commands: the simulated robot of
-/// a dry run follows it. Given `commanded`, what is sent is written there too: the simulated
-/// robot of a bench test follows it.
-template <class Source>
-int with_wheels(Source& camera, const ServoConfig& c, const CliOptions& o, std::FILE* log,
-                const std::string* link_device, const TruthColumns& truth,
-                loop::NoWheels<S>* none = nullptr, CommandedWheels<S>* commanded = nullptr) {
+/// The wheel driver: protocol frames on a UART (or the simulated controller's terminal), or none
+/// (--dry-run). Given `followed`, the commands also go there: the simulated robot of a dry run or
+/// of a bench test follows them.
+template <class Source> int with_wheels(Source& camera, const ServoConfig& c, const CliOptions& o,
+                                        std::FILE* log, const std::string* link_device,
+                                        const TruthColumns& truth,
+                                        loop::NoWheels<S>* followed = nullptr) {
   if (o.dry_run) {
     loop::NoWheels<S> own;
-    return servo(camera, none ? *none : own, c, o, log, truth);
+    return servo(camera, followed ? *followed : own, c, o, log, truth);
   }
   const std::string path = link_device ? *link_device : o.serial;
   linux_hal::UartPort uart;
@@ -388,8 +387,8 @@ int with_wheels(Source& camera, const ServoConfig& c, const CliOptions& o, std::
     return fail("cannot open serial port", s, path);
   const auto write_timeout = nanoseconds_from_seconds(c.write_timeout);
   hal::ProtocolWheelDriver<S, linux_hal::UartPort> wheels(uart, write_timeout);
-  if (commanded) {
-    RecordingWheels<decltype(wheels)> recorded(wheels, *commanded);
+  if (followed) {
+    RecordingWheels<decltype(wheels)> recorded(wheels, *followed);
     return servo(camera, recorded, c, o, log, truth);
   }
   return servo(camera, wheels, c, o, log, truth);
@@ -505,17 +504,16 @@ int main(int argc, char** argv) {
   }
   const sim::SimulatedCameraOptions co = simulated_camera_options(c, o.sim_drop_frames);
   auto run_sim = [&](auto& camera, const std::string* device,
-                     std::function<WheelSpeeds<double>()> wheels, loop::NoWheels<S>* none,
-                     CommandedWheels<S>* commanded = nullptr) {
+                     std::function<WheelSpeeds<double>()> wheels, loop::NoWheels<S>* followed) {
     if (o.sim_hide_dot != 0)
       camera.hide_dot(o.sim_hide_dot - 1, nanoseconds_from_seconds(o.sim_hide_at));
     const TruthColumns truth{std::move(wheels), [&camera] { return camera.last_pose(); }};
     if (o.teach) return teach(camera, c, o.config);
-    if (commanded) {  // a real controller: frames at the camera's rate
+    if (followed && !o.dry_run) {  // a real controller: frames at the camera's rate
       RealTimeCamera<std::remove_reference_t<decltype(camera)>> paced(camera, co.period);
-      return with_wheels(paced, c, o, log, device, truth, none, commanded);
+      return with_wheels(paced, c, o, log, device, truth, followed);
     }
-    return with_wheels(camera, c, o, log, device, truth, none);
+    return with_wheels(camera, c, o, log, device, truth, followed);
   };
   if (avr_serial && !o.teach) {
 #if IBVS_SERVO_FIRMWARE
@@ -551,19 +549,11 @@ int main(int argc, char** argv) {
     return run_sim(
         camera, &link.device(), [&link] { return link.controller().wheel_speeds(); }, nullptr);
   }
-  if (!o.dry_run) {
-    // --serial PATH: the bench test of a real motor controller. The frames go to PATH in real
-    // time; the simulated robot moves as they command.
-    CommandedWheels<S> commanded;
-    CommandFollowingRobot<CommandedWheels<S>> robot(c.robot, c.sim_start, commanded);
-    sim::SimulatedCamera<kDots, PoseOf<CommandFollowingRobot<CommandedWheels<S>>>> camera(
-        c.intrinsics, c.mount(), *target, co, {&robot});
-    return run_sim(camera, &o.serial, nullptr, nullptr, &commanded);
-  }
-  // --dry-run: nothing is sent; the simulated robot turns its wheels exactly as commanded.
-  loop::NoWheels<S> none;
-  CommandFollowingRobot<loop::NoWheels<S>> robot(c.robot, c.sim_start, none);
+  // --dry-run: nothing is sent. --serial PATH: the bench test of a real motor controller, the
+  // frames sent in real time. Either way the simulated robot turns its wheels as commanded.
+  loop::NoWheels<S> commanded;
+  CommandFollowingRobot<loop::NoWheels<S>> robot(c.robot, c.sim_start, commanded);
   sim::SimulatedCamera<kDots, PoseOf<CommandFollowingRobot<loop::NoWheels<S>>>> camera(
       c.intrinsics, c.mount(), *target, co, {&robot});
-  return run_sim(camera, nullptr, nullptr, &none);
+  return run_sim(camera, nullptr, nullptr, &commanded);
 }

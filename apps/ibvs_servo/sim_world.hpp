@@ -16,6 +16,7 @@
 #include <ibvs/sim/simulated_motor_controller.hpp>
 #include <ibvs/kinematics.hpp>
 #include <ibvs/linux/pseudo_terminal.hpp>
+#include <ibvs/loop/servo_step.hpp>
 #include <ibvs/sim/simulated_camera.hpp>
 
 #include "servo_config.hpp"
@@ -111,31 +112,27 @@ class SimulatedMotorLink {
   bool alive_ = true;
 };
 
-/// What a simulated robot follows when no simulated controller turns its wheels: the speeds last
-/// commanded.
-template <class S> struct CommandedWheels { WheelSpeeds<S> last = WheelSpeeds<S>::Zero(); };
-
-/// A wheel driver that also writes what it commands into `commanded` (zero after a stop or a
-/// refused send), for the simulated robot of a bench test to follow.
+/// A wheel driver that also gives what it commands to `followed` (a stop after a refused send),
+/// for the simulated robot of a bench test to follow.
 template <class Driver> class RecordingWheels {
  public:
   using Scalar = typename Driver::Scalar;
-  RecordingWheels(Driver& driver, CommandedWheels<Scalar>& commanded)
-      : driver_(&driver), commanded_(&commanded) {}
+  RecordingWheels(Driver& driver, loop::NoWheels<Scalar>& followed)
+      : driver_(&driver), followed_(&followed) {}
 
   hal::IoStatus send(const WheelSpeeds<Scalar>& w) {
     const hal::IoStatus s = driver_->send(w);
-    commanded_->last = s == hal::IoStatus::ok ? w : WheelSpeeds<Scalar>::Zero();
+    (void)(s == hal::IoStatus::ok ? followed_->send(w) : followed_->stop());  // never fails
     return s;
   }
   hal::IoStatus stop() {
-    commanded_->last.setZero();
+    (void)followed_->stop();
     return driver_->stop();
   }
 
  private:
   Driver* driver_;
-  CommandedWheels<Scalar>* commanded_;
+  loop::NoWheels<Scalar>* followed_;
 };
 
 /// The simulated camera in real time, for a bench test: frame k comes k periods after the first,
@@ -168,8 +165,7 @@ template <class Camera> class RealTimeCamera {
 };
 
 /// The simulated robot without a simulated controller (--dry-run, a bench test): it turns its
-/// wheels exactly as last commanded. `Wheels` has the speeds in `last` (NoWheels,
-/// CommandedWheels).
+/// wheels exactly as last commanded, the speeds in `Wheels::last` (NoWheels).
 template <class Wheels> class CommandFollowingRobot {
  public:
   CommandFollowingRobot(const DiffDrive<double>& robot, const Pose2<double>& start,

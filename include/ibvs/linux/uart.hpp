@@ -111,8 +111,7 @@ class UartPort {
   /// slave has no queue of its own (its bytes go straight to the master) and always says 0.
   std::size_t pending_output() const {
     int queued = 0;
-    if (!port_.is_open() || ::ioctl(port_.native_handle(), TIOCOUTQ, &queued) != 0) return 0;
-    return queued > 0 ? std::size_t(queued) : 0;
+    return output_queue(queued) && queued > 0 ? std::size_t(queued) : 0;
   }
   /// Throws away what was written but not yet sent (tcflush, TCOFLUSH).
   void discard_output() {
@@ -125,8 +124,7 @@ class UartPort {
     const Deadline deadline = deadline_after(timeout);
     for (;;) {
       int queued = 0;
-      if (::ioctl(port_.native_handle(), TIOCOUTQ, &queued) != 0)
-        return status_from_io_errno(errno);
+      if (!output_queue(queued)) return status_from_io_errno(errno);
       if (queued == 0) return IoStatus::ok;
       if (std::chrono::steady_clock::now() >= deadline) return IoStatus::timeout;
       ::usleep(500);
@@ -134,6 +132,15 @@ class UartPort {
   }
 
  private:
+  /// TIOCOUTQ into `queued`; false (errno set) when it fails or the port is closed.
+  bool output_queue(int& queued) const {
+    if (!port_.is_open()) {
+      errno = EBADF;
+      return false;
+    }
+    return ::ioctl(port_.native_handle(), TIOCOUTQ, &queued) == 0;
+  }
+
   FdPort port_;
   unsigned baud_ = 0;
 };
