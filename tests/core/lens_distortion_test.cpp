@@ -6,6 +6,7 @@
 
 #include <ibvs/lens_distortion.hpp>
 
+#include "allocation_counter.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -147,6 +148,18 @@ TYPED_TEST(Lens, FeaturesAreUndistortedThenNormalized) {
   Features<S, 4> out;
   ASSERT_EQ((undistorted_features<S, 4>(pixels, K, lens, out)), UndistortStatus::ok);
   EXPECT_TRUE(test::near(out, ideal, 10 * inverse_tolerance<S>()));
+  // Both models, allocation-free as the control path must be.
+  const LensDistortion<S> wide = fisheye<S>(0.05, -0.01, 0, 0);
+  Features<S, 4> wide_out;
+  UndistortStatus brown_status = UndistortStatus::invalid_point, wide_status = brown_status;
+  {
+    ibvs::test::AllocationCounter counter;
+    brown_status = undistorted_features<S, 4>(pixels, K, lens, out);
+    wide_status = undistorted_features<S, 4>(pixels, K, wide, wide_out);
+    EXPECT_EQ(counter.count(), 0u);
+  }
+  EXPECT_EQ(brown_status, UndistortStatus::ok);
+  EXPECT_EQ(wide_status, UndistortStatus::ok);
   pixels(5) = S(NAN);
   EXPECT_EQ((undistorted_features<S, 4>(pixels, K, lens, out)), UndistortStatus::invalid_point);
   EXPECT_EQ(out, (Features<S, 4>::Zero()));
