@@ -79,7 +79,7 @@ if(PROJECT_IS_TOP_LEVEL AND (IBVS_BUILD_TESTS OR IBVS_BUILD_EXAMPLES))
   target_link_libraries(ibvs_calibration INTERFACE ibvs::ibvs yaml-cpp)
 endif()
 
-# What the tests and the benchmarks share: the heap counter.
+# What the tests and the benchmarks share: the wall scene and the heap counter.
 if(PROJECT_IS_TOP_LEVEL AND (IBVS_BUILD_TESTS OR IBVS_BUILD_BENCHMARKS))
   add_subdirectory(support)
 endif()

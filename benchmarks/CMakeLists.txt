@@ -109,5 +109,5 @@ file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/benchmarks.txt CONTENT "${_ibvs
 # Not a benchmark: runs one stage K times for the instruction counts behind the BeagleBone Black
 # estimate (scripts/bbb-estimate, docs/bbb.md). Needs no Google Benchmark.
 add_executable(ibvs_stage_workload stage_workload.cpp)
-target_link_libraries(ibvs_stage_workload PRIVATE ibvs::ibvs ibvs_warnings)
+target_link_libraries(ibvs_stage_workload PRIVATE ibvs::ibvs ibvs_support ibvs_warnings)
 target_include_directories(ibvs_stage_workload PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -8,13 +8,16 @@
 #include <benchmark/benchmark.h>
 
 #include "bench_support.hpp"
-#include "scenario.hpp"
+#include "wall_scene.hpp"
 
 namespace ibvs::bench {
 namespace {
 
-template <class S, int N> const Scenario<S, N>& scenario() {
-  static const Scenario<S, N> instance;
+using support::kViews;
+using support::ServoViews;
+
+template <class S, int N> const ServoViews<S, N>& scenario() {
+  static const ServoViews<S, N> instance;
   return instance;
 }
 
@@ -36,9 +39,10 @@ LawOptions<S> law_options(InteractionModel model, Inversion inversion, bool limi
 /// the LyapunovMonitor update a servo loop makes after it (V = eᵀe, eq 38).
 template <class S, int N, bool Monitor>
 void step(benchmark::State& state, InteractionModel model, Inversion inversion, bool limits) {
-  const Scenario<S, N>& sc = scenario<S, N>();
+  const ServoViews<S, N>& sc = scenario<S, N>();
   const LawOptions<S> options = law_options<S, N>(model, inversion, limits);
-  IbvsLaw<S, N> law(sc.robot, sc.mount, sc.desired_features, sc.desired_depths, options);
+  IbvsLaw<S, N> law(sc.scene.robot, sc.scene.mount, sc.desired_features, sc.desired_depths,
+                    options);
   if (law.configuration_problem() != Status::ok) {
     state.SkipWithError(to_string(law.configuration_problem()));
     return;
@@ -70,11 +74,12 @@ void step(benchmark::State& state, InteractionModel model, Inversion inversion, 
 
 /// Building the law: configuration checks, L(s*, Z*) and its task inverse (the constant gain).
 template <class S, int N> void construct(benchmark::State& state, Inversion inversion) {
-  const Scenario<S, N>& sc = scenario<S, N>();
+  const ServoViews<S, N>& sc = scenario<S, N>();
   const LawOptions<S> options = law_options<S, N>(InteractionModel::desired, inversion, false);
   AllocationsPerStep allocations(state);
   for (auto _ : state) {
-    IbvsLaw<S, N> law(sc.robot, sc.mount, sc.desired_features, sc.desired_depths, options);
+    IbvsLaw<S, N> law(sc.scene.robot, sc.scene.mount, sc.desired_features, sc.desired_depths,
+                      options);
     benchmark::DoNotOptimize(law);
   }
   allocations.report();
@@ -83,7 +88,7 @@ template <class S, int N> void construct(benchmark::State& state, Inversion inve
 // --- the pieces --------------------------------------------------------------------------
 
 template <class S> void point_interaction_bench(benchmark::State& state) {
-  const Scenario<S, 4>& sc = scenario<S, 4>();
+  const ServoViews<S, 4>& sc = scenario<S, 4>();
   int k = 0;
   AllocationsPerStep allocations(state);
   for (auto _ : state) {
@@ -97,7 +102,7 @@ template <class S> void point_interaction_bench(benchmark::State& state) {
 }
 
 template <class S, int N> void stacked_interaction_bench(benchmark::State& state) {
-  const Scenario<S, N>& sc = scenario<S, N>();
+  const ServoViews<S, N>& sc = scenario<S, N>();
   int k = 0;
   AllocationsPerStep allocations(state);
   for (auto _ : state) {
@@ -155,9 +160,9 @@ template <class S> void twist_bench(benchmark::State& state, TwistKind kind) {
 enum class PinvOf { interaction, task, robot_jacobian };
 
 template <class S, int N> void pseudo_inverse_bench(benchmark::State& state, PinvOf what) {
-  const Scenario<S, N>& sc = scenario<S, N>();
-  const Mat6<S> cVe = sc.mount.robot_to_camera_twist();
-  const RobotJacobian<S> J = sc.robot.body_jacobian();
+  const ServoViews<S, N>& sc = scenario<S, N>();
+  const Mat6<S> cVe = sc.scene.mount.robot_to_camera_twist();
+  const RobotJacobian<S> J = sc.scene.robot.body_jacobian();
   std::array<Interaction<S, N>, kViews> L;
   std::array<Eigen::Matrix<S, 2 * N, 2>, kViews> task;
   std::array<RobotJacobian<S>, kViews> robots;
@@ -189,9 +194,9 @@ template <class S, int N> void pseudo_inverse_bench(benchmark::State& state, Pin
 }
 
 template <class S, int N> void task_inverse_bench(benchmark::State& state, Inversion inversion) {
-  const Scenario<S, N>& sc = scenario<S, N>();
-  const Mat6<S> cVe = sc.mount.robot_to_camera_twist();
-  const RobotJacobian<S> J = sc.robot.body_jacobian();
+  const ServoViews<S, N>& sc = scenario<S, N>();
+  const Mat6<S> cVe = sc.scene.mount.robot_to_camera_twist();
+  const RobotJacobian<S> J = sc.scene.robot.body_jacobian();
   std::array<Interaction<S, N>, kViews> L;
   for (int k = 0; k < kViews; ++k) L[k] = stacked_interaction<S, N>(sc.views[k], sc.depths[k]);
   int k = 0;
@@ -205,7 +210,7 @@ template <class S, int N> void task_inverse_bench(benchmark::State& state, Inver
 }
 
 template <class S, int N> void check_features_bench(benchmark::State& state) {
-  const Scenario<S, N>& sc = scenario<S, N>();
+  const ServoViews<S, N>& sc = scenario<S, N>();
   int k = 0;
   AllocationsPerStep allocations(state);
   for (auto _ : state) {
@@ -234,7 +239,7 @@ template <class S> void limits_bench(benchmark::State& state) {
 
 template <class S> void gain_bench(benchmark::State& state) {
   const Gain<S> gain = Gain<S>::adaptive(S(2), S(0.3), S(30));
-  const Scenario<S, 4>& sc = scenario<S, 4>();
+  const ServoViews<S, 4>& sc = scenario<S, 4>();
   int k = 0;
   AllocationsPerStep allocations(state);
   for (auto _ : state) {
@@ -246,7 +251,7 @@ template <class S> void gain_bench(benchmark::State& state) {
 }
 
 template <class S> void monitor_bench(benchmark::State& state) {
-  const Scenario<S, 4>& sc = scenario<S, 4>();
+  const ServoViews<S, 4>& sc = scenario<S, 4>();
   LyapunovMonitor<S> monitor;
   int k = 0;
   AllocationsPerStep allocations(state);

@@ -37,7 +37,7 @@
 #include "ibvs/vision/dot_tracker.hpp"
 #include "ibvs/vision/gray_image.hpp"
 #include "park_views.hpp"
-#include "scenario.hpp"
+#include "wall_scene.hpp"
 
 namespace {
 
@@ -94,15 +94,16 @@ struct WallScene {
 };
 
 int run_step(long k, InteractionModel model, Inversion inversion) {
-  const bench::Scenario<S, 4> sc;
+  const support::ServoViews<S, 4> sc;
   LawOptions<S> options;
   options.interaction = model;
   options.inversion = inversion;
-  IbvsLaw<S, 4> law(sc.robot, sc.mount, sc.desired_features, sc.desired_depths, options);
+  IbvsLaw<S, 4> law(sc.scene.robot, sc.scene.mount, sc.desired_features, sc.desired_depths,
+                    options);
   if (law.configuration_problem() != Status::ok) return 1;
   long failed = 0;
   for (long i = 0; i < k; ++i) {
-    const int v = static_cast<int>(i % bench::kViews);
+    const int v = static_cast<int>(i % support::kViews);
     const Command<S> c = model == InteractionModel::desired
                              ? law.step(sc.views[std::size_t(v)])
                              : law.step(sc.views[std::size_t(v)], sc.depths[std::size_t(v)]);

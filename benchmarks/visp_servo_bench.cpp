@@ -21,17 +21,20 @@
 #include <benchmark/benchmark.h>
 
 #include "bench_support.hpp"
-#include "scenario.hpp"
+#include "wall_scene.hpp"
 #include "visp_servo.hpp"
 
 namespace ibvs::bench {
 namespace {
 
+using support::kViews;
+using support::ServoViews;
+
 constexpr int kPoints = 4;
 constexpr double kLambda = 0.5;
 
-template <class S> const Scenario<S, kPoints>& scenario() {
-  static const Scenario<S, kPoints> instance;
+template <class S> const ServoViews<S, kPoints>& scenario() {
+  static const ServoViews<S, kPoints> instance;
   return instance;
 }
 
@@ -46,25 +49,26 @@ visp::Model visp_model(InteractionModel m) {
 
 /// The ViSP task for the double scenario (ViSP is double only).
 std::unique_ptr<visp::ServoTask> visp_task(InteractionModel model) {
-  const Scenario<double, kPoints>& sc = scenario<double>();
-  const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> R = sc.mount.rotation;
-  const Eigen::Matrix<double, 6, 2, Eigen::RowMajor> J = sc.robot.body_jacobian();
+  const ServoViews<double, kPoints>& sc = scenario<double>();
+  const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> R = sc.scene.mount.rotation;
+  const Eigen::Matrix<double, 6, 2, Eigen::RowMajor> J = sc.scene.robot.body_jacobian();
   return std::make_unique<visp::ServoTask>(
-      visp_model(model), kPoints, R.data(), sc.mount.translation.data(), J.data(),
+      visp_model(model), kPoints, R.data(), sc.scene.mount.translation.data(), J.data(),
       sc.desired_features.data(), sc.desired_depths.data(), kLambda);
 }
 
 template <class S> IbvsLaw<S, kPoints> ibvs_law(InteractionModel model) {
-  const Scenario<S, kPoints>& sc = scenario<S>();
+  const ServoViews<S, kPoints>& sc = scenario<S>();
   LawOptions<S> o;
   o.interaction = model;
   o.inversion = Inversion::joint;
   o.gain = Gain<S>::constant(S(kLambda));
-  return IbvsLaw<S, kPoints>(sc.robot, sc.mount, sc.desired_features, sc.desired_depths, o);
+  return IbvsLaw<S, kPoints>(sc.scene.robot, sc.scene.mount, sc.desired_features, sc.desired_depths,
+                             o);
 }
 
 template <class S> Command<S> ibvs_step(IbvsLaw<S, kPoints>& law, InteractionModel model, int k) {
-  const Scenario<S, kPoints>& sc = scenario<S>();
+  const ServoViews<S, kPoints>& sc = scenario<S>();
   return model == InteractionModel::desired ? law.step(sc.views[k])
                                             : law.step(sc.views[k], sc.depths[k]);
 }
@@ -81,7 +85,7 @@ template <class S> Agreement compare(InteractionModel model) {
   Agreement a;
   const auto task = visp_task(model);
   IbvsLaw<S, kPoints> law = ibvs_law<S>(model);
-  const Scenario<double, kPoints>& sc = scenario<double>();
+  const ServoViews<double, kPoints>& sc = scenario<double>();
   for (int k = 0; k < kViews; ++k) {
     double v[2] = {0, 0};
     const unsigned size = task->step(sc.views[k].data(), sc.depths[k].data(), v);
@@ -94,7 +98,7 @@ template <class S> Agreement compare(InteractionModel model) {
   }
   Eigen::Matrix<double, 6, 6, Eigen::RowMajor> visp_cVe;
   task->robot_to_camera_twist(visp_cVe.data());
-  a.twist_diff = (visp_cVe - sc.mount.robot_to_camera_twist()).cwiseAbs().maxCoeff();
+  a.twist_diff = (visp_cVe - sc.scene.mount.robot_to_camera_twist()).cwiseAbs().maxCoeff();
   return a;
 }
 
@@ -122,7 +126,7 @@ template <class S> bool check_agreement(benchmark::State& state, InteractionMode
 void visp_step(benchmark::State& state, InteractionModel model) {
   if (!check_agreement<double>(state, model)) return;
   const auto task = visp_task(model);
-  const Scenario<double, kPoints>& sc = scenario<double>();
+  const ServoViews<double, kPoints>& sc = scenario<double>();
   int k = 0;
   double v[2];
   AllocationsPerStep allocations(state);
@@ -137,7 +141,7 @@ void visp_step(benchmark::State& state, InteractionModel model) {
 /// What the ViSP loop spends outside computeControlLaw: the feature updates and set_eJe.
 void visp_inputs_only(benchmark::State& state) {
   const auto task = visp_task(InteractionModel::current);
-  const Scenario<double, kPoints>& sc = scenario<double>();
+  const ServoViews<double, kPoints>& sc = scenario<double>();
   int k = 0;
   AllocationsPerStep allocations(state);
   for (auto _ : state) {

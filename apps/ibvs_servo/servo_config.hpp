@@ -13,10 +13,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <set>
-#include <sstream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -35,6 +33,7 @@
 #include <ibvs/number_text.hpp>
 #include <ibvs/park/parking.hpp>
 #include <ibvs/pose/target_layout.hpp>
+#include <ibvs/text_file.hpp>
 #include <ibvs/twist.hpp>
 
 namespace ibvs::servo {
@@ -115,18 +114,13 @@ struct ServoConfig {
 
   /// The [target] dots where an ideal pinhole would see them: what the pose estimator fits.
   template <class T> Features<T, kDots> pinhole_target_pixels() const {
-    const Features<double, kDots> s = desired_features<double>();
-    Features<double, kDots> p;
-    for (int i = 0; i < kDots; ++i)
-      p.segment<2>(2 * i) = intrinsics.pixel(Vec2<double>(s.segment<2>(2 * i)));
-    return p.cast<T>();
+    return intrinsics.pixel_features(desired_features<double>()).template cast<T>();
   }
 
   /// The tracker's frame size and the lens the loop's features are undistorted with.
   template <class T> loop::TrackedFeaturesOptions<T> tracking_options() const {
     loop::TrackedFeaturesOptions<T> o;
-    o.max_width = width;
-    o.max_height = height;
+    o.capacity = {width, height};
     o.lens = lens.cast<T>();
     return o;
   }
@@ -258,16 +252,6 @@ inline bool fits_float(double v) {
     return false;
   out = long(v);
   return true;
-}
-
-inline std::string real_text(double v) {
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[32];  // the shortest of 15-17 significant digits that reads back exactly
-  for (int digits = 15; digits <= 17; ++digits) {
-    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-    if (std::strtod(buf, nullptr) == v) break;
-  }
-  return buf;
 }
 
 }  // namespace detail
@@ -604,23 +588,11 @@ inline ConfigResult parse_config(std::string_view text, const ServoConfig& defau
   return result;
 }
 
-inline constexpr std::size_t kMaxConfigBytes = 1 << 20;
-
-/// Reads and parses a file: a regular file of at most 1 MiB.
+/// Reads and parses a file: a regular file of at most 1 MiB (text_file.hpp).
 inline ConfigResult load_config(const std::string& path, const ServoConfig& defaults = {}) {
-  std::error_code ec;
-  const auto status = std::filesystem::status(path, ec);
-  if (ec) return {defaults, {{0, "cannot read " + path + ": " + ec.message()}}};
-  if (!std::filesystem::is_regular_file(status))
-    return {defaults, {{0, path + " is not a regular file"}}};
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return {defaults, {{0, "cannot read " + path}}};
-  std::string text(kMaxConfigBytes + 1, '\0');
-  in.read(text.data(), std::streamsize(text.size()));
-  text.resize(std::size_t(in.gcount()));
-  if (text.size() > kMaxConfigBytes)
-    return {defaults, {{0, path + " is larger than 1 MiB: not a configuration"}}};
-  return parse_config(text, defaults, std::filesystem::path(path).parent_path());
+  const TextFile file = read_text_file(path);
+  if (!file.ok()) return {defaults, {{0, file.error}}};
+  return parse_config(file.text, defaults, std::filesystem::path(path).parent_path());
 }
 
 /// `text` (a configuration file) with its [target] dots replaced by `pixels` (what --teach saw):
@@ -668,7 +640,6 @@ inline std::string with_target_dots(std::string_view text, const Features<double
 
 /// The configuration as a file parse_config() reads back to the same values.
 inline std::string format_config(const ServoConfig& c) {
-  using detail::real_text;
   std::string s;
   auto line = [&](const std::string& l) { s += l + "\n"; };
   line("[robot]");

@@ -34,21 +34,21 @@ template <class S> struct Intrinsics {
   /// Normalized (x_m, y_m) → pixel (u, v): eq 45.
   Vec2<S> pixel(const Vec2<S>& xy) const { return {u0 + px * xy.x(), v0 + py * xy.y()}; }
 
+  /// The feature vector of N points, N given or, when 0, from the size of `Points`.
+  template <int N, class Points> using PointsOf =
+      Features<S, (N > 0 ? N : Points::RowsAtCompileTime / 2)>;
+
   /// Every point of (u_1, v_1, …, u_N, v_N) from pixels to normalized coordinates. N comes from
   /// the argument's size; when given, it must match.
   template <int N = 0, class Pixels>
-  Features<S, (N > 0 ? N : Pixels::RowsAtCompileTime / 2)> normalized_features(
-      const Eigen::MatrixBase<Pixels>& pixels) const {
-    constexpr int points = N > 0 ? N : Pixels::RowsAtCompileTime / 2;
-    static_assert(
-        points > 0 && Pixels::RowsAtCompileTime == 2 * points && Pixels::ColsAtCompileTime == 1,
-        "pixels are a fixed-size vector (u_1, v_1, ..., u_N, v_N)");
-    static_assert(std::is_same_v<typename Pixels::Scalar, S>, "pixels of the intrinsics' scalar");
-    Features<S, points> s;
-    for (int i = 0; i < points; ++i) {
-      s.template segment<2>(2 * i) = normalized(pixels.template segment<2>(2 * i));
-    }
-    return s;
+  PointsOf<N, Pixels> normalized_features(const Eigen::MatrixBase<Pixels>& pixels) const {
+    return each_point<N>(pixels, [this](const Vec2<S>& uv) { return normalized(uv); });
+  }
+
+  /// Every point of (x_1, y_1, …, x_N, y_N) from normalized coordinates to pixels (eq 45).
+  template <int N = 0, class Normalized>
+  PointsOf<N, Normalized> pixel_features(const Eigen::MatrixBase<Normalized>& s) const {
+    return each_point<N>(s, [this](const Vec2<S>& xy) { return pixel(xy); });
   }
 
   /// Finite, with focal lengths > 0.
@@ -58,6 +58,20 @@ template <class S> struct Intrinsics {
   }
 
   template <class T> Intrinsics<T> cast() const { return {T(px), T(py), T(u0), T(v0)}; }
+
+ private:
+  template <int N, class Points, class Map>
+  static PointsOf<N, Points> each_point(const Eigen::MatrixBase<Points>& in, const Map& map) {
+    constexpr int points = PointsOf<N, Points>::RowsAtCompileTime / 2;
+    static_assert(Points::RowsAtCompileTime > 0 && Points::RowsAtCompileTime == 2 * points &&
+                      Points::ColsAtCompileTime == 1,
+                  "points are a fixed-size vector (p_1, q_1, ..., p_N, q_N)");
+    static_assert(std::is_same_v<typename Points::Scalar, S>, "points of the intrinsics' scalar");
+    PointsOf<N, Points> out;
+    for (int i = 0; i < points; ++i)
+      out.template segment<2>(2 * i) = map(in.template segment<2>(2 * i));
+    return out;
+  }
 };
 
 using Intrinsicsf = Intrinsics<float>;

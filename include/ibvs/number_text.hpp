@@ -1,11 +1,15 @@
-// Numbers from text, for the programs' command lines and configuration files (not the control
-// path): the whole word must be the number, finite, and within the range asked for. One parser
-// for every program, so that "12abc", "1e999" or an integer that wraps is always refused.
+// Numbers from text and back, for the programs' command lines, configuration files and messages
+// (not the control path): the whole word must be the number, finite, and within the range asked
+// for. One parser for every program, so that "12abc", "1e999" or an integer that wraps is always
+// refused; one printer, so that a number written out reads back as the same double.
 #pragma once
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
+#include <string>
 #include <string_view>
 #include <system_error>
 
@@ -33,6 +37,17 @@ namespace ibvs {
   if (ec != std::errc() || end != text.data() + text.size() || v < lo || v > hi) return false;
   out = v;
   return true;
+}
+
+/// The shortest of 15-17 significant digits that reads back as exactly `v`; "inf" or "-inf".
+inline std::string real_text(double v) {
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[32];
+  for (int digits = 15; digits <= 17; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
 }
 
 }  // namespace ibvs

@@ -31,6 +31,20 @@ TYPED_TEST(Geometry, IntrinsicsRoundTripAndEquation45) {
   EXPECT_EQ(h.z(), S(1));
 }
 
+TYPED_TEST(Geometry, FeatureVectorsMapEveryPointInOrder) {
+  using S = TypeParam;
+  const Intrinsics<S> cam{S(610), S(590), S(322), S(241)};
+  Features<S, 3> pixels;
+  pixels << S(100.5), S(400.25), S(322), S(241), S(600), S(10);
+  const Features<S, 3> s = cam.normalized_features(pixels);
+  for (int i = 0; i < 3; ++i) {
+    const Vec2<S> uv = pixels.template segment<2>(2 * i);
+    EXPECT_TRUE(near(Vec2<S>(s.template segment<2>(2 * i)), cam.normalized(uv), S(0)));
+  }
+  EXPECT_TRUE(near(cam.pixel_features(s), pixels, tolerance<S>() * S(600)));
+  EXPECT_TRUE(near(Vec2<S>(s.template segment<2>(2)), Vec2<S>::Zero(), S(0)));  // (u0, v0)
+}
+
 TYPED_TEST(Geometry, CalibrationErrorIsTheMatrixOfEquation49) {
   using S = TypeParam;
   const Intrinsics<S> truth{S(600), S(620), S(320), S(240)};

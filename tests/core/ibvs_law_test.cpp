@@ -6,11 +6,13 @@
 #include <type_traits>
 
 #include "allocation_counter.hpp"
-#include "scenario.hpp"
+#include "wall_scene.hpp"
 #include "test_support.hpp"
 
 namespace ibvs::test {
 namespace {
+
+using support::WallScene;
 
 template <class S> class IbvsLawTest : public ::testing::Test {
  protected:

@@ -53,6 +53,8 @@
       const Eigen::MatrixBase<ibvs::Features<S, N>>&) const;                                       \
   template ibvs::Features<S, N> ibvs::Intrinsics<S>::normalized_features<0, ibvs::Features<S, N>>( \
       const Eigen::MatrixBase<ibvs::Features<S, N>>&) const;                                       \
+  template ibvs::Features<S, N> ibvs::Intrinsics<S>::pixel_features<0, ibvs::Features<S, N>>(      \
+      const Eigen::MatrixBase<ibvs::Features<S, N>>&) const;                                       \
   template ibvs::IbvsLaw<S, N> ibvs::law_from_pixels<S, ibvs::Features<S, N>>(                     \
       const ibvs::DiffDrive<S>&, const ibvs::CameraMount<S>&, const ibvs::Intrinsics<S>&,          \
       const Eigen::MatrixBase<ibvs::Features<S, N>>&, S, const ibvs::LawOptions<S>&);              \

@@ -5,11 +5,13 @@
 #include <ibvs/law.hpp>
 #include <ibvs/pseudo_inverse.hpp>
 
-#include "scenario.hpp"
+#include "wall_scene.hpp"
 #include "test_support.hpp"
 
 namespace ibvs::test {
 namespace {
+
+using support::WallScene;
 
 template <class S, int R, int C>
 void expect_penrose(const Eigen::Matrix<S, R, C>& a, const Eigen::Matrix<S, C, R>& p, double tol) {

@@ -5,11 +5,13 @@
 #include <ibvs/ibvs.hpp>
 #include <ibvs/loop/loop_scalar.hpp>
 
-#include "scenario.hpp"
+#include "wall_scene.hpp"
 #include "test_support.hpp"
 
 namespace ibvs::test {
 namespace {
+
+using support::WallScene;
 
 #if defined(__arm__)
 TEST(Target, EigenVectorizesFloatWithNeonOnArm) {

@@ -264,7 +264,7 @@ TEST(ServoConfig, LoadsOnlyARegularFileOfBoundedSize) {
   const std::string big = ::testing::TempDir() + "ibvs_big.ini";
   {
     std::ofstream out(big);
-    out << std::string(servo::kMaxConfigBytes + 1, '#');
+    out << std::string(ibvs::kMaxTextFileBytes + 1, '#');
   }
   EXPECT_NE(servo::load_config(big).errors.at(0).message.find("larger than 1 MiB"),
             std::string::npos);

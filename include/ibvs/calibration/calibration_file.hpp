@@ -16,9 +16,6 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -27,6 +24,8 @@
 #include "ibvs/camera.hpp"
 #include "ibvs/lens_distortion.hpp"
 #include "ibvs/nodiscard.hpp"
+#include "ibvs/number_text.hpp"
+#include "ibvs/text_file.hpp"
 
 namespace ibvs::calibration {
 
@@ -146,12 +145,6 @@ inline MatrixField read_matrix(const YAML::Node& root, const std::string& name, 
   return m;
 }
 
-inline std::string number_text(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
 /// camera_matrix → Intrinsics: a 3×3 [fx 0 cx; 0 fy cy; 0 0 1] without skew.
 inline CalibrationResult read_camera_matrix(const YAML::Node& root, CameraCalibration& c) {
   const MatrixField K = read_matrix(root, "camera_matrix", 3, 3);
@@ -160,10 +153,10 @@ inline CalibrationResult read_camera_matrix(const YAML::Node& root, CameraCalibr
   if (!(k[0] > 0) || !(k[4] > 0))
     return calibration_failure(
         CalibrationError::non_positive_focal, "camera_matrix",
-        "fx = " + number_text(k[0]) + " and fy = " + number_text(k[4]) + " must be > 0");
+        "fx = " + real_text(k[0]) + " and fy = " + real_text(k[4]) + " must be > 0");
   if (k[1] != 0)
     return calibration_failure(CalibrationError::bad_field, "camera_matrix",
-                               "has skew " + number_text(k[1]) + ": ibvs's pinhole has none");
+                               "has skew " + real_text(k[1]) + ": ibvs's pinhole has none");
   if (k[3] != 0 || k[6] != 0 || k[7] != 0 || k[8] != 1)
     return calibration_failure(CalibrationError::bad_field, "camera_matrix",
                                "is not of the form [fx 0 cx; 0 fy cy; 0 0 1]");
@@ -192,8 +185,8 @@ inline CalibrationResult check_unused(const std::vector<double>& d, std::size_t 
     if (d[i] != 0)
       return calibration_failure(CalibrationError::unsupported_coefficients,
                                  "distortion_coefficients",
-                                 "coefficient " + std::to_string(i + 1) + " = " +
-                                     number_text(d[i]) + ": " + what + " is not supported");
+                                 "coefficient " + std::to_string(i + 1) + " = " + real_text(d[i]) +
+                                     ": " + what + " is not supported");
   return {};
 }
 
@@ -252,9 +245,9 @@ inline CalibrationResult read_ros(const YAML::Node& root, CameraCalibration& c) 
     const MatrixField p = read_matrix(root, "projection_matrix", 3, 4);
     if (!p.error.ok()) return p.error;
     if (!(p.data[0] > 0) || !(p.data[5] > 0))
-      return calibration_failure(CalibrationError::non_positive_focal, "projection_matrix",
-                                 "fx' = " + number_text(p.data[0]) +
-                                     " and fy' = " + number_text(p.data[5]) + " must be > 0");
+      return calibration_failure(
+          CalibrationError::non_positive_focal, "projection_matrix",
+          "fx' = " + real_text(p.data[0]) + " and fy' = " + real_text(p.data[5]) + " must be > 0");
   }
   if (model == "plumb_bob" || model == "rational_polynomial") return brown_conrady(D.data, c);
   if (model == "equidistant") return equidistant(D.data, c);
@@ -292,24 +285,12 @@ inline CalibrationResult parse_calibration(std::string_view yaml) {
   return r;
 }
 
-/// Reads a calibration file: a regular file (a FIFO or a device would block or never end) of at
-/// most 1 MiB (calibration files are a few kilobytes).
+/// Reads a calibration file: a regular file of at most 1 MiB (text_file.hpp).
 inline CalibrationResult read_calibration(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    return detail::calibration_failure(CalibrationError::unreadable_file, "",
-                                       path + " is not a regular file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return detail::calibration_failure(CalibrationError::unreadable_file, "", path);
-  constexpr std::size_t max_bytes = 1 << 20;
-  std::string text(max_bytes + 1, '\0');
-  in.read(text.data(), std::streamsize(text.size()));
-  if (in.bad()) return detail::calibration_failure(CalibrationError::unreadable_file, "", path);
-  text.resize(std::size_t(in.gcount()));
-  if (text.size() > max_bytes)
-    return detail::calibration_failure(CalibrationError::unreadable_file, "",
-                                       path + " is larger than 1 MiB");
-  return parse_calibration(text);
+  const TextFile file = read_text_file(path);
+  if (!file.ok())
+    return detail::calibration_failure(CalibrationError::unreadable_file, "", file.error);
+  return parse_calibration(file.text);
 }
 
 /// size_mismatch unless the calibration was made at the camera's image size.

@@ -24,9 +24,7 @@ template <class S, int N> class ParkingServoLaw {
 
   /// One frame with all N dots seen. Allocates nothing.
   Command<S> step(const Features<S, N>& s) {
-    Features<S, N> pixels;
-    for (int i = 0; i < N; ++i)
-      pixels.template segment<2>(2 * i) = camera_.pixel(s.template segment<2>(2 * i));
+    const Features<S, N> pixels = camera_.pixel_features(s);
     last_ = parking_.step(&pixels);
     return last_.command();
   }

@@ -19,9 +19,8 @@
 namespace ibvs::loop {
 
 template <class S> struct TrackedFeaturesOptions {
-  int max_width = 640;  ///< the largest frame the tracker takes [pixel]
-  int max_height = 480;
-  LensDistortion<S> lens{};  ///< the camera's lens; none for an ideal pinhole
+  vision::TrackerCapacity capacity{640, 480};  ///< the largest frame the tracker takes [pixel]
+  LensDistortion<S> lens{};                    ///< the camera's lens; none for an ideal pinhole
   vision::TrackerConfig<S> tracker{};
   int reacquire_after = 3;  ///< frames with every dot lost after which the whole frame is searched
 };
@@ -36,8 +35,7 @@ template <class S, int N> class TrackedFeatures {
                   const TrackedFeaturesOptions<S>& options = {})
       : camera_(camera),
         lens_(options.lens),
-        tracker_(options.tracker,
-                 {.max_width = options.max_width, .max_height = options.max_height}),
+        tracker_(options.tracker, options.capacity),
         reacquire_after_(options.reacquire_after) {
     for (std::size_t i = 0; i < M; ++i)
       desired_[i] = desired_pixels.template segment<2>(2 * Eigen::Index(i));
