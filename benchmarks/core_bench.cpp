@@ -5,6 +5,7 @@
 // Names: step/<scalar>/N<points>/<interaction>/<inversion>/<extras>, construct/..., piece/....
 #include <string>
 
+#include <Eigen/Geometry>
 #include <benchmark/benchmark.h>
 
 #include "bench_support.hpp"

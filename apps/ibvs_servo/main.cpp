@@ -148,9 +148,11 @@ int teach(Source& camera, const ServoConfig& c, const std::string& config_path) 
                 config_path.c_str());
     return exit_ok;
   }
-  std::fprintf(stderr,
-               "ibvs_servo: --teach: no frame with four dots in 60 frames (last search: %s)\n",
-               vision::to_string(dots.last_acquisition()));
+  std::fprintf(
+      stderr, "ibvs_servo: --teach: no frame with four dots in 60 frames (last search: %s; %s)\n",
+      vision::to_string(dots.last_acquisition()),
+      vision::describe(dots.tracker().full_frame_counts(), dots.tracker().config().detector)
+          .c_str());
   return exit_hardware;
 }
 

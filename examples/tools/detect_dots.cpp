@@ -82,8 +82,7 @@ int whole(const std::string& option, const std::string& text, long long lo, long
 }
 
 int main(int argc, char** argv) {
-  DetectorConfig config;
-  config.threshold_mode = ThresholdMode::local;
+  DetectorConfig config;  // the local threshold: made for full frames
   std::string input, out_dir = ".";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -167,19 +166,8 @@ int main(int argc, char** argv) {
     std::printf("%s: %dx%d, %s, %zu blob(s), threshold %d (-1: local)\n", path.filename().c_str(),
                 img.width(), img.height(), to_string(ds), detector.blobs().size(),
                 detector.threshold());
-    if (const DetectionCounts& n = detector.counts(); ds == DetectionStatus::no_blob) {
-      if (n.components == 0)
-        std::printf(
-            "  nothing differs enough from its background: too little contrast for the "
-            "threshold\n");
-      else
-        std::printf(
-            "  %d component(s): %d smaller than min_area %d, %d larger than max_area %d, "
-            "%d at the edge, %d longer than max_aspect %.1f, %d fit under "
-            "min_ellipse_fit %.2f\n",
-            n.components, n.too_small, config.min_area, n.too_large, config.max_area, n.at_edge,
-            n.elongated, config.max_aspect, n.not_elliptic, config.min_ellipse_fit);
-    }
+    if (ds == DetectionStatus::no_blob)
+      std::printf("  %s\n", describe(detector.counts(), config).c_str());
     int k = 0;
     for (const Blob<double>& b : detector.blobs()) {
       char line[512];

@@ -198,7 +198,7 @@ TYPED_TEST(Detector, LightOnDarkAndShapeFilters) {
 // levels and sub-pixel positions. Each property is an RMS over a batch of 12 frames.
 template <class S> double batch_rms(const std::vector<DotSceneParams>& batch, double noise,
                                     double blur = 0, double gradient = 0) {
-  DetectorConfig config;
+  DetectorConfig config{.threshold_mode = ThresholdMode::otsu};
   config.refine_margin = 2 + int(std::ceil(2 * blur));
   BlobDetector<S> det(config, {.max_width = 128});
   double sum = 0;
@@ -262,7 +262,7 @@ TYPED_TEST(Detector, OtsuSplitsTheForegroundAgainWhenItsFirstSplitCutsAShadedBac
   const OtsuSplit first = otsu(h);
   ASSERT_GT(first.threshold,
             160);  // Otsu alone splits the background: the disc joins its shaded half
-  BlobDetector<S> det({}, {.max_width = 64});
+  BlobDetector<S> det({.threshold_mode = ThresholdMode::otsu}, {.max_width = 64});
   ASSERT_EQ(det.detect(img.view()), DetectionStatus::ok);
   ASSERT_EQ(det.blobs().size(), 1u);
   EXPECT_LT(det.threshold(), 160);  // the second split: under every background pixel
@@ -275,7 +275,9 @@ TYPED_TEST(Detector, OtsuSplitsTheForegroundAgainWhenItsFirstSplitCutsAShadedBac
   GrayImage negative = img;
   for (int y = 0; y < 64; ++y)
     for (int x = 0; x < 64; ++x) negative.at(x, y) = std::uint8_t(255 - img.at(x, y));
-  BlobDetector<S> light({.polarity = Polarity::light_on_dark}, {.max_width = 64});
+  BlobDetector<S> light(
+      {.polarity = Polarity::light_on_dark, .threshold_mode = ThresholdMode::otsu},
+      {.max_width = 64});
   ASSERT_EQ(light.detect(negative.view()), DetectionStatus::ok);
   ASSERT_EQ(light.blobs().size(), 1u);
   EXPECT_GE(light.threshold(), 255 - 160);  // a light dot's pixels are > threshold
@@ -286,7 +288,7 @@ TYPED_TEST(Detector, OtsuSplitsTheForegroundAgainWhenItsFirstSplitCutsAShadedBac
 
 TYPED_TEST(Detector, OtsuSplitsAgainNeitherADotCutByTheEdgeNorABareGradient) {
   using S = TypeParam;
-  BlobDetector<S> det({}, {.max_width = 64});
+  BlobDetector<S> det({.threshold_mode = ThresholdMode::otsu}, {.max_width = 64});
   // A disc of radius 5 (a core of radius 3 at 140 in a rim at 180) cut by the left edge of a
   // 16×24 region: it spans 11 of 24 rows, not 3/4 of the region, so it is rejected; split again,
   // its core would be found inside the region with a centre biased by the cut.
@@ -309,7 +311,8 @@ TYPED_TEST(Detector, OtsuSplitsAgainNeitherADotCutByTheEdgeNorABareGradient) {
 
 TYPED_TEST(Detector, DegenerateFramesGiveAClearStatus) {
   using S = TypeParam;
-  BlobDetector<S> det({}, {.max_width = 64, .max_components = 16});
+  BlobDetector<S> det({.threshold_mode = ThresholdMode::otsu},
+                      {.max_width = 64, .max_components = 16});
   const GrayImage black = filled(32, 24, 0), white = filled(32, 24, 255);
   EXPECT_EQ(det.detect(black.view()), DetectionStatus::uniform_region);
   EXPECT_EQ(det.detect(white.view()), DetectionStatus::uniform_region);
@@ -417,7 +420,7 @@ TYPED_TEST(Detector, LocalThresholdSurvivesAnIlluminationGradientThatDefeatsOtsu
     }
     return n;
   };
-  BlobDetector<S> otsu_detector({}, {.max_width = 640});
+  BlobDetector<S> otsu_detector({.threshold_mode = ThresholdMode::otsu}, {.max_width = 640});
   const DetectionStatus otsu_status = otsu_detector.detect(img.view());
   // Otsu splits the shaded background instead: not exactly the four dots.
   EXPECT_TRUE(otsu_status != DetectionStatus::ok || otsu_detector.blobs().size() != 4u ||
@@ -454,9 +457,7 @@ TYPED_TEST(Detector, LowContrastDotsAreFoundOnBrightAndDimWalls) {
                                                          robot_camera(0.5, 0.05, 0),
                                                          Eigen::Vector3d::UnitX(), target, truth),
                 sim::RenderStatus::ok);
-      vision::DetectorConfig config = vision::TrackerConfig<S>{}.detector;
-      config.threshold_mode = vision::TrackerConfig<S>{}.full_frame_threshold;
-      BlobDetector<S> detector(config, {.max_width = 640, .max_height = 480});
+      BlobDetector<S> detector({}, {.max_width = 640, .max_height = 480});  // the defaults
       const DetectionStatus status = detector.detect(img.view());
       ASSERT_EQ(status, DetectionStatus::ok) << to_string(status);
       EXPECT_EQ(detector.blobs().size(), 4u);
@@ -495,6 +496,9 @@ TYPED_TEST(Detector, CountsSayWhyNothingWasFound) {
   EXPECT_EQ(n.at_edge, 1);
   EXPECT_EQ(n.accepted, 1);
   EXPECT_EQ(n.too_large + n.not_elliptic, 0);
+  EXPECT_EQ(describe(n, detector.config()),
+            "4 component(s), 1 accepted: 1 smaller than min_area 5, 0 larger than max_area 40000, "
+            "1 at the edge, 1 longer than max_aspect 4.0, 0 fit under min_ellipse_fit 0.80");
   EXPECT_EQ(detector.detect(GrayImageView{}), DetectionStatus::invalid_image);
   EXPECT_EQ(detector.counts().components, 0);
 }
@@ -671,7 +675,7 @@ TYPED_TEST(Detector, DetectSingleRefusesWhatIsNotOneDot) {
 TYPED_TEST(Detector, DetectionAllocatesNothing) {
   using S = TypeParam;
   const DotScene scene = render_dot_scene({8, 0.3, 1, 2, 0.1, -0.2, 200, 120, 3}, 3.0);
-  BlobDetector<S> det({}, {.max_width = 128});
+  BlobDetector<S> det({.threshold_mode = ThresholdMode::otsu}, {.max_width = 128});
   ASSERT_EQ(det.detect(scene.image.view()), DetectionStatus::ok);
   BlobDetector<S> local({.threshold_mode = ThresholdMode::local}, {.max_width = 128});
   int failures = 0;

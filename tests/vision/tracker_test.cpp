@@ -281,6 +281,9 @@ TYPED_TEST(Tracking, DegenerateFramesGiveAClearStatus) {
   EXPECT_EQ(tracker.track(seq.frames[0].view()), TrackingStatus::not_initialised);
   const vision::GrayImage black(640, 480, 0), white(640, 480, 255), tiny(6, 5, 128);
   EXPECT_EQ(tracker.initialise(black.view(), desired_pixels<S>()), InitStatus::too_few_dots);
+  EXPECT_EQ(tracker.full_frame_counts().components, 0);  // nothing differs from the background
+  EXPECT_NE(describe(tracker.full_frame_counts(), tracker.config().detector).find("contrast"),
+            std::string::npos);
   ASSERT_EQ(tracker.initialise(seq.frames[0].view(), desired_pixels<S>()), InitStatus::ok);
   EXPECT_EQ(tracker.track(black.view()), TrackingStatus::all_lost);
   EXPECT_EQ(tracker.track(white.view()), TrackingStatus::all_lost);
@@ -303,6 +306,9 @@ TYPED_TEST(Tracking, DegenerateFramesGiveAClearStatus) {
   three[0].hidden[3] = true;
   EXPECT_EQ(tracker.initialise(render(three).frames[0].view(), desired_pixels<S>()),
             InitStatus::too_few_dots);
+  EXPECT_EQ(tracker.full_frame_counts().accepted, 3);
+  EXPECT_NE(describe(tracker.full_frame_counts(), tracker.config().detector).find("3 accepted"),
+            std::string::npos);
 }
 
 TYPED_TEST(Tracking, StrideLargerThanWidthTracksTheSame) {

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cstdint>
+#include <cstdio>
+#include <string>
 
 #include "ibvs/nodiscard.hpp"
 
@@ -15,13 +17,13 @@ enum class Polarity : std::uint8_t {
 
 enum class ThresholdMode : std::uint8_t {
   fixed,  ///< DetectorConfig::threshold
-  otsu,   ///< Otsu's threshold of the searched region
+  otsu,   ///< Otsu's threshold of the searched region: right for a window around one dot
   local,  ///< per tile, relative to the tile's background: survives illumination gradients
 };
 
 struct DetectorConfig {
   Polarity polarity = Polarity::dark_on_light;
-  ThresholdMode threshold_mode = ThresholdMode::otsu;
+  ThresholdMode threshold_mode = ThresholdMode::local;  ///< local: works on full frames
   int threshold = 128;    ///< fixed mode: a dark dot's pixels are < it, a light one's > it
   int min_contrast = 20;  ///< Otsu: class means closer than this [gray level]: a uniform region
   int min_area = 5;       ///< [pixel] blobs outside [min_area, max_area] are rejected
@@ -54,6 +56,21 @@ struct DetectionCounts {
   int not_elliptic = 0;  ///< ellipse fit < min_ellipse_fit
   int accepted = 0;
 };
+
+/// The counts in words with the limits they were judged by, for a program's message when too
+/// few blobs were found (allocates: not for the control path).
+inline std::string describe(const DetectionCounts& n, const DetectorConfig& c) {
+  if (n.components == 0)
+    return "nothing differs enough from its background: too little contrast for the threshold";
+  char text[384];
+  std::snprintf(text, sizeof text,
+                "%d component(s), %d accepted: %d smaller than min_area %d, %d larger than "
+                "max_area %d, %d at the edge, %d longer than max_aspect %.1f, %d fit under "
+                "min_ellipse_fit %.2f",
+                n.components, n.accepted, n.too_small, c.min_area, n.too_large, c.max_area,
+                n.at_edge, n.elongated, c.max_aspect, n.not_elliptic, c.min_ellipse_fit);
+  return text;
+}
 
 enum class IBVS_NODISCARD_ENUM DetectionStatus : std::uint8_t {
   ok,                   ///< at least one blob

@@ -1,6 +1,6 @@
 // Tracking N dots from frame to frame with identities kept: each dot is searched in a window
 // around its prediction (last position plus last displacement), thresholded halfway between the
-// levels of the dot and of its background in the last frame (in the detector's threshold mode,
+// levels of the dot and of its background in the last frame (in TrackerConfig::window_threshold,
 // Otsu by default, when that finds nothing), the window grown on a miss; the
 // tracked set is checked for consistency (each dot against the similarity its companions
 // predict), and a lost dot is searched again where the others say it should be, or, when at most
@@ -70,6 +70,8 @@ constexpr const char* to_string(InitStatus s) {
 }
 
 template <class S> struct TrackerConfig {
+  /// What a dot is (polarity, shape filters, refinement). Its threshold_mode is not used: the
+  /// tracker thresholds windows and full frames with the two modes below.
   DetectorConfig detector{};
   int min_half_window = 8;   ///< [pixel] smallest half-size of a search window
   S window_factor = S(1.5);  ///< half window = factor·semi-major + |displacement| + 2
@@ -91,8 +93,10 @@ template <class S> struct TrackerConfig {
       S(0.35);  ///< initialisation: similarity residual / scale allowed with extra blobs
   int max_candidates = 12;  ///< full-frame detections considered for initialisation
   /// Thresholding of full-frame detections (initialisation, re-detection of a lost set): local
-  /// tiles survive an illumination gradient across the frame; windows use detector.threshold_mode.
+  /// tiles survive an illumination gradient across the frame.
   ThresholdMode full_frame_threshold = ThresholdMode::local;
+  /// Thresholding of a window around one dot (after the first frame, at the dot's own level).
+  ThresholdMode window_threshold = ThresholdMode::otsu;
 };
 
 /// The largest frame a DotTracker is built for; its buffers are allocated once, for this size.
@@ -135,6 +139,9 @@ template <class S, int N> class DotTracker {
   const TrackedDot<S>& dot(int i) const { return dots_[std::size_t(i)]; }
   bool initialised() const { return initialised_; }
   TrackingStatus status() const { return status_; }
+  /// What the last full-frame detection (initialise(), or the search for a lost set) found and
+  /// what it rejected: after too_few_dots, why (describe() puts it in words).
+  const DetectionCounts& full_frame_counts() const { return full_frame_counts_; }
 
   /// The centres as s = (u_1, v_1, ..., u_N, v_N) [pixel]; lost dots keep their last centre.
   Features<S, N> pixels() const {
@@ -335,7 +342,7 @@ template <class S, int N> class DotTracker {
 
   /// The blob nearest `predicted` inside a square window, within `gate`, of a plausible area
   /// (area_scale: expected area change), and not the blob of an already found dot. The window
-  /// is thresholded at `threshold` when it is ≥ 0, else in the detector's threshold mode.
+  /// is thresholded at `threshold` when it is ≥ 0, else in the window_threshold mode.
   /// one_dot: the window is expected to hold the dot alone, and is measured as one dot
   /// (BlobDetector::detect_single); nothing is found when it holds anything else.
   const Blob<S>* search(const GrayImageView& image, const Vec2<S>& predicted, S half, S gate,
@@ -349,7 +356,7 @@ template <class S, int N> class DotTracker {
     const DetectorConfig& c = detector_.config();
     const DetectionStatus ds =
         threshold >= 0 ? detect_with(image, window, ThresholdMode::fixed, threshold, one_dot)
-                       : detect_with(image, window, c.threshold_mode, c.threshold, one_dot);
+                       : detect_with(image, window, config_.window_threshold, c.threshold, one_dot);
     if (ds != DetectionStatus::ok && ds != DetectionStatus::too_many_blobs) return nullptr;
     const Blob<S>* best = nullptr;
     S best_distance = gate;
@@ -428,8 +435,10 @@ template <class S, int N> class DotTracker {
   }
 
   DetectionStatus detect_full_frame(const GrayImageView& image) {
-    return detect_with(image, image.bounds(), config_.full_frame_threshold,
-                       detector_.config().threshold);
+    const DetectionStatus ds = detect_with(image, image.bounds(), config_.full_frame_threshold,
+                                           detector_.config().threshold);
+    full_frame_counts_ = detector_.counts();
+    return ds;
   }
 
   /// One detection in `region` with the given threshold mode (and fixed threshold), by
@@ -452,6 +461,7 @@ template <class S, int N> class DotTracker {
   BlobDetector<S> detector_;
   std::array<TrackedDot<S>, M> dots_{};
   std::array<Vec2<S>, M> reference_{};  ///< the last configuration where every dot was found
+  DetectionCounts full_frame_counts_{};
   bool initialised_ = false;
   TrackingStatus status_ = TrackingStatus::not_initialised;
 };
