@@ -131,6 +131,11 @@ if(IBVS_BUILD_TESTS)
       IBVS_DETECT_DOTS_PROGRAM="$<TARGET_FILE:ibvs_detect_dots>"
       IBVS_SERVO_EXAMPLE_CONFIG="${_example}")
     add_dependencies(ibvs_servo_faults ibvs_servo ibvs_detect_dots)
+    if(TARGET ibvs_fake_v4l2)  # the fake V4L2 camera of tests/hal, preloaded into ibvs_servo
+      target_compile_definitions(ibvs_servo_faults PRIVATE
+        IBVS_FAKE_V4L2_LIBRARY="$<TARGET_FILE:ibvs_fake_v4l2>")
+      add_dependencies(ibvs_servo_faults ibvs_fake_v4l2)
+    endif()
     gtest_discover_tests(ibvs_servo_faults DISCOVERY_TIMEOUT 60 PROPERTIES LABELS faults TIMEOUT 300)
   endif()
 

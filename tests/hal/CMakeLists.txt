@@ -6,6 +6,17 @@ ibvs_add_test_binary(ibvs_hal_tests
   v4l2_test.cpp
   servo_step_test.cpp
 )
+# The fake V4L2 capture device (fake_v4l2.cpp): a shared library that answers for one device
+# path, linked into the streaming test and preloaded into ibvs_servo by the fault suite. Native
+# builds only: the emulated run adds nothing to what it checks.
+if(NOT CMAKE_CROSSCOMPILING)
+  add_library(ibvs_fake_v4l2 SHARED fake_v4l2.cpp)
+  target_link_libraries(ibvs_fake_v4l2 PRIVATE ibvs_warnings ${CMAKE_DL_LIBS})
+  target_compile_features(ibvs_fake_v4l2 PRIVATE cxx_std_20)
+  ibvs_add_test_binary(ibvs_v4l2_stream_tests v4l2_stream_test.cpp)
+  target_link_libraries(ibvs_v4l2_stream_tests PRIVATE ibvs_fake_v4l2)
+endif()
+
 # In the fault suite too (label faults): a peer that stops reading. A pseudo-terminal cannot say
 # what it holds unsent, so this is shown on a port that can, as a UART can.
 add_test(NAME faults.stalled_peer_gets_no_stale_commands

@@ -564,4 +564,91 @@ TEST(LogOnAFullDevice, EndsTheRunWithAStopAndStatusOne) {
   fs::remove_all(dir);
 }
 
+// --- A V4L2 camera: the fake capture device of tests/hal/fake_v4l2.cpp, preloaded ------------
+
+#ifdef IBVS_FAKE_V4L2_LIBRARY
+/// ibvs_servo on the fake camera, 20 px to the right of the example's target, with `faults`
+/// (fake_v4l2.cpp's list), on `wire`, for at most `duration` seconds.
+Outcome run_on_fake_camera(const std::string& faults, Wire& wire, const fs::path& dir,
+                           const std::string& duration) {
+  Program servo({kServo, "--config", kExample, "--camera", "/ibvs-fake/video0", "--serial",
+                 wire.path(), "--log", dir / "log.csv", "--quiet", "--duration", duration},
+                dir, [&faults] {
+                  ::setenv("LD_PRELOAD", IBVS_FAKE_V4L2_LIBRARY, 1);
+                  ::setenv("IBVS_FAKE_V4L2_DEVICE", "/ibvs-fake/video0", 1);
+                  ::setenv("IBVS_FAKE_V4L2_DOTS", "280 180 400 180 400 300 280 300", 1);
+                  ::setenv("IBVS_FAKE_V4L2_FAULTS", faults.c_str(), 1);
+                });
+  wire.read_until_closed();
+  return servo.finish();
+}
+
+/// The log's rows as (t, frame, outcome, camera).
+struct LogRow {
+  double t;
+  long frame;
+  std::string outcome, camera;
+};
+std::vector<LogRow> log_rows(const fs::path& path) {
+  std::istringstream lines(read_text(path));
+  std::string line;
+  std::getline(lines, line);  // the header: t,frame,outcome,camera,...
+  std::vector<LogRow> rows;
+  while (std::getline(lines, line)) {
+    std::istringstream fields(line);
+    std::string t, frame, outcome, camera;
+    std::getline(fields, t, ',');
+    std::getline(fields, frame, ',');
+    std::getline(fields, outcome, ',');
+    std::getline(fields, camera, ',');
+    rows.push_back({std::stod(t), std::stol(frame), outcome, camera});
+  }
+  return rows;
+}
+
+TEST(FakeCamera, FramesInOrderThenAStallGivesTheTimeoutStop) {
+  const fs::path dir = scratch("fake_stall");
+  Wire wire;
+  const Outcome r = run_on_fake_camera("stall@45", wire, dir, "3");
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  const std::vector<LogRow> rows = log_rows(dir / "log.csv");
+  ASSERT_GE(rows.size(), 60u);
+  for (std::size_t i = 0; i < 45; ++i) {  // one period per frame, in order
+    EXPECT_EQ(rows[i].frame, long(i));
+    EXPECT_EQ(rows[i].outcome, "driving") << i;
+  }
+  EXPECT_NEAR((rows[44].t - rows[4].t) / 40, 1.0 / 30, 2e-3) << "at the camera's 30 frames/s";
+  int stopped = 0;
+  for (std::size_t i = 45; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i].camera, "timeout") << i;
+    if (i > 45) {
+      EXPECT_NEAR(rows[i].t - rows[i - 1].t, 0.1, 0.05) << "robot.ini: camera_timeout";
+    }
+    stopped += rows[i].outcome == "camera_stopped";
+  }
+  EXPECT_EQ(stopped, int(rows.size()) - 45);
+  ASSERT_GE(wire.commands().size(), 60u);
+  EXPECT_GT(largest_speed(wire.commands()[40].frame), 1) << "the wheels turned before the stall";
+  for (std::size_t i = 46; i < wire.commands().size(); ++i)
+    EXPECT_EQ(largest_speed(wire.commands()[i].frame), 0) << "command " << i << " after the stall";
+  EXPECT_TRUE(wire.last_is_stop());
+  fs::remove_all(dir);
+}
+
+TEST(FakeCamera, AnUnpluggedCameraEndsTheRunWithTheWheelsStopped) {
+  const fs::path dir = scratch("fake_unplug");
+  Wire wire;
+  const Outcome r = run_on_fake_camera("unplug@40", wire, dir, "30");
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  EXPECT_NE(r.err.find("camera lost: disconnected (wheels stopped)"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("ended: camera_lost after 1."), std::string::npos) << r.out;
+  ASSERT_GE(wire.commands().size(), 40u);
+  EXPECT_GT(largest_speed(wire.commands()[35].frame), 1);
+  EXPECT_TRUE(wire.last_is_stop());
+  EXPECT_EQ(largest_speed(wire.commands().back().frame), 0);
+  expect_complete_csv(dir / "log.csv");
+  fs::remove_all(dir);
+}
+#endif
+
 }  // namespace

@@ -1,9 +1,9 @@
 // A V4L2 webcam as a hal::FrameSource: GREY or YUYV, memory-mapped buffers, poll with a timeout.
 //
-// No camera exists on the machines this is tested on. The decisions (is this a capture device
-// with streaming, is the negotiated format acceptable, Y channel extraction) are free functions
-// tested on their own; the ioctl sequence that needs a real device is kept short and follows the
-// V4L2 API's "streaming I/O (memory mapping)" recipe step by step.
+// The decisions (is this a capture device with streaming, is the negotiated format acceptable,
+// Y channel extraction) are free functions tested on their own; the ioctl sequence follows the
+// V4L2 API's "streaming I/O (memory mapping)" recipe step by step, and is tested against a fake
+// capture device (tests/hal/fake_v4l2.cpp), since no camera exists where the tests run.
 #pragma once
 
 #include <algorithm>
