@@ -37,6 +37,17 @@ void fake_device(const std::string& faults = "", const std::string& format = "GR
 /// The background level the fake draws in frame k.
 int level_of(std::uint32_t k) { return 150 + int(k % 64); }
 
+/// Opens the fake device with `faults` and takes its first `frames` frames, in order.
+void open_and_take(V4l2Camera& camera, const std::string& faults, int frames) {
+  fake_device(faults);
+  ASSERT_EQ(camera.open(kDevice), IoStatus::ok);
+  hal::CameraFrame frame;
+  for (int k = 0; k < frames; ++k) {
+    ASSERT_EQ(camera.next_frame(200ms, frame), IoStatus::ok) << k;
+    EXPECT_EQ(frame.sequence, std::uint32_t(k));
+  }
+}
+
 TEST(V4l2Stream, FramesArriveInOrderWithTheirTimestampsAndInPlace) {
   fake_device();
   V4l2Camera camera;
@@ -89,14 +100,8 @@ TEST(V4l2Stream, ASizeTheCameraDoesNotGiveIsRefused) {
 }
 
 TEST(V4l2Stream, AWakeUpWithoutAFrameWaitsForIt) {
-  fake_device("eagain@2");
   V4l2Camera camera;
-  ASSERT_EQ(camera.open(kDevice), IoStatus::ok);
-  for (std::uint32_t k = 0; k < 4; ++k) {
-    hal::CameraFrame frame;
-    ASSERT_EQ(camera.next_frame(200ms, frame), IoStatus::ok) << k;
-    EXPECT_EQ(frame.sequence, k);
-  }
+  open_and_take(camera, "eagain@2", 4);
 }
 
 TEST(V4l2Stream, AFrameFlaggedAsDamagedIsSkipped) {
@@ -115,12 +120,9 @@ TEST(V4l2Stream, AFrameFlaggedAsDamagedIsSkipped) {
 }
 
 TEST(V4l2Stream, AStalledCameraTimesOutAfterTheTimeout) {
-  fake_device("stall@2");
   V4l2Camera camera;
-  ASSERT_EQ(camera.open(kDevice), IoStatus::ok);
+  open_and_take(camera, "stall@2", 2);
   hal::CameraFrame frame;
-  ASSERT_EQ(camera.next_frame(200ms, frame), IoStatus::ok);
-  ASSERT_EQ(camera.next_frame(200ms, frame), IoStatus::ok);
   const auto t0 = Clock::now();
   EXPECT_EQ(camera.next_frame(150ms, frame), IoStatus::timeout);
   const auto waited = Clock::now() - t0;
@@ -130,11 +132,9 @@ TEST(V4l2Stream, AStalledCameraTimesOutAfterTheTimeout) {
 }
 
 TEST(V4l2Stream, AnUnpluggedCameraIsDisconnectedAndStopsCleanly) {
-  fake_device("unplug@3");
   V4l2Camera camera;
-  ASSERT_EQ(camera.open(kDevice), IoStatus::ok);
+  open_and_take(camera, "unplug@3", 3);
   hal::CameraFrame frame;
-  for (int k = 0; k < 3; ++k) ASSERT_EQ(camera.next_frame(200ms, frame), IoStatus::ok);
   EXPECT_EQ(camera.next_frame(200ms, frame), IoStatus::disconnected);
   EXPECT_EQ(camera.next_frame(200ms, frame), IoStatus::disconnected);
   camera.stop();  // STREAMOFF and REQBUFS fail with ENODEV: the buffers are still unmapped
@@ -150,11 +150,9 @@ TEST(V4l2Stream, AnUnpluggedCameraIsDisconnectedAndStopsCleanly) {
 TEST(V4l2Stream, AnIoErrorEndsTheStreamAsTheApiWarnsItMay) {
   // VIDIOC_DQBUF's EIO: "the driver might dequeue an (empty) buffer despite returning an error,
   // or even stop capturing". The camera reports it as disconnected, and the robot stops.
-  fake_device("eio@1");
   V4l2Camera camera;
-  ASSERT_EQ(camera.open(kDevice), IoStatus::ok);
+  open_and_take(camera, "eio@1", 1);
   hal::CameraFrame frame;
-  ASSERT_EQ(camera.next_frame(200ms, frame), IoStatus::ok);
   EXPECT_EQ(camera.next_frame(200ms, frame), IoStatus::disconnected);
 }
 
