@@ -180,9 +180,8 @@ int main(int argc, char** argv) {
       Rms visp;
       double visp_max = 0;
 #endif
-      ibvs::vision::DetectorConfig config{.threshold_mode = ibvs::vision::ThresholdMode::otsu};
-      config.refine_margin = 2 + int(std::ceil(2 * blur));
-      ibvs::vision::BlobDetector<double> detector(config, {.max_width = 256});
+      ibvs::vision::BlobDetector<double> detector(
+          {.threshold_mode = ibvs::vision::ThresholdMode::otsu}, {.max_width = 256});
       for (int t = 0; t < trials; ++t) {
         const ibvs::sim::DotScene scene =
             ibvs::sim::render_dot_scene(random_dot_params(rng, radius, tilt, sigma, blur));

@@ -197,10 +197,9 @@ TYPED_TEST(Detector, LightOnDarkAndShapeFilters) {
 // The accuracy targets of issue 4, over random tilts up to 45°, radii, contrasts 80-140 gray
 // levels and sub-pixel positions. Each property is an RMS over a batch of 12 frames.
 template <class S> double batch_rms(const std::vector<DotSceneParams>& batch, double noise,
-                                    double blur = 0, double gradient = 0) {
-  DetectorConfig config{.threshold_mode = ThresholdMode::otsu};
-  config.refine_margin = 2 + int(std::ceil(2 * blur));
-  BlobDetector<S> det(config, {.max_width = 128});
+                                    double blur = 0, double gradient = 0,
+                                    ThresholdMode mode = ThresholdMode::otsu) {
+  BlobDetector<S> det({.threshold_mode = mode}, {.max_width = 128});
   double sum = 0;
   for (const DotSceneParams& p : batch) {
     const DotScene scene = render_dot_scene(p, noise, blur, gradient);
@@ -226,6 +225,18 @@ TYPED_TEST(Detector, DotsOfRadius4WithNoiseSigma5AreWithin008PixelRms) {
     const auto batch = *dot_scene_batch(12, 4, 4, 45);
     const double rms = batch_rms<TypeParam>(batch, 5.0);
     RC_ASSERT(rms <= 0.08);
+  }));
+}
+
+// The default refine_margin (2 px) follows a blurred dot's edge (subpixel_centre.hpp's
+// edge_sigma): without the second look, a 1 px blur gave 0.018-0.027 px RMS.
+TYPED_TEST(Detector, BlurredDotsNeedNoHandSizedMargin) {
+  EXPECT_TRUE(rc::check([] {
+    const auto batch = *dot_scene_batch(12, 4, 16, 45);
+    for (const ThresholdMode mode : {ThresholdMode::local, ThresholdMode::otsu}) {
+      const double rms = batch_rms<TypeParam>(batch, 0.0, 1.0, 0.0, mode);
+      RC_ASSERT(rms <= 0.015);  // issue #27's target: 0.02
+    }
   }));
 }
 

@@ -222,8 +222,24 @@ template <class S> class BlobDetector {
     return blobs_.empty() ? DetectionStatus::no_blob : DetectionStatus::ok;
   }
 
+  /// The sub-pixel centre over the box grown by refine_margin, or, when the dot's edge is
+  /// blurred wider than that margin holds (3σ of the edge), grown by 3σ: at most two more
+  /// looks, up to SubpixelCentre's largest margin.
   void refine(const GrayImageView& image, Blob<S>& blob) {
-    const Rect g = SubpixelCentre<S>::grown_box(image, blob.box, config_.refine_margin);
+    const Blob<S> binary = blob;
+    int margin = std::clamp(config_.refine_margin, 0, SubpixelCentre<S>::kMaxMargin);
+    for (int look = 0; look < 3; ++look) {
+      if (look > 0) blob = binary;
+      const S sigma = refine_with_margin(image, margin, blob);
+      const int needed = int(std::ceil(S(3.5) * std::min(sigma, S(SubpixelCentre<S>::kMaxMargin))));
+      if (needed <= margin || margin == SubpixelCentre<S>::kMaxMargin) return;
+      margin = std::min(needed, SubpixelCentre<S>::kMaxMargin);
+    }
+  }
+
+  /// One sub-pixel look over the box grown by `margin`; the dot's edge σ.
+  S refine_with_margin(const GrayImageView& image, int margin, Blob<S>& blob) {
+    const Rect g = SubpixelCentre<S>::grown_box(image, blob.box, margin);
     const auto mask_row = [&](int y, int x0, int n, std::uint8_t* out) {
       const std::uint8_t* row = image.row(y) + x0;
       if (!local_) {
@@ -236,7 +252,7 @@ template <class S> class BlobDetector {
       return is_foreground(image.at(x, y), threshold_at(x, y));
     };
     const InteriorSums interior = centre_.interior_sums(image, blob.box, g, mask_row);
-    centre_.refine(image, dark(), S(config_.noise_dead_zone), g, interior, foreground, blob);
+    return centre_.refine(image, dark(), S(config_.noise_dead_zone), g, interior, foreground, blob);
   }
 
   DetectorConfig config_;

@@ -126,7 +126,7 @@ template <class S> class SubpixelCentre {
 
   explicit SubpixelCentre(int max_width)
       : masks_(3 * static_cast<std::size_t>(max_width + 2)),
-        columns_(2 * static_cast<std::size_t>(max_width + 2 * kMaxMargin)) {}
+        columns_(3 * static_cast<std::size_t>(max_width + 2 * kMaxMargin)) {}
 
   /// The box the centre is taken over: `box` grown by `margin` (clamped to [0, kMaxMargin]),
   /// in the image.
@@ -176,10 +176,11 @@ template <class S> class SubpixelCentre {
   /// The centre of `blob` from the grown box g and its interior sums, into blob.centre (kept
   /// when the dot has no contrast), blob.contrast and blob.background. is_foreground(x, y) is
   /// the detector's test, used when the blob is too small for an interior. Coordinates relative
-  /// to the grown box keep float sums exact enough.
-  template <class IsForeground>
-  void refine(const GrayImageView& image, bool dark, S noise_dead_zone, const Rect& g,
-              const InteriorSums& interior, IsForeground is_foreground, Blob<S>& blob) {
+  /// to the grown box keep float sums exact enough. Returns the width σ of the dot's edge
+  /// [pixel] (edge_sigma; 0 without contrast).
+  template <class IsForeground> S refine(const GrayImageView& image, bool dark, S noise_dead_zone,
+                                         const Rect& g, const InteriorSums& interior,
+                                         IsForeground is_foreground, Blob<S>& blob) {
     const RingPlane<S> ring = fit_ring_plane<S>(image, g);
     const Vec3<S>& plane = ring.plane;
     const S sign = dark ? S(-1) : S(1);
@@ -205,7 +206,7 @@ template <class S> class SubpixelCentre {
     }
     blob.contrast = C;
     blob.background = centre_level;
-    if (!(C > S(0))) return;  // keep the binary centre
+    if (!(C > S(0))) return S(0);  // keep the binary centre
 
     // w = clamp(v·gain/b − offset, 0, 1) with b = max(1, background), gain = ±centre level /
     // (C − 2δ) and offset = gain + δ/(C − 2δ), summed per column (Σw, Σw·Y): element-wise
@@ -216,7 +217,8 @@ template <class S> class SubpixelCentre {
     const S offset = gain + delta * scale;
     S* col_w = columns_.data();
     S* col_wy = col_w + g.width;
-    std::fill(col_w, col_w + 2 * g.width, S(0));
+    S* col_ww = col_wy + g.width;
+    std::fill(col_w, col_w + 3 * g.width, S(0));
     for (int Y = 0; Y < g.height; ++Y) {
       const std::uint8_t* p = image.row(g.y + Y) + g.x;
       const S level = plane(0) + plane(2) * S(Y);
@@ -225,17 +227,31 @@ template <class S> class SubpixelCentre {
         const S w = coverage(S(p[X]) * (gain / b) - offset);
         col_w[X] += w;
         col_wy[X] += w * S(Y);
+        col_ww[X] += w * w;
       }
     }
     S sw = 0;
     S swx = 0;
     S swy = 0;
+    S sww = 0;
     for (int X = 0; X < g.width; ++X) {
       sw += col_w[X];
       swx += col_w[X] * S(X);
       swy += col_wy[X];
+      sww += col_ww[X];
     }
     if (sw > S(0)) blob.centre = Vec2<S>(S(g.x) + swx / sw, S(g.y) + swy / sw);
+    return edge_sigma(sw - sww, blob.semi_major, blob.semi_minor);
+  }
+
+  /// The σ of a dot's edge blurred by a Gaussian (blur, pixel area and optics together), from
+  /// Σw(1 − w) over its coverage: across an edge Φ(x/σ), ∫Φ(1 − Φ)dx = σ/√π, so the sum is
+  /// σ/√π times the perimeter (of the ellipse with semi-axes a, b; Ramanujan's approximation).
+  /// A sharp edge, a one-pixel linear ramp, gives 0.3.
+  static S edge_sigma(S sum_w_one_minus_w, S a, S b) {
+    const S perimeter =
+        S(3.14159265358979) * (S(3) * (a + b) - std::sqrt((S(3) * a + b) * (a + S(3) * b)));
+    return perimeter > S(0) ? S(1.7724538509055159) * sum_w_one_minus_w / perimeter : S(0);
   }
 
  private:
@@ -246,7 +262,7 @@ template <class S> class SubpixelCentre {
   static S coverage(S t) { return S(0.5) * (S(1) + std::abs(t) - std::abs(t - S(1))); }
 
   std::vector<std::uint8_t> masks_;  ///< interior_sums(): foreground masks of three rows
-  std::vector<S> columns_;           ///< refine(): Σw and Σw·Y per column of the grown box
+  std::vector<S> columns_;  ///< refine(): Σw, Σw·Y and Σw² per column of the grown box
 };
 
 }  // namespace ibvs::vision
