@@ -512,6 +512,25 @@ TYPED_TEST(Detector, CountsSayWhyNothingWasFound) {
             "1 at the edge, 1 longer than max_aspect 4.0, 0 fit under min_ellipse_fit 0.80");
   EXPECT_EQ(detector.detect(GrayImageView{}), DetectionStatus::invalid_image);
   EXPECT_EQ(detector.counts().components, 0);
+  // The local threshold asks max(min_contrast 20, 0.1 × 200) of a dot on a wall of 200: a dot
+  // 12 levels darker is not found, and the counts say by how much.
+  vision::GrayImage faint(64, 48, 200);
+  for (int y = 20; y < 28; ++y)
+    for (int x = 30; x < 38; ++x) faint.at(x, y) = 188;
+  BlobDetector<S> local({}, {.max_width = 64});
+  ASSERT_EQ(local.detect(faint.view()), DetectionStatus::no_blob);
+  EXPECT_EQ(local.counts().components, 0);
+  EXPECT_EQ(local.counts().contrast, 12);
+  EXPECT_EQ(local.counts().contrast_needed, 20);
+  EXPECT_NE(describe(local.counts(), local.config())
+                .find("12 gray levels off it, the threshold "
+                      "asks 20"),
+            std::string::npos)
+      << describe(local.counts(), local.config());
+  for (int y = 20; y < 28; ++y)
+    for (int x = 30; x < 38; ++x) faint.at(x, y) = 170;  // 30 levels: found
+  ASSERT_EQ(local.detect(faint.view()), DetectionStatus::ok);
+  EXPECT_EQ(local.counts().contrast, 0);  // measured only when nothing was found
 }
 
 // The row scans skip background a block of pixels at a time and find run ends pixel by pixel:

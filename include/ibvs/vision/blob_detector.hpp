@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
 #include <span>
 #include <vector>
 
@@ -219,7 +220,26 @@ template <class S> class BlobDetector {
       refine(image, blobs_.back());
       ++counts_.accepted;
     }
+    if (counts_.components == 0 && local_) measure_contrast(image, roi);
     return blobs_.empty() ? DetectionStatus::no_blob : DetectionStatus::ok;
+  }
+
+  /// Local mode, nothing found: how close the region came, into counts_ (a pass over it, only
+  /// when the detection has failed).
+  void measure_contrast(const GrayImageView& image, const Rect& roi) {
+    counts_.contrast = 0;
+    counts_.contrast_needed = std::abs(tiles_.level_at(roi.x, roi.y) - tiles_.at(roi.x, roi.y));
+    for (int y = roi.y; y < roi.bottom(); ++y) {
+      const std::uint8_t* row = image.row(y);
+      for (int x = roi.x; x < roi.right(); ++x) {
+        const int level = tiles_.level_at(x, y);
+        const int c = dark() ? level - int(row[x]) : int(row[x]) - level;
+        if (c > counts_.contrast) {
+          counts_.contrast = c;
+          counts_.contrast_needed = std::abs(level - tiles_.at(x, y));
+        }
+      }
+    }
   }
 
   /// The sub-pixel centre over the box grown by refine_margin, or, when the dot's edge is

@@ -55,14 +55,26 @@ struct DetectionCounts {
   int elongated = 0;     ///< aspect > max_aspect
   int not_elliptic = 0;  ///< ellipse fit < min_ellipse_fit
   int accepted = 0;
+  /// Local mode with no component: the largest difference of a pixel from its tile's background
+  /// [gray level], and the step the threshold asked of it there.
+  int contrast = 0;
+  int contrast_needed = 0;
 };
 
 /// The counts in words with the limits they were judged by, for a program's message when too
 /// few blobs were found (allocates: not for the control path).
 inline std::string describe(const DetectionCounts& n, const DetectorConfig& c) {
+  char text[384];
+  if (n.components == 0 && n.contrast_needed > 0) {
+    std::snprintf(text, sizeof text,
+                  "nothing differs enough from its background: the most contrasted pixel is %d "
+                  "gray levels off it, the threshold asks %d there (local_contrast %.2f of the "
+                  "headroom, at least min_contrast %d)",
+                  n.contrast, n.contrast_needed, c.local_contrast, c.min_contrast);
+    return text;
+  }
   if (n.components == 0)
     return "nothing differs enough from its background: too little contrast for the threshold";
-  char text[384];
   std::snprintf(text, sizeof text,
                 "%d component(s), %d accepted: %d smaller than min_area %d, %d larger than "
                 "max_area %d, %d at the edge, %d longer than max_aspect %.1f, %d fit under "

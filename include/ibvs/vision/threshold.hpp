@@ -78,7 +78,9 @@ class TileThresholds {
  public:
   /// Room for the tiles of a max_width × max_height region at tiles of 2^shift pixels.
   TileThresholds(int max_width, int max_height, int shift)
-      : tiles_(capacity(max_width, max_height, clamp_shift(shift))), scratch_(tiles_.size()) {}
+      : tiles_(capacity(max_width, max_height, clamp_shift(shift))),
+        levels_(tiles_.size()),
+        scratch_(tiles_.size()) {}
 
   /// The tile shifts honoured.
   static int clamp_shift(int shift) { return std::clamp(shift, 2, 8); }
@@ -119,6 +121,7 @@ class TileThresholds {
           }
         const int headroom = dark ? level : 255 - level;
         const int step = std::max(min_contrast, int(local_contrast * headroom));
+        levels_[index(tx, ty)] = level;
         tiles_[index(tx, ty)] = dark ? level - step : level + step;
       }
   }
@@ -127,6 +130,13 @@ class TileThresholds {
   int at(int x, int y) const {
     const int tx = std::clamp((x - x0_) >> shift_, 0, nx_ - 1);
     return row(y)[tx];
+  }
+
+  /// The background level the threshold at (x, y) is taken from.
+  int level_at(int x, int y) const {
+    const int tx = std::clamp((x - x0_) >> shift_, 0, nx_ - 1);
+    const int ty = std::clamp((y - y0_) >> shift_, 0, ny_ - 1);
+    return levels_[index(tx, ty)];
   }
 
   /// The thresholds of the tile row that holds row y (the nearest one outside the region),
@@ -156,6 +166,7 @@ class TileThresholds {
   }
 
   std::vector<int> tiles_;
+  std::vector<int> levels_;   ///< each tile's background level, spread from its neighbours
   std::vector<int> scratch_;  ///< compute(): each tile's own background level
   int shift_ = 5;
   int x0_ = 0;
