@@ -78,10 +78,12 @@ struct Shot {
   bool distractor_near_dot1 = false;
 };
 
+constexpr double kWall = 210, kDot = 40;  ///< the rendered gray levels
+
 Sequence render(const std::vector<Shot>& shots, double noise = 2.0) {
   sim::DotRenderOptions<double> o;
-  o.background = 210;
-  o.dot = 40;
+  o.background = kWall;
+  o.dot = kDot;
   o.noise_sigma = noise;
   sim::DotRenderer<double> renderer(o, 11);
   const auto target = wall_target();
@@ -309,6 +311,24 @@ TYPED_TEST(Tracking, DegenerateFramesGiveAClearStatus) {
   EXPECT_EQ(tracker.full_frame_counts().accepted, 3);
   EXPECT_NE(describe(tracker.full_frame_counts(), tracker.config().detector).find("3 accepted"),
             std::string::npos);
+}
+
+TYPED_TEST(Tracking, EachDotCarriesItsContrastAndShapeFit) {
+  using S = TypeParam;
+  const Sequence seq = render(approach(3));
+  DotTracker<S, 4> tracker({}, {.max_width = 640});
+  for (std::size_t f = 0; f < 3; ++f) {
+    if (f == 0) {
+      ASSERT_EQ(tracker.initialise(seq.frames[0].view(), desired_pixels<S>()), InitStatus::ok);
+    } else {
+      ASSERT_EQ(tracker.track(seq.frames[f].view()), TrackingStatus::all_tracked);
+    }
+    for (const TrackedDot<S>& d : tracker.dots()) {
+      EXPECT_NEAR(double(d.contrast), kWall - kDot, 10) << "frame " << f;
+      EXPECT_GT(d.ellipse_fit, S(0.9)) << "frame " << f;
+      EXPECT_LE(d.ellipse_fit, S(1.1)) << "frame " << f;
+    }
+  }
 }
 
 TYPED_TEST(Tracking, StrideLargerThanWidthTracksTheSame) {

@@ -110,6 +110,10 @@ template <class S> struct TrackedDot {
   Vec2<S> displacement = Vec2<S>::Zero();  ///< centre change over the last frame [pixel/frame]
   int area = 0;
   S semi_major = S(0);
+  /// Its quality when last measured: contrast to the background [gray level] and ellipse fit
+  /// (area / area of the moments' ellipse, 1 for a filled ellipse), as the detector gave them.
+  S contrast = S(0);
+  S ellipse_fit = S(0);
   DotStatus status = DotStatus::lost;
   int lost_frames = 0;  ///< consecutive frames without a measurement
   /// Halfway between the dot's level and its background when it was last measured: the fixed
@@ -333,6 +337,8 @@ template <class S, int N> class DotTracker {
     dots_[i].centre = b.centre;
     dots_[i].area = b.area;
     dots_[i].semi_major = b.semi_major;
+    dots_[i].contrast = b.contrast;
+    dots_[i].ellipse_fit = b.ellipse_fit;
     const bool dark = detector_.config().polarity == Polarity::dark_on_light;
     const S level = b.background + (dark ? S(-0.5) : S(0.5)) * b.contrast;
     dots_[i].threshold = b.contrast > S(0) && std::isfinite(level)
