@@ -243,7 +243,7 @@ template <class S> class BlobDetector {
   }
 
   /// The sub-pixel centre over the box grown by refine_margin, or, when the dot's edge is
-  /// blurred wider than that margin holds (3σ of the edge), grown by 3σ: at most two more
+  /// blurred wider than that margin holds (3.5σ of the edge), grown by 3.5σ: at most two more
   /// looks, up to SubpixelCentre's largest margin.
   void refine(const GrayImageView& image, Blob<S>& blob) {
     const Blob<S> binary = blob;
