@@ -15,6 +15,7 @@
 #include <ibvs/number_text.hpp>
 #include <ibvs/sim/dot_scene.hpp>
 #include <ibvs/vision/blob_detector.hpp>
+#include <ibvs/vision/disc_centre.hpp>
 #include <ibvs/vision/dot_tracker.hpp>
 
 #ifdef IBVS_HAVE_VISP
@@ -26,7 +27,8 @@ namespace {
 /// A random single-dot scene: tilt uniform in [0, tilt_deg], random azimuth, roll, sub-pixel
 /// principal point, a look-away of up to ±3 px, background 150-230 and contrast 80-200.
 ibvs::sim::DotSceneParams random_dot_params(std::mt19937& rng, double radius_px, double tilt_deg,
-                                            double noise_sigma, double blur_sigma) {
+                                            double noise_sigma, double blur_sigma,
+                                            double hidden_edge) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const double f = 600;  // the scene's focal length [pixel]
   ibvs::sim::DotSceneParams p;
@@ -43,6 +45,8 @@ ibvs::sim::DotSceneParams random_dot_params(std::mt19937& rng, double radius_px,
   p.noise_sigma = noise_sigma;
   p.blur_sigma = blur_sigma;
   p.seed = static_cast<std::uint32_t>(rng());
+  p.occluder_edge = hidden_edge;
+  p.occluder_angle = 2 * M_PI * unit(rng);
   return p;
 }
 
@@ -58,12 +62,17 @@ struct Rms {
 
 void usage() {
   std::puts(
-      "usage: ibvs_vision_accuracy [--trials N] [--tilt DEG] [--seed S] [--blur SIGMA] [--timing]\n"
+      "usage: ibvs_vision_accuracy [--trials N] [--tilt DEG] [--seed S] [--blur SIGMA]\n"
+      "                            [--hide EDGE] [--timing]\n"
+      "--hide: a bar hides each dot beyond EDGE radii from its centre (0.33: 30 % of a disc;\n"
+      "        1 or more: nothing). 'flagged' counts the dots the tracker calls asymmetric.\n"
       "--timing: time full-frame detection and tracking steps on a 640x480 four-dot frame "
       "instead.\n"
       "Renders N random frames per (radius, noise) with the dot renderer (anti-aliased,\n"
       "random contrast 80-200, random sub-pixel position, tilt uniform in [0, DEG]) and prints\n"
-      "the RMS error [pixel] of the detector's centre against the true image centroid"
+      "the RMS error [pixel] of the detector's centre against the true image centroid,\n"
+      "how far that centroid is from the image of the disc's centre (perspective), and how\n"
+      "far the detector's centre moved to the disc's centre (disc_centre_image) is from it"
 #ifdef IBVS_HAVE_VISP
       ",\nand of ViSP's vpDot2 on the same frames"
 #endif
@@ -143,7 +152,7 @@ long long whole(const std::string& option, const char* text, long long lo, long 
 
 int main(int argc, char** argv) {
   int trials = 500;
-  double tilt = 0, blur = 0;
+  double tilt = 0, blur = 0, hidden_edge = 2;
   unsigned seed = 7;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -160,22 +169,27 @@ int main(int argc, char** argv) {
       return timing();
     } else if (a == "--blur" && i + 1 < argc) {
       blur = number(a, argv[++i], 0, 100);
+    } else if (a == "--hide" && i + 1 < argc) {
+      hidden_edge = number(a, argv[++i], 0, 2);
     } else {
       usage();
       return 2;
     }
   }
-  std::printf("trials %d, tilt up to %.0f deg, blur %.2f px, seed %u\n", trials, tilt, blur, seed);
-  std::printf("radius  noise  ibvs_rms  ibvs_max  ibvs_fail");
+  std::printf("trials %d, tilt up to %.0f deg, blur %.2f px, hidden beyond %.2f radii, seed %u\n",
+              trials, tilt, blur, hidden_edge, seed);
+  std::printf("radius  noise  ibvs_rms  ibvs_max  ibvs_fail  flagged");
 #ifdef IBVS_HAVE_VISP
   std::printf("  vpDot2_rms  vpDot2_max  vpDot2_fail");
 #endif
-  std::printf("  centroid-vs-projected_rms\n");
+  std::printf("  centroid-vs-projected_rms  corrected-vs-projected_rms\n");
   for (double sigma : {0.0, 5.0})
     for (double radius : {4.0, 8.0, 16.0}) {
       std::mt19937 rng(seed);
-      Rms ours, bias;
+      Rms ours, bias, corrected;
       double ours_max = 0;
+      int flagged = 0;
+      const ibvs::vision::TrackerConfig<double> judge;
 #ifdef IBVS_HAVE_VISP
       Rms visp;
       double visp_max = 0;
@@ -183,8 +197,8 @@ int main(int argc, char** argv) {
       ibvs::vision::BlobDetector<double> detector(
           {.threshold_mode = ibvs::vision::ThresholdMode::otsu}, {.max_width = 256});
       for (int t = 0; t < trials; ++t) {
-        const ibvs::sim::DotScene scene =
-            ibvs::sim::render_dot_scene(random_dot_params(rng, radius, tilt, sigma, blur));
+        const ibvs::sim::DotScene scene = ibvs::sim::render_dot_scene(
+            random_dot_params(rng, radius, tilt, sigma, blur, hidden_edge));
         const Eigen::Vector2d truth = scene.truth.image_centroid;
         bias.add((scene.truth.projected_centre - truth).squaredNorm());
         if (detector.detect(scene.image.view()) == ibvs::vision::DetectionStatus::ok &&
@@ -192,6 +206,12 @@ int main(int argc, char** argv) {
           const double e = (detector.blobs()[0].centre - truth).norm();
           ours.add(e * e);
           ours_max = std::max(ours_max, e);
+          const ibvs::vision::Blobd& b = detector.blobs()[0];
+          // With the plane's normal known: the image of the disc's centre (disc_centre.hpp).
+          const Eigen::Vector2d pole = ibvs::vision::disc_centre_image(
+              b.centre, b.ellipse_covariance, scene.camera, scene.normal_in_camera);
+          corrected.add((pole - scene.truth.projected_centre).squaredNorm());
+          flagged += ibvs::vision::looks_asymmetric(b, judge);
         } else {
           ++ours.failures;
         }
@@ -209,12 +229,12 @@ int main(int argc, char** argv) {
         }
 #endif
       }
-      std::printf("%6.0f  %5.0f  %8.4f  %8.4f  %9d", radius, sigma, ours.value(), ours_max,
-                  ours.failures);
+      std::printf("%6.0f  %5.0f  %8.4f  %8.4f  %9d  %7d", radius, sigma, ours.value(), ours_max,
+                  ours.failures, flagged);
 #ifdef IBVS_HAVE_VISP
       std::printf("  %10.4f  %10.4f  %11d", visp.value(), visp_max, visp.failures);
 #endif
-      std::printf("  %8.4f\n", bias.value());
+      std::printf("  %25.4f  %26.4f\n", bias.value(), corrected.value());
     }
   return 0;
 }

@@ -3,11 +3,13 @@
 // frames.
 #include <array>
 #include <cmath>
+#include <random>
 #include <sstream>
 #include <tuple>
 #include <vector>
 
 #include <ibvs/vision/blob_detector.hpp>
+#include <ibvs/vision/disc_centre.hpp>
 #include <ibvs/vision/dot_tracker.hpp>
 #include <ibvs/vision/block_sums.hpp>
 #include <ibvs/vision/pgm.hpp>
@@ -237,6 +239,154 @@ TYPED_TEST(Detector, BlurredDotsNeedNoHandSizedMargin) {
       const double rms = batch_rms<TypeParam>(batch, 0.0, 1.0, 0.0, mode);
       RC_ASSERT(rms <= 0.015);  // issue #27's target: 0.02
     }
+  }));
+}
+
+// CoverageMoments::skewness is an affine invariant, 0 for a centrally symmetric distribution.
+TEST(Skewness, AffineInvariantAndZeroForSymmetricWeights) {
+  EXPECT_TRUE(rc::check([] {
+    // Uniform draws at every size: rapidcheck's small sizes would cluster the points.
+    std::mt19937 rng(*rc::gen::arbitrary<std::uint32_t>());
+    std::uniform_real_distribution<double> coordinate(-10, 10), weight(0.1, 1);
+    std::vector<double> xs(24), ws(12);
+    for (double& x : xs) x = coordinate(rng);
+    for (double& w : ws) w = weight(rng);
+    Eigen::Matrix2d A;
+    A << *test::real(-3, 3), *test::real(-3, 3), *test::real(-3, 3), *test::real(-3, 3);
+    RC_PRE(std::abs(A.determinant()) > 0.5);
+    const Eigen::Vector2d t = *vector_in<2>(-50, 50);
+    // Each weight as its own column: the y-moments of one point are w·y, w·y², w·y³.
+    const auto add = [&](CoverageMoments& m, const Eigen::Matrix2d& M, const Eigen::Vector2d& shift,
+                         double sign) {
+      for (std::size_t k = 0; k < 12; ++k) {
+        const Eigen::Vector2d p = M * (sign * Eigen::Vector2d(xs[2 * k], xs[2 * k + 1])) + shift;
+        const double w = ws[k];
+        m.add_column(p.x(), w, w * p.y(), w * p.y() * p.y(), w * p.y() * p.y() * p.y());
+      }
+    };
+    CoverageMoments plain, mapped, both;
+    add(plain, Eigen::Matrix2d::Identity(), Eigen::Vector2d::Zero(), 1);
+    add(mapped, A, t, 1);
+    const double s = plain.skewness();
+    RC_ASSERT(std::abs(mapped.skewness() - s) <= 1e-6 * (1 + s));
+    // The set and its point reflection about t: centrally symmetric.
+    add(both, A, t, 1);
+    add(both, A, t, -1);
+    RC_ASSERT(both.skewness() <= 1e-6);
+  }));
+}
+
+/// The skewness of a unit disc with the part beyond x = c hidden, on a fine grid.
+double cut_disc_skewness(double c) {
+  CoverageMoments m;
+  const int n = 1200;
+  for (int i = 0; i < n; ++i) {
+    const double x = -1 + 2 * (i + 0.5) / n;
+    if (x > c) break;
+    double c0 = 0, c1 = 0, c2 = 0, c3 = 0;
+    for (int j = 0; j < n; ++j) {
+      const double y = -1 + 2 * (j + 0.5) / n;
+      if (x * x + y * y > 1) continue;
+      c0 += 1;
+      c1 += y;
+      c2 += y * y;
+      c3 += y * y * y;
+    }
+    m.add_column(x, c0, c1, c2, c3);
+  }
+  return m.skewness();
+}
+
+// A rendered dot's skewness: under the tracker's limit for a whole dot in any view, and the
+// integral's value when a bar hides part of it.
+TYPED_TEST(Detector, SkewnessIsNearZeroForAWholeDotAndMeasuresAHiddenPart) {
+  using S = TypeParam;
+  EXPECT_NEAR(cut_disc_skewness(1.0), 0, 1e-9);
+  const double quarter = cut_disc_skewness(0.4);  // 25 % of the area hidden
+  EXPECT_NEAR(quarter, 0.061, 0.001);
+  BlobDetector<S> det({}, {.max_width = 128});
+  EXPECT_TRUE(rc::check([&] {
+    const auto batch = *dot_scene_batch(12, 10, 16, 45);  // semi-minor axes of 7 px and more
+    for (const DotSceneParams& p : batch) {
+      const DotScene whole = render_dot_scene(p, 5.0, 1.0);
+      RC_ASSERT(det.detect(whole.image.view()) == DetectionStatus::ok);
+      RC_ASSERT(det.blobs().size() == 1u);
+      RC_ASSERT(!looks_asymmetric(det.blobs()[0], TrackerConfig<S>{}));
+    }
+    sim::DotSceneParams q;  // fronto-parallel, radius 20 px, a quarter hidden
+    q.radius_px = 20;
+    q.du = *test::real(-0.5, 0.5);
+    q.dv = *test::real(-0.5, 0.5);
+    q.occluder_edge = 0.4;
+    q.occluder_angle = *test::real(0, 2 * M_PI);
+    const DotScene cut = sim::render_dot_scene(q);
+    RC_ASSERT(det.detect(cut.image.view()) == DetectionStatus::ok);
+    RC_ASSERT(det.blobs().size() == 1u);
+    RC_ASSERT(std::abs(double(det.blobs()[0].skewness) - quarter) <= 0.004);
+  }));
+}
+
+// The pole of the vanishing line is the image of the disc's centre: exact on the renderer's
+// conic, over random tilts up to 75° and look-aways that put the dot off the optical axis.
+TYPED_TEST(Detector, DiscCentreImageIsThePoleOfTheVanishingLine) {
+  using S = TypeParam;
+  EXPECT_TRUE(rc::check([] {
+    sim::DotSceneParams p;
+    p.radius_px = *test::real(4, 30);
+    p.tilt = *test::real(0, 75) * M_PI / 180;
+    p.azimuth = *test::real(0, 2 * M_PI);
+    p.roll = *test::real(0, 2 * M_PI);
+    p.look_x = *test::real(-0.3, 0.3);
+    p.look_y = *test::real(-0.3, 0.3);
+    const DotScene scene = sim::render_dot_scene(p);
+    RC_PRE(scene.status == sim::RenderStatus::ok);
+    const sim::DotTruth<double>& t = scene.truth;
+    const Intrinsics<S> K{S(scene.camera.px), S(scene.camera.py), S(scene.camera.u0),
+                          S(scene.camera.v0)};
+    const Vec2<S> centre = disc_centre_image<S>(t.image_centroid.cast<S>(), t.covariance.cast<S>(),
+                                                K, scene.normal_in_camera.cast<S>());
+    const double tol = std::is_same_v<S, float> ? 2e-3 : 1e-7;
+    RC_ASSERT((centre.template cast<double>() - t.projected_centre).norm() <= tol * p.radius_px);
+    // Either sign and any length of the normal.
+    const Vec2<S> flipped =
+        disc_centre_image<S>(t.image_centroid.cast<S>(), t.covariance.cast<S>(), K,
+                             (-3.0 * scene.normal_in_camera).template cast<S>());
+    RC_ASSERT((flipped - centre).norm() <= S(tol * p.radius_px));
+  }));
+  // Edge-on through the centre, or not finite: the ellipse's centre comes back.
+  const Vec2<S> c(S(10), S(20));
+  const Intrinsics<S> K{S(600), S(600), S(10), S(20)};
+  EXPECT_EQ(disc_centre_image<S>(c, Mat2<S>::Identity(), K, Vec3<S>(S(1), S(0), S(0))), c);
+  EXPECT_EQ(disc_centre_image<S>(c, Mat2<S>::Identity(), K, Vec3<S>(S(NAN), S(0), S(1))), c);
+}
+
+// On detections: the ellipse's centre is 0.05-0.3 px off the disc's centre's image under a
+// 45-60° tilt at radius 8-16 px; from the detector's covariance the pole removes the offset.
+TYPED_TEST(Detector, PerspectiveCorrectCentresRemoveTheTiltBias) {
+  using S = TypeParam;
+  BlobDetector<S> det({}, {.max_width = 128});
+  EXPECT_TRUE(rc::check([&] {
+    const auto batch = *dot_scene_batch(12, 8, 16, 60);
+    double before = 0, after = 0;
+    for (DotSceneParams p : batch) {
+      p.tilt = 0.25 * M_PI + p.tilt / 4;  // 45-60°
+      const DotScene scene = render_dot_scene(p, 0.0);
+      RC_ASSERT(det.detect(scene.image.view()) == DetectionStatus::ok);
+      RC_ASSERT(det.blobs().size() == 1u);
+      const Blob<S>& b = det.blobs()[0];
+      const Intrinsics<S> K{S(scene.camera.px), S(scene.camera.py), S(scene.camera.u0),
+                            S(scene.camera.v0)};
+      const Vec2<S> corrected =
+          disc_centre_image<S>(b.centre, b.ellipse_covariance, K, scene.normal_in_camera.cast<S>());
+      before += (b.centre.template cast<double>() - scene.truth.projected_centre).squaredNorm();
+      after += (corrected.template cast<double>() - scene.truth.projected_centre).squaredNorm();
+    }
+    before = std::sqrt(before / double(batch.size()));
+    after = std::sqrt(after / double(batch.size()));
+    RC_LOG() << "RMS to the disc centre's image: " << before << " px as detected, " << after
+             << " px corrected\n";
+    RC_ASSERT(before >= 0.05);
+    RC_ASSERT(after <= 0.02);
   }));
 }
 
@@ -482,6 +632,31 @@ TYPED_TEST(Detector, LowContrastDotsAreFoundOnBrightAndDimWalls) {
   }
 }
 
+// The local threshold takes a tile's level from its brightest neighbour, so on the shaded side
+// of a 12-level step in the wall it asks 20 levels below the lit side. A dip 24 levels under the
+// lit side passes it and every shape filter, but it is 12 levels under the wall around it (as a
+// clump of noise would be): fainter than min_contrast, not a dot. 12 levels deeper, it is one.
+TYPED_TEST(Detector, AFaintDipIsNotADot) {
+  using S = TypeParam;
+  vision::GrayImage img(96, 64, 200);
+  for (int y = 0; y < 64; ++y)
+    for (int x = 48; x < 96; ++x) img.at(x, y) = 188;
+  const auto dip = [&](std::uint8_t level) {
+    for (int y = 28; y < 32; ++y)
+      for (int x = 68; x < 72; ++x) img.at(x, y) = level;
+  };
+  dip(176);
+  BlobDetector<S> detector({}, {.max_width = 96, .max_height = 64});
+  EXPECT_EQ(detector.detect(img.view()), DetectionStatus::no_blob);
+  EXPECT_EQ(detector.counts().components, 1);
+  EXPECT_EQ(detector.counts().faint, 1);
+  dip(164);
+  ASSERT_EQ(detector.detect(img.view()), DetectionStatus::ok);
+  ASSERT_EQ(detector.blobs().size(), 1u);
+  EXPECT_NEAR(double(detector.blobs()[0].contrast), 24, 0.5);
+  EXPECT_TRUE(near(detector.blobs()[0].centre, Vec2<S>(S(69.5), S(29.5)), 1e-3));
+}
+
 // A detection says why it found what it found: every component is counted once, by the first
 // filter that rejects it.
 TYPED_TEST(Detector, CountsSayWhyNothingWasFound) {
@@ -509,7 +684,8 @@ TYPED_TEST(Detector, CountsSayWhyNothingWasFound) {
   EXPECT_EQ(n.too_large + n.not_elliptic, 0);
   EXPECT_EQ(describe(n, detector.config()),
             "4 component(s), 1 accepted: 1 smaller than min_area 5, 0 larger than max_area 40000, "
-            "1 at the edge, 1 longer than max_aspect 4.0, 0 fit under min_ellipse_fit 0.80");
+            "1 at the edge, 1 longer than max_aspect 4.0, 0 fit under min_ellipse_fit 0.80, 0 "
+            "fainter than min_contrast 20");
   EXPECT_EQ(detector.detect(GrayImageView{}), DetectionStatus::invalid_image);
   EXPECT_EQ(detector.counts().components, 0);
   // The local threshold asks max(min_contrast 20, 0.1 × 200) of a dot on a wall of 200: a dot
@@ -541,6 +717,7 @@ TYPED_TEST(Detector, RunsAreExactAtEveryOffsetLengthAndThreshold) {
   using S = TypeParam;
   constexpr int kWidth = 37, kRows = 3 * 40;
   const DetectorConfig shapeless{.threshold_mode = ThresholdMode::fixed,
+                                 .min_contrast = 0,
                                  .min_area = 1,
                                  .max_aspect = 1e9,
                                  .min_ellipse_fit = 0.0};

@@ -76,6 +76,7 @@ struct Shot {
   double x, y, theta, roll = 0;
   std::array<bool, 4> hidden{};
   bool distractor_near_dot1 = false;
+  int barred = -1;  ///< this dot has 30 % of its area hidden by a bar at the wall's level
 };
 
 constexpr double kWall = 210, kDot = 40;  ///< the rendered gray levels
@@ -104,9 +105,19 @@ Sequence render(const std::vector<Shot>& shots, double noise = 2.0) {
       const double r = truth[1].semi_major;
       distractors.push_back({truth[1].image_centroid + Eigen::Vector2d(0, 3.2 * r), 0.8 * r, 40});
     }
+    std::vector<sim::ImageBar<double>> bars;
+    if (s.barred >= 0) {  // the bar's edge, 0.33 radii out from the centre, hides 30 % of a disc
+      const sim::DotTruth<double>& t = truth[std::size_t(s.barred)];
+      Eigen::Vector2d middle = Eigen::Vector2d::Zero();
+      for (const sim::DotTruth<double>& d : truth) middle += 0.25 * d.image_centroid;
+      const Eigen::Vector2d out = (t.image_centroid - middle).normalized();  // away from the others
+      const double r = t.semi_major, half_width = 1.5 * r;
+      bars.push_back({t.image_centroid + (0.33 * r + half_width) * out,
+                      Eigen::Vector2d(-out.y(), out.x()), half_width, kWall});
+    }
     std::array<sim::DotTruth<double>, 4> unused{};
     EXPECT_EQ(renderer.render(img.mutable_view(), vga_intrinsics(), pose, Eigen::Vector3d::UnitX(),
-                              discs, unused, distractors),
+                              discs, unused, distractors, bars),
               sim::RenderStatus::ok);
     seq.frames.push_back(std::move(img));
     seq.truth.push_back(truth);
@@ -243,6 +254,64 @@ TYPED_TEST(Tracking, AHiddenDotIsLostThenRecovered) {
   for (int k = 12; k < 22; ++k) EXPECT_EQ(statuses[std::size_t(k)][2], DotStatus::lost) << k;
   for (int k = 22; k < 40; ++k)
     for (DotStatus d : statuses[std::size_t(k)]) EXPECT_EQ(d, DotStatus::tracked) << k;
+}
+
+// A bar hides 30 % of dot 2 for ten frames (its centre would be off by 0.26 radii, 2-3 px): it
+// is flagged and lost, never tracked off its truth (run() checks 0.3 px), then taken back whole.
+TYPED_TEST(Tracking, APartlyHiddenDotIsFlaggedAndLostThenRecovered) {
+  using S = TypeParam;
+  std::vector<Shot> shots = approach(40);
+  for (int k = 12; k < 22; ++k) shots[std::size_t(k)].barred = 2;
+  const Sequence seq = render(shots);
+  DotTracker<S, 4> tracker({}, {.max_width = 640});
+  EXPECT_EQ(tracker.initialise(seq.frames[0].view(), desired_pixels<S>()), InitStatus::ok);
+  for (std::size_t f = 0; f < seq.frames.size(); ++f) {
+    const TrackingStatus status = tracker.track(seq.frames[f].view());
+    const bool barred = shots[f].barred == 2;
+    EXPECT_EQ(status, barred ? TrackingStatus::some_lost : TrackingStatus::all_tracked) << f;
+    for (int i = 0; i < 4; ++i) {
+      const TrackedDot<S>& d = tracker.dot(i);
+      if (i == 2 && barred) {
+        EXPECT_EQ(d.status, DotStatus::lost) << f;
+        // Both tests see it: its skewness (semi-minor ~10 px) and its area.
+        EXPECT_EQ(d.damage, DotDamage::asymmetric | DotDamage::shrunk) << f;
+        EXPECT_GT(d.skewness, S(0.05)) << f;
+        continue;
+      }
+      EXPECT_EQ(d.status, DotStatus::tracked) << f << " dot " << i;
+      EXPECT_EQ(d.damage, 0) << f << " dot " << i;
+      const double e =
+          (d.centre.template cast<double>() - seq.truth[f][std::size_t(i)].image_centroid).norm();
+      EXPECT_LT(e, 0.3) << f << " dot " << i;
+    }
+  }
+}
+
+// Far from the wall (radius ~4 px) skewness is not judged: the area against the companions'
+// catches the hidden part. With reject_damaged off the dot stays tracked, flagged.
+TYPED_TEST(Tracking, ASmallPartlyHiddenDotIsFlaggedByItsArea) {
+  using S = TypeParam;
+  std::vector<Shot> shots;
+  for (int k = 0; k < 20; ++k) {
+    shots.push_back({-1.8 + 0.01 * k, 0.05, 0.02});
+    if (k >= 8 && k < 14) shots.back().barred = 1;
+  }
+  const Sequence seq = render(shots);
+  EXPECT_LT(seq.truth[0][1].semi_major, 4.5);
+  for (const bool reject : {true, false}) {
+    TrackerConfig<S> config;
+    config.reject_damaged = reject;
+    DotTracker<S, 4> tracker(config, {.max_width = 640});
+    EXPECT_EQ(tracker.initialise(seq.frames[0].view(), desired_pixels<S>()), InitStatus::ok);
+    for (std::size_t f = 0; f < seq.frames.size(); ++f) {
+      (void)tracker.track(seq.frames[f].view());
+      const TrackedDot<S>& d = tracker.dot(1);
+      const bool barred = shots[f].barred == 1;
+      EXPECT_EQ(d.damage, barred ? DotDamage::shrunk : 0) << f << (reject ? " reject" : "");
+      EXPECT_EQ(d.status, barred && reject ? DotStatus::lost : DotStatus::tracked) << f;
+      for (int i : {0, 2, 3}) EXPECT_EQ(tracker.dot(i).damage, 0) << f << " dot " << i;
+    }
+  }
 }
 
 TYPED_TEST(Tracking, ADistractorNearADotIsNotTakenForIt) {

@@ -7,8 +7,9 @@
 //   - the discs: centres on one plane, the plane normal, radii.
 // Each pixel's coverage is the fraction of n×n sub-pixel rays whose intersection with the plane
 // falls inside a disc (perspective-correct, anti-aliased). Then, optionally: a multiplicative
-// illumination gradient, a Gaussian blur, distractor blobs, Gaussian noise (deterministic: its own
-// Box–Muller on std::mt19937, whose sequence the standard fixes), and rounding to 8 bits.
+// illumination gradient, a Gaussian blur, distractor blobs and occluding bars, Gaussian noise
+// (deterministic: its own Box–Muller on std::mt19937, whose sequence the standard fixes), and
+// rounding to 8 bits.
 //
 // Ground truth per disc (DotTruth):
 //   projected_centre: the image of the disc's 3D centre, K·R_cᵀ(c − t) — the point feature of
@@ -51,6 +52,15 @@ template <class S> struct ImageBlob {
   S level;  ///< gray level 0-255 before illumination
 };
 
+/// A straight bar drawn over everything else in the image (an occluder: a cable, a hand, a
+/// frame edge): the points within half_width of the line through `point` along `direction`.
+template <class S> struct ImageBar {
+  Vec2<S> point;      ///< on its centre line [pixel]
+  Vec2<S> direction;  ///< of its centre line (any length but zero)
+  S half_width;       ///< [pixel]
+  S level;            ///< gray level 0-255 before illumination
+};
+
 /// The camera in the target frame: X_target = rotation·X_camera + translation.
 template <class S> struct CameraPose {
   Mat3<S> rotation;
@@ -73,6 +83,8 @@ template <class S> struct DotTruth {
   Vec2<S> image_centroid = Vec2<S>::Zero();    ///< centre of the disc's image ellipse [pixel]
   S semi_major = S(0);                         ///< the ellipse's semi-axes [pixel]
   S semi_minor = S(0);
+  /// Of the filled ellipse [pixel²]: (x − image_centroid)ᵀ(4·covariance)⁻¹(x − image_centroid) ≤ 1.
+  Mat2<S> covariance = Mat2<S>::Zero();
   bool in_front = false;      ///< every point of the disc is in front of the camera
   bool inside_image = false;  ///< the whole ellipse lies inside the frame
 };
@@ -110,7 +122,8 @@ template <class S> class DotRenderer {
   RenderStatus render(const vision::MutableGrayImageView& image, const Intrinsics<S>& K,
                       const CameraPose<S>& pose, const Vec3<S>& plane_normal,
                       std::span<const Disc<S>> discs, std::span<DotTruth<S>> truth,
-                      std::span<const ImageBlob<S>> distractors = {}) {
+                      std::span<const ImageBlob<S>> distractors = {},
+                      std::span<const ImageBar<S>> occluders = {}) {
     if (!image.valid()) return RenderStatus::invalid_image;
     const double px = double(K.px), py = double(K.py), u0 = double(K.u0), v0 = double(K.v0);
     if (!(px > 0) || !(py > 0) || !std::isfinite(px) || !std::isfinite(py) || !std::isfinite(u0) ||
@@ -182,6 +195,7 @@ template <class S> class DotRenderer {
       draw_disc(box, R, t, n, c, r, px, py, u0, v0, ss);
     }
     for (const ImageBlob<S>& b : distractors) draw_image_blob(b, W, H, ss);
+    for (const ImageBar<S>& b : occluders) draw_image_bar(b, W, H, ss);
 
     finish(image);
     return RenderStatus::ok;
@@ -212,6 +226,7 @@ template <class S> class DotRenderer {
     tr.semi_minor = S(1.0 / std::sqrt(eig.eigenvalues()(1)));
     // Extent of the ellipse along u and v: half-width sqrt((A/k)⁻¹)(0,0).
     const Eigen::Matrix2d Ai = (A / k).inverse();
+    tr.covariance = (0.25 * Ai).cast<S>();
     const double hu = std::sqrt(Ai(0, 0)), hv = std::sqrt(Ai(1, 1));
     tr.inside_image = centre.x() - hu >= -0.5 && centre.x() + hu <= W - 0.5 &&
                       centre.y() - hv >= -0.5 && centre.y() + hv <= H - 0.5;
@@ -304,6 +319,29 @@ template <class S> class DotRenderer {
           for (int sx = 0; sx < ss; ++sx) {
             const double du = x - 0.5 + (sx + 0.5) / ss - cu, dv = y - 0.5 + (sy + 0.5) / ss - cv;
             if (du * du + dv * dv <= r * r) ++inside;
+          }
+        if (inside) row[x] = row[x] * (1.0 - inside * inv) + level * inside * inv;
+      }
+    }
+  }
+
+  void draw_image_bar(const ImageBar<S>& b, int W, int H, int ss) {
+    const double dx = double(b.direction.x()), dy = double(b.direction.y());
+    const double length = std::hypot(dx, dy), half = double(b.half_width), level = double(b.level);
+    if (!(length > 0) || !(half > 0) || !std::isfinite(length) || !std::isfinite(half)) return;
+    const double nx = -dy / length, ny = dx / length;  // unit normal of the centre line
+    const double offset = nx * double(b.point.x()) + ny * double(b.point.y());
+    const double inv = 1.0 / (ss * ss);
+    for (int y = 0; y < H; ++y) {
+      double* row = buffer_.data() + static_cast<std::size_t>(y) * stride_of_buffer_;
+      for (int x = 0; x < W; ++x) {
+        const double d = nx * x + ny * y - offset;
+        if (std::abs(d) > half + 1) continue;  // a pixel reaches at most √2/2 from its centre
+        int inside = 0;
+        for (int sy = 0; sy < ss; ++sy)
+          for (int sx = 0; sx < ss; ++sx) {
+            const double u = x - 0.5 + (sx + 0.5) / ss, v = y - 0.5 + (sy + 0.5) / ss;
+            if (std::abs(nx * u + ny * v - offset) <= half) ++inside;
           }
         if (inside) row[x] = row[x] * (1.0 - inside * inv) + level * inside * inv;
       }

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <span>
 
 #include <Eigen/Geometry>
 
@@ -29,11 +30,18 @@ struct DotSceneParams {
   double blur_sigma = 0;
   double gradient = 0;     ///< illumination gradient along u; half of it, negated, along v
   std::uint32_t seed = 1;  ///< the renderer's noise
+  /// A bar at the background's level hides the part of the dot beyond the line at this many
+  /// radii (radius_px) from the dot's centre, in direction occluder_angle: 0 hides half the dot,
+  /// 0.4 a quarter, 1 or more nothing.
+  double occluder_edge = 2;
+  double occluder_angle = 0;  ///< [rad] from the image's u axis
 };
 
 struct DotScene {
   vision::GrayImage image;
   DotTruth<double> truth;
+  Intrinsics<double> camera{600, 600, 0, 0};
+  Eigen::Vector3d normal_in_camera = Eigen::Vector3d::UnitZ();  ///< of the dot's plane
   RenderStatus status = RenderStatus::ok;  ///< not ok: the parameters give no picture
 };
 
@@ -67,9 +75,21 @@ inline DotScene render_dot_scene(const DotSceneParams& p) {
   DotRenderer<double> renderer(o, p.seed);
   DotScene scene;
   scene.image.resize(size, size);
+  scene.camera = K;
+  scene.normal_in_camera = (look * Rm).transpose() * Eigen::Vector3d::UnitZ();
   const Disc<double> disc{Eigen::Vector3d::Zero(), R};
-  scene.status = renderer.render(scene.image.mutable_view(), K, {look * Rm, P},
-                                 Eigen::Vector3d::UnitZ(), {&disc, 1}, {&scene.truth, 1});
+  // The bar's edge is placed from the image of the dot's centre.
+  const Eigen::Vector3d centre_in_camera = (look * Rm).transpose() * (-P);
+  const Eigen::Vector2d centre =
+      K.pixel(Eigen::Vector2d(centre_in_camera.x(), centre_in_camera.y()) / centre_in_camera.z());
+  const Eigen::Vector2d along(std::cos(p.occluder_angle), std::sin(p.occluder_angle));
+  const double bar_half_width = 2 * p.radius_px;
+  const ImageBar<double> bar{centre + (p.occluder_edge * p.radius_px + bar_half_width) * along,
+                             Eigen::Vector2d(-along.y(), along.x()), bar_half_width, p.background};
+  const std::span<const ImageBar<double>> occluders(&bar, p.occluder_edge < 1 ? 1 : 0);
+  scene.status =
+      renderer.render(scene.image.mutable_view(), K, {look * Rm, P}, Eigen::Vector3d::UnitZ(),
+                      {&disc, 1}, {&scene.truth, 1}, {}, occluders);
   return scene;
 }
 

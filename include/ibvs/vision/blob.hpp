@@ -25,6 +25,13 @@ template <class S> struct Blob {
   S ellipse_fit = S(0);  ///< in (0, 1], 1 for a filled ellipse
   S contrast = S(0);     ///< |dot level − background| [gray level]
   S background = S(0);   ///< the background plane at the box centre [gray level]
+  S noise = S(0);        ///< RMS of the background around the dot off its plane [gray level]
+  /// Of the gray-level weights (CoverageMoments::skewness): 0 for a whole dot under any view,
+  /// larger when part of it is hidden or cut off, which biases its centre.
+  S skewness = S(0);
+  /// Of the dot's filled image ellipse, from the gray-level weights with the edge's blur taken
+  /// out [pixel²]: a²/4 and b²/4 on the axes of an ellipse of semi-axes a, b (disc_centre.hpp).
+  Mat2<S> ellipse_covariance = Mat2<S>::Zero();
 };
 
 /// The centroid, central second moments and moments' ellipse of a component, in double.

@@ -218,6 +218,11 @@ template <class S> class BlobDetector {
       if (blobs_.size() == std::size_t(capacity_.max_blobs)) return DetectionStatus::too_many_blobs;
       blobs_.push_back(e.template blob<S>(c));
       refine(image, blobs_.back());
+      if (!(blobs_.back().contrast >= S(config_.min_contrast))) {  // a clump of noise
+        blobs_.pop_back();
+        ++counts_.faint;
+        continue;
+      }
       ++counts_.accepted;
     }
     if (counts_.components == 0 && local_) measure_contrast(image, roi);

@@ -24,9 +24,11 @@ enum class ThresholdMode : std::uint8_t {
 struct DetectorConfig {
   Polarity polarity = Polarity::dark_on_light;
   ThresholdMode threshold_mode = ThresholdMode::local;  ///< local: works on full frames
-  int threshold = 128;    ///< fixed mode: a dark dot's pixels are < it, a light one's > it
-  int min_contrast = 20;  ///< Otsu: class means closer than this [gray level]: a uniform region
-  int min_area = 5;       ///< [pixel] blobs outside [min_area, max_area] are rejected
+  int threshold = 128;  ///< fixed mode: a dark dot's pixels are < it, a light one's > it
+  /// [gray level] Otsu: class means closer than this are a uniform region; every mode: a blob
+  /// whose measured contrast to its background is less is not a dot (a clump of noise)
+  int min_contrast = 20;
+  int min_area = 5;  ///< [pixel] blobs outside [min_area, max_area] are rejected
   int max_area = 40000;
   double max_aspect = 4.0;       ///< semi-major / semi-minor of the moments' ellipse
   double min_ellipse_fit = 0.8;  ///< area / area of the moments' ellipse (or its inverse)
@@ -54,6 +56,7 @@ struct DetectionCounts {
   int at_edge = 0;       ///< touching the region's edge (its centre would be biased)
   int elongated = 0;     ///< aspect > max_aspect
   int not_elliptic = 0;  ///< ellipse fit < min_ellipse_fit
+  int faint = 0;         ///< its measured contrast to the background < min_contrast
   int accepted = 0;
   /// Local mode with no component: the largest difference of a pixel from its tile's background
   /// [gray level], and the step the threshold asked of it there.
@@ -78,9 +81,10 @@ inline std::string describe(const DetectionCounts& n, const DetectorConfig& c) {
   std::snprintf(text, sizeof text,
                 "%d component(s), %d accepted: %d smaller than min_area %d, %d larger than "
                 "max_area %d, %d at the edge, %d longer than max_aspect %.1f, %d fit under "
-                "min_ellipse_fit %.2f",
+                "min_ellipse_fit %.2f, %d fainter than min_contrast %d",
                 n.components, n.accepted, n.too_small, c.min_area, n.too_large, c.max_area,
-                n.at_edge, n.elongated, c.max_aspect, n.not_elliptic, c.min_ellipse_fit);
+                n.at_edge, n.elongated, c.max_aspect, n.not_elliptic, c.min_ellipse_fit, n.faint,
+                c.min_contrast);
   return text;
 }
 

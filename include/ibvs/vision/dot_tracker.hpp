@@ -5,8 +5,10 @@
 // tracked set is checked for consistency (each dot against the similarity its companions
 // predict), and a lost dot is searched again where the others say it should be, or, when at most
 // one dot is left, by a full-frame detection matched to the last complete configuration. A lost
-// dot is reported lost, never replaced by a blob that does not fit. Nothing is allocated after
-// construction.
+// dot is reported lost, never replaced by a blob that does not fit. A dot partly hidden or cut off
+// (its gray levels not centrally symmetric, or its area fallen against its companions') is
+// flagged damaged and, by default, reported lost: its centre would be biased. Nothing is
+// allocated after construction.
 #pragma once
 
 #include <algorithm>
@@ -26,6 +28,16 @@ namespace ibvs::vision {
 
 enum class DotStatus : std::uint8_t { tracked, lost };
 
+/// Why a dot's last measurement looks damaged: bits of TrackedDot::damage.
+struct DotDamage {
+  /// Its gray levels are not centrally symmetric (Blob::skewness over
+  /// TrackerConfig::max_skewness), as when part of it is hidden or cut off.
+  static constexpr std::uint8_t asymmetric = 1;
+  /// Its area shrank against its companions' since the last complete view, by more than
+  /// TrackerConfig::max_area_loss.
+  static constexpr std::uint8_t shrunk = 2;
+};
+
 enum class IBVS_NODISCARD_ENUM TrackingStatus : std::uint8_t {
   all_tracked,  ///< every dot found in this frame
   some_lost,    ///< at least one dot found and at least one lost: the features are incomplete
@@ -43,6 +55,7 @@ enum class IBVS_NODISCARD_ENUM InitStatus : std::uint8_t {
   too_few_dots,         ///< fewer blobs than dots
   too_many_candidates,  ///< more blobs than TrackerConfig::max_candidates
   no_consistent_set,    ///< no N blobs look like the desired configuration
+  damaged_dot,          ///< a dot of the set looks partly hidden (TrackerConfig::reject_damaged)
 };
 
 constexpr const char* to_string(TrackingStatus s) {
@@ -65,6 +78,7 @@ constexpr const char* to_string(InitStatus s) {
     case InitStatus::too_few_dots: return "too_few_dots";
     case InitStatus::too_many_candidates: return "too_many_candidates";
     case InitStatus::no_consistent_set: return "no_consistent_set";
+    case InitStatus::damaged_dot: return "damaged_dot";
   }
   return "unknown";
 }
@@ -97,7 +111,30 @@ template <class S> struct TrackerConfig {
   ThresholdMode full_frame_threshold = ThresholdMode::local;
   /// Thresholding of a window around one dot (after the first frame, at the dot's own level).
   ThresholdMode window_threshold = ThresholdMode::otsu;
+  /// A dot of semi-minor axis b, noise σ and contrast C is asymmetric (DotDamage) when its
+  /// skewness exceeds max_skewness · (min_skewness_semi_minor / b) · max(1, (σ/C) / 0.03):
+  /// noise moves the skewness of a whole dot less on a larger dot and more with more noise.
+  /// A quarter of a dot hidden gives about 0.06, a seventh 0.04 (docs/vision.md).
+  S max_skewness = S(0.05);
+  /// [pixel] Dots with a smaller semi-minor axis are not judged by their skewness: on a few
+  /// pixels noise alone gives more than max_skewness. Their area is judged.
+  S min_skewness_semi_minor = S(6);
+  /// A dot whose area, relative to the last complete view, falls under (1 − this) times the
+  /// median of its companions' is shrunk (DotDamage).
+  S max_area_loss = S(0.2);
+  /// Damaged dots are reported lost (their centre is kept from the last frame); false: they
+  /// stay tracked with their damage bits set, for a consumer that weighs them.
+  bool reject_damaged = true;
 };
+
+/// Whether a blob's skewness says part of the dot is hidden or cut off (TrackerConfig's
+/// max_skewness and min_skewness_semi_minor).
+template <class S> bool looks_asymmetric(const Blob<S>& b, const TrackerConfig<S>& config) {
+  if (!(b.semi_minor >= config.min_skewness_semi_minor) || !(b.contrast > S(0))) return false;
+  const S noise_scale = std::max(S(1), b.noise / b.contrast / S(0.03));
+  return b.skewness >
+         config.max_skewness * (config.min_skewness_semi_minor / b.semi_minor) * noise_scale;
+}
 
 /// The largest frame a DotTracker is built for; its buffers are allocated once, for this size.
 struct TrackerCapacity {
@@ -114,6 +151,12 @@ template <class S> struct TrackedDot {
   /// (area / area of the moments' ellipse, 1 for a filled ellipse), as the detector gave them.
   S contrast = S(0);
   S ellipse_fit = S(0);
+  S skewness = S(0);  ///< Blob::skewness
+  /// Blob::ellipse_covariance, for the image of the disc's centre (disc_centre_image()).
+  Mat2<S> ellipse_covariance = Mat2<S>::Zero();
+  /// DotDamage bits of the last measurement; with reject_damaged, why a dot measured in this
+  /// frame is lost.
+  std::uint8_t damage = 0;
   DotStatus status = DotStatus::lost;
   int lost_frames = 0;  ///< consecutive frames without a measurement
   /// Halfway between the dot's level and its background when it was last measured: the fixed
@@ -174,9 +217,12 @@ template <class S, int N> class DotTracker {
     if (!best_subset(desired, chosen, residual)) return InitStatus::no_consistent_set;
     if (n > N && residual > config_.init_tolerance) return InitStatus::no_consistent_set;
     for (std::size_t i = 0; i < M; ++i) take(i, detector_.blobs()[std::size_t(chosen[i])]);
+    for (std::size_t i = 0; i < M; ++i)
+      if (config_.reject_damaged && dots_[i].damage != 0) return InitStatus::damaged_dot;
     for (std::size_t i = 0; i < M; ++i) {
       TrackedDot<S>& d = dots_[i];
       reference_[i] = d.centre;
+      reference_area_[i] = d.area;
       d.displacement.setZero();
       d.status = DotStatus::tracked;  // as status() says: the next frame searches their windows
       d.lost_frames = 0;
@@ -197,6 +243,7 @@ template <class S, int N> class DotTracker {
       dots_[i].area = 0;  // unknown: no area gate on the first frame
       dots_[i].status = DotStatus::tracked;
       reference_[i] = centres[i];
+      reference_area_[i] = 0;
     }
     initialised_ = true;
     status_ = TrackingStatus::all_tracked;
@@ -208,6 +255,8 @@ template <class S, int N> class DotTracker {
     if (!image.valid()) return status_ = TrackingStatus::invalid_image;
     if (image.width() > detector_.max_width()) return status_ = TrackingStatus::frame_too_wide;
 
+    const std::array<TrackedDot<S>, M> before = dots_;
+    for (TrackedDot<S>& d : dots_) d.damage = 0;
     std::array<Vec2<S>, M> previous{};
     std::array<bool, M> was_tracked{}, found{};
     std::array<S, M> window_error{};
@@ -296,6 +345,22 @@ template <class S, int N> class DotTracker {
       redetect_all(image, found);
     }
 
+    // 4. Damage: a dot shrunk against its companions (take() judged its symmetry).
+    for (std::size_t i = 0; i < M; ++i)
+      if (found[i] && shrunk(i, found)) dots_[i].damage |= DotDamage::shrunk;
+    bool damaged = false;
+    for (std::size_t i = 0; i < M; ++i) {
+      if (!found[i] || dots_[i].damage == 0) continue;
+      damaged = true;
+      if (!config_.reject_damaged) continue;
+      const std::uint8_t damage = dots_[i].damage;
+      const S skewness = dots_[i].skewness;
+      dots_[i] = before[i];  // the last good measurement's area, size and threshold
+      dots_[i].damage = damage;
+      dots_[i].skewness = skewness;
+      found[i] = false;
+    }
+
     for (std::size_t i = 0; i < M; ++i) {
       TrackedDot<S>& d = dots_[i];
       if (found[i]) {
@@ -314,7 +379,11 @@ template <class S, int N> class DotTracker {
     }
     const int n = count(found);
     if (n == N) {
-      for (std::size_t i = 0; i < M; ++i) reference_[i] = dots_[i].centre;
+      if (!damaged)
+        for (std::size_t i = 0; i < M; ++i) {
+          reference_[i] = dots_[i].centre;
+          reference_area_[i] = dots_[i].area;
+        }
       return status_ = TrackingStatus::all_tracked;
     }
     return status_ = n == 0 ? TrackingStatus::all_lost : TrackingStatus::some_lost;
@@ -333,12 +402,30 @@ template <class S, int N> class DotTracker {
     return c;
   }
 
+  /// Whether found dot i's area, relative to the last complete view, fell under (1 −
+  /// max_area_loss) times the median of its found companions'.
+  bool shrunk(std::size_t i, const std::array<bool, M>& found) const {
+    if (reference_area_[i] <= 0) return false;
+    std::array<S, M> ratios{};
+    std::size_t n = 0;
+    for (std::size_t j = 0; j < M; ++j)
+      if (j != i && found[j] && reference_area_[j] > 0)
+        ratios[n++] = S(dots_[j].area) / S(reference_area_[j]);
+    if (n == 0) return false;
+    std::sort(ratios.begin(), ratios.begin() + std::ptrdiff_t(n));
+    const S median = n % 2 == 1 ? ratios[n / 2] : S(0.5) * (ratios[n / 2 - 1] + ratios[n / 2]);
+    return S(dots_[i].area) / S(reference_area_[i]) < (S(1) - config_.max_area_loss) * median;
+  }
+
   void take(std::size_t i, const Blob<S>& b) {
     dots_[i].centre = b.centre;
     dots_[i].area = b.area;
     dots_[i].semi_major = b.semi_major;
     dots_[i].contrast = b.contrast;
     dots_[i].ellipse_fit = b.ellipse_fit;
+    dots_[i].skewness = b.skewness;
+    dots_[i].ellipse_covariance = b.ellipse_covariance;
+    dots_[i].damage = looks_asymmetric(b, config_) ? DotDamage::asymmetric : 0;
     const bool dark = detector_.config().polarity == Polarity::dark_on_light;
     const S level = b.background + (dark ? S(-0.5) : S(0.5)) * b.contrast;
     dots_[i].threshold = b.contrast > S(0) && std::isfinite(level)
@@ -466,7 +553,8 @@ template <class S, int N> class DotTracker {
   TrackerConfig<S> config_;
   BlobDetector<S> detector_;
   std::array<TrackedDot<S>, M> dots_{};
-  std::array<Vec2<S>, M> reference_{};  ///< the last configuration where every dot was found
+  std::array<Vec2<S>, M> reference_{};   ///< the last configuration where every dot was found
+  std::array<int, M> reference_area_{};  ///< its areas (0: unknown)
   DetectionCounts full_frame_counts_{};
   bool initialised_ = false;
   TrackingStatus status_ = TrackingStatus::not_initialised;

@@ -117,6 +117,59 @@ struct InteriorSums {
   std::int64_t y = 0;
 };
 
+/// The moments of a weight distribution up to the third order, Σw·x^i·y^j for i + j ≤ 3, and
+/// its affine-invariant skewness.
+struct CoverageMoments {
+  double m00 = 0, m10 = 0, m01 = 0, m20 = 0, m11 = 0, m02 = 0, m30 = 0, m21 = 0, m12 = 0, m03 = 0;
+
+  /// Adds the column at x whose weights sum to c0 and whose y-moments are c1, c2, c3.
+  void add_column(double x, double c0, double c1, double c2, double c3) {
+    m00 += c0;
+    m10 += x * c0;
+    m01 += c1;
+    m20 += x * x * c0;
+    m11 += x * c1;
+    m02 += c2;
+    m30 += x * x * x * c0;
+    m21 += x * x * c1;
+    m12 += x * c2;
+    m03 += c3;
+  }
+
+  /// The covariance of the weights [pixel²].
+  Mat2<double> covariance() const {
+    Mat2<double> c = Mat2<double>::Zero();
+    if (!(m00 > 0)) return c;
+    const double a = m10 / m00, b = m01 / m00;
+    c << m20 / m00 - a * a, m11 / m00 - a * b, m11 / m00 - a * b, m02 / m00 - b * b;
+    return c;
+  }
+
+  /// |E[|z|²·z]| with z = Σ^(-1/2)·(p − mean), Σ the covariance: unchanged by any affine map
+  /// of the image, 0 for every centrally symmetric shape (an ellipse, so the image of a disc
+  /// under perspective, blurred or not). A unit disc with the part beyond a chord hidden: 0.015
+  /// with 5 % of its area hidden, 0.061 with 25 %, 0.085 with half. 0 without weight, or with
+  /// all of it on a line.
+  double skewness() const {
+    if (!(m00 > 0)) return 0;
+    const double a = m10 / m00, b = m01 / m00;
+    const double e20 = m20 / m00, e11 = m11 / m00, e02 = m02 / m00;
+    const double u20 = e20 - a * a, u11 = e11 - a * b, u02 = e02 - b * b;
+    const double u30 = m30 / m00 - 3 * a * e20 + 2 * a * a * a;
+    const double u21 = m21 / m00 - 2 * a * e11 - b * e20 + 2 * a * a * b;
+    const double u12 = m12 / m00 - 2 * b * e11 - a * e02 + 2 * a * b * b;
+    const double u03 = m03 / m00 - 3 * b * e02 + 2 * b * b * b;
+    const double det = u20 * u02 - u11 * u11;
+    if (!(det > 1e-9 * u20 * u02)) return 0;  // all weight on a line or a point
+    // P = Σ⁻¹; v = E[(zᵀz)·(p − mean)] = E[((p − mean)ᵀP(p − mean))·(p − mean)]; |E[|z|²z]|² =
+    // vᵀPv.
+    const double p = u02 / det, q = -u11 / det, r = u20 / det;
+    const double vx = p * u30 + 2 * q * u21 + r * u12;
+    const double vy = p * u21 + 2 * q * u12 + r * u03;
+    return std::sqrt(std::max(0.0, p * vx * vx + 2 * q * vx * vy + r * vy * vy));
+  }
+};
+
 /// The gray-weighted centre of a blob (see the header comment), with buffers sized at
 /// construction for boxes up to a width.
 template <class S> class SubpixelCentre {
@@ -126,7 +179,7 @@ template <class S> class SubpixelCentre {
 
   explicit SubpixelCentre(int max_width)
       : masks_(3 * static_cast<std::size_t>(max_width + 2)),
-        columns_(3 * static_cast<std::size_t>(max_width + 2 * kMaxMargin)) {}
+        columns_(kColumnSums * static_cast<std::size_t>(max_width + 2 * kMaxMargin)) {}
 
   /// The box the centre is taken over: `box` grown by `margin` (clamped to [0, kMaxMargin]),
   /// in the image.
@@ -174,10 +227,11 @@ template <class S> class SubpixelCentre {
   }
 
   /// The centre of `blob` from the grown box g and its interior sums, into blob.centre (kept
-  /// when the dot has no contrast), blob.contrast and blob.background. is_foreground(x, y) is
-  /// the detector's test, used when the blob is too small for an interior. Coordinates relative
-  /// to the grown box keep float sums exact enough. Returns the width σ of the dot's edge
-  /// [pixel] (edge_sigma; 0 without contrast).
+  /// when the dot has no contrast), blob.contrast, blob.background, blob.noise,
+  /// blob.skewness and blob.ellipse_covariance.
+  /// is_foreground(x, y) is the detector's test, used when the blob is too small for an interior.
+  /// Coordinates relative to the grown box keep float sums exact enough. Returns the width σ of the
+  /// dot's edge [pixel] (edge_sigma; 0 without contrast).
   template <class IsForeground> S refine(const GrayImageView& image, bool dark, S noise_dead_zone,
                                          const Rect& g, const InteriorSums& interior,
                                          IsForeground is_foreground, Blob<S>& blob) {
@@ -206,6 +260,7 @@ template <class S> class SubpixelCentre {
     }
     blob.contrast = C;
     blob.background = centre_level;
+    blob.noise = ring.sigma;
     if (!(C > S(0))) return S(0);  // keep the binary centre
 
     // w = clamp(v·gain/b − offset, 0, 1) with b = max(1, background), gain = ±centre level /
@@ -217,31 +272,45 @@ template <class S> class SubpixelCentre {
     const S offset = gain + delta * scale;
     S* col_w = columns_.data();
     S* col_wy = col_w + g.width;
-    S* col_ww = col_wy + g.width;
-    std::fill(col_w, col_w + 3 * g.width, S(0));
+    S* col_wyy = col_wy + g.width;
+    S* col_wyyy = col_wyy + g.width;
+    S* col_ww = col_wyyy + g.width;
+    std::fill(col_w, col_w + kColumnSums * g.width, S(0));
+    // Coordinates relative to the grown box's centre keep the float powers small.
+    const S xc = S(0.5) * S(g.width - 1);
+    const S yc = S(0.5) * S(g.height - 1);
     for (int Y = 0; Y < g.height; ++Y) {
       const std::uint8_t* p = image.row(g.y + Y) + g.x;
       const S level = plane(0) + plane(2) * S(Y);
+      const S y = S(Y) - yc;
+      const S yy = y * y;
+      const S yyy = yy * y;
       for (int X = 0; X < g.width; ++X) {
         const S b = clamp_below(level + plane(1) * S(X), S(1));
         const S w = coverage(S(p[X]) * (gain / b) - offset);
         col_w[X] += w;
-        col_wy[X] += w * S(Y);
+        col_wy[X] += w * y;
+        col_wyy[X] += w * yy;
+        col_wyyy[X] += w * yyy;
         col_ww[X] += w * w;
       }
     }
-    S sw = 0;
-    S swx = 0;
-    S swy = 0;
-    S sww = 0;
+    CoverageMoments m;
+    double sww = 0;
     for (int X = 0; X < g.width; ++X) {
-      sw += col_w[X];
-      swx += col_w[X] * S(X);
-      swy += col_wy[X];
-      sww += col_ww[X];
+      m.add_column(double(S(X) - xc), col_w[X], col_wy[X], col_wyy[X], col_wyyy[X]);
+      sww += double(col_ww[X]);
     }
-    if (sw > S(0)) blob.centre = Vec2<S>(S(g.x) + swx / sw, S(g.y) + swy / sw);
-    return edge_sigma(sw - sww, blob.semi_major, blob.semi_minor);
+    if (!(m.m00 > 0)) return S(0);
+    blob.centre = Vec2<S>(S(double(g.x) + double(xc) + m.m10 / m.m00),
+                          S(double(g.y) + double(yc) + m.m01 / m.m00));
+    blob.skewness = S(m.skewness());
+    // Each weight is a blurred edge integrated over a pixel: the weights' covariance is the
+    // ellipse's plus the edge's σ² on each axis.
+    const S sigma = edge_sigma(S(m.m00 - sww), blob.semi_major, blob.semi_minor);
+    blob.ellipse_covariance =
+        (m.covariance() - double(sigma) * double(sigma) * Mat2<double>::Identity()).cast<S>();
+    return sigma;
   }
 
   /// The σ of a dot's edge blurred by a Gaussian (blur, pixel area and optics together), from
@@ -262,7 +331,9 @@ template <class S> class SubpixelCentre {
   static S coverage(S t) { return S(0.5) * (S(1) + std::abs(t) - std::abs(t - S(1))); }
 
   std::vector<std::uint8_t> masks_;  ///< interior_sums(): foreground masks of three rows
-  std::vector<S> columns_;  ///< refine(): Σw, Σw·Y and Σw² per column of the grown box
+  /// refine(): Σw, Σw·y, Σw·y², Σw·y³ and Σw² per column of the grown box.
+  static constexpr int kColumnSums = 5;
+  std::vector<S> columns_;
 };
 
 }  // namespace ibvs::vision
