@@ -275,6 +275,7 @@ template <class S> class SubpixelCentre {
     S* col_wyy = col_wy + g.width;
     S* col_wyyy = col_wyy + g.width;
     S* col_ww = col_wyyy + g.width;
+    S* row_w = col_ww + g.width;
     std::fill(col_w, col_w + kColumnSums * g.width, S(0));
     // Coordinates relative to the grown box's centre keep the float powers small.
     const S xc = S(0.5) * S(g.width - 1);
@@ -285,14 +286,18 @@ template <class S> class SubpixelCentre {
       const S y = S(Y) - yc;
       const S yy = y * y;
       const S yyy = yy * y;
+      // Two loops, each with few enough arrays for GCC to check them for overlap and vectorise.
       for (int X = 0; X < g.width; ++X) {
         const S b = clamp_below(level + plane(1) * S(X), S(1));
         const S w = coverage(S(p[X]) * (gain / b) - offset);
+        row_w[X] = w;
         col_w[X] += w;
-        col_wy[X] += w * y;
-        col_wyy[X] += w * yy;
-        col_wyyy[X] += w * yyy;
         col_ww[X] += w * w;
+      }
+      for (int X = 0; X < g.width; ++X) {
+        col_wy[X] += row_w[X] * y;
+        col_wyy[X] += row_w[X] * yy;
+        col_wyyy[X] += row_w[X] * yyy;
       }
     }
     CoverageMoments m;
@@ -331,8 +336,8 @@ template <class S> class SubpixelCentre {
   static S coverage(S t) { return S(0.5) * (S(1) + std::abs(t) - std::abs(t - S(1))); }
 
   std::vector<std::uint8_t> masks_;  ///< interior_sums(): foreground masks of three rows
-  /// refine(): Σw, Σw·y, Σw·y², Σw·y³ and Σw² per column of the grown box.
-  static constexpr int kColumnSums = 5;
+  /// refine(): Σw, Σw·y, Σw·y², Σw·y³ and Σw² per column of the grown box, and a row's w.
+  static constexpr int kColumnSums = 6;
   std::vector<S> columns_;
 };
 
