@@ -7,6 +7,7 @@
 #include <numeric>
 #include <vector>
 
+#include <ibvs/loop/tracked_features.hpp>
 #include <ibvs/vision/dot_ordering.hpp>
 #include <ibvs/vision/dot_tracker.hpp>
 
@@ -314,6 +315,90 @@ TYPED_TEST(Tracking, ASmallPartlyHiddenDotIsFlaggedByItsArea) {
   }
 }
 
+// Dot 3 out of sight for the first 10 frames: tracking starts from the other three (partial),
+// dot 3 is lost until it shows, then tracked on its own truth.
+TYPED_TEST(Tracking, StartsFromThreeDotsAndTakesTheFourthWhenItShows) {
+  using S = TypeParam;
+  std::vector<Shot> shots = approach(24);
+  for (int k = 0; k < 10; ++k) shots[std::size_t(k)].hidden[3] = true;
+  const Sequence seq = render(shots);
+  DotTracker<S, 4> tracker({}, {.max_width = 640});
+  ASSERT_EQ(tracker.initialise(seq.frames[0].view(), desired_pixels<S>()), InitStatus::partial);
+  EXPECT_EQ(tracker.status(), TrackingStatus::some_lost);
+  EXPECT_EQ(tracker.dot(3).status, DotStatus::lost);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(tracker.dot(i).status, DotStatus::tracked) << i;
+    EXPECT_LT((tracker.dot(i).centre.template cast<double>() -
+               seq.truth[0][std::size_t(i)].image_centroid)
+                  .norm(),
+              0.3)
+        << i;
+  }
+  // Where the other three put it (a similarity of the desired view): within a radius.
+  EXPECT_LT((tracker.dot(3).centre.template cast<double>() - seq.truth[0][3].image_centroid).norm(),
+            seq.truth[0][3].semi_major);
+  for (std::size_t f = 1; f < seq.frames.size(); ++f) {
+    const TrackingStatus status = tracker.track(seq.frames[f].view());
+    const bool hidden = shots[f].hidden[3];
+    EXPECT_EQ(status, hidden ? TrackingStatus::some_lost : TrackingStatus::all_tracked) << f;
+    for (std::size_t i = 0; i < 4; ++i) {
+      const TrackedDot<S>& d = tracker.dot(int(i));
+      if (i == 3 && hidden) {
+        EXPECT_EQ(d.status, DotStatus::lost) << f;
+        continue;
+      }
+      ASSERT_EQ(d.status, DotStatus::tracked) << f << " dot " << i;
+      EXPECT_LT((d.centre.template cast<double>() - seq.truth[f][i].image_centroid).norm(), 0.3)
+          << f << " dot " << i;
+    }
+  }
+}
+
+// The loop's feature extractor gives no features while a dot is missing, then all four from the
+// frame it shows, without a new full-frame search.
+TYPED_TEST(Tracking, TheLoopsFeaturesWaitForTheFourthDot) {
+  using S = TypeParam;
+  std::vector<Shot> shots = approach(16);
+  for (int k = 0; k < 6; ++k) shots[std::size_t(k)].hidden[0] = true;
+  const Sequence seq = render(shots);
+  Features<S, 4> desired;
+  const std::array<Vec2<S>, 4> d = desired_pixels<S>();
+  for (int i = 0; i < 4; ++i) desired.template segment<2>(2 * i) = d[std::size_t(i)];
+  const Intrinsics<S> K = vga_intrinsics().cast<S>();
+  loop::TrackedFeatures<S, 4> features(K, desired);
+  for (std::size_t f = 0; f < seq.frames.size(); ++f) {
+    Features<S, 4> s;
+    const bool got = features({seq.frames[f].view()}, s);
+    EXPECT_EQ(got, !shots[f].hidden[0]) << f;
+    if (f == 0) {
+      EXPECT_EQ(features.last_acquisition(), InitStatus::partial);
+    }
+    for (std::size_t i = 0; i < 4 && got; ++i) {
+      const Vec2<S> pixel = K.pixel(s.template segment<2>(2 * Eigen::Index(i)));
+      EXPECT_LT((pixel.template cast<double>() - seq.truth[f][i].image_centroid).norm(), 0.3)
+          << f << " dot " << i;
+    }
+  }
+  EXPECT_EQ(features.acquisitions(), 1);
+}
+
+// Two dots and a distractor are not a partial view: three blobs that fit no three of the
+// desired dots start nothing.
+TYPED_TEST(Tracking, APartialStartNeedsThreeDotsThatFit) {
+  using S = TypeParam;
+  std::vector<Shot> shots = approach(1);
+  shots[0].hidden = {false, true, false, true};
+  shots[0].distractor_near_dot1 = true;
+  const Sequence two = render(shots);
+  DotTracker<S, 4> tracker({}, {.max_width = 640});
+  EXPECT_EQ(tracker.initialise(two.frames[0].view(), desired_pixels<S>()),
+            InitStatus::no_consistent_set);
+  EXPECT_FALSE(tracker.initialised());
+  shots[0].distractor_near_dot1 = false;
+  EXPECT_EQ(tracker.initialise(render(shots).frames[0].view(), desired_pixels<S>()),
+            InitStatus::too_few_dots);
+}
+
 TYPED_TEST(Tracking, ADistractorNearADotIsNotTakenForIt) {
   using S = TypeParam;
   std::vector<Shot> shots = approach(40);
@@ -372,13 +457,13 @@ TYPED_TEST(Tracking, DegenerateFramesGiveAClearStatus) {
   DotTracker<S, 4> narrow({}, {.max_width = 320});
   EXPECT_EQ(narrow.initialise(seq.frames[0].view(), desired_pixels<S>()),
             InitStatus::frame_too_wide);
-  // A frame with three dots cannot start the tracker.
-  std::vector<Shot> three = approach(1);
-  three[0].hidden[3] = true;
-  EXPECT_EQ(tracker.initialise(render(three).frames[0].view(), desired_pixels<S>()),
+  // A frame with two dots cannot start the tracker, and the counts say what was found.
+  std::vector<Shot> two = approach(1);
+  two[0].hidden[2] = two[0].hidden[3] = true;
+  EXPECT_EQ(tracker.initialise(render(two).frames[0].view(), desired_pixels<S>()),
             InitStatus::too_few_dots);
-  EXPECT_EQ(tracker.full_frame_counts().accepted, 3);
-  EXPECT_NE(describe(tracker.full_frame_counts(), tracker.config().detector).find("3 accepted"),
+  EXPECT_EQ(tracker.full_frame_counts().accepted, 2);
+  EXPECT_NE(describe(tracker.full_frame_counts(), tracker.config().detector).find("2 accepted"),
             std::string::npos);
 }
 

@@ -1,7 +1,8 @@
 // The vision module's dot tracker as the servo loop's feature extractor (loop::FeatureExtractor):
 // frame → tracked dot centres [pixel] → normalized features s (eq 20-21, 45), with the lens's
 // distortion undone (lens_distortion.hpp) when one is given. Until the dots are
-// found it detects them in the whole frame and orders them like the desired features; once
+// found it detects them in the whole frame and orders them like the desired features (N − 1 of
+// them start the tracking, and the last joins when it shows); once
 // tracked, a frame in which any dot is lost gives no features (the loop stops the robot), and when
 // every dot was lost for a while the whole frame is searched again.
 #pragma once
@@ -46,12 +47,14 @@ template <class S, int N> class TrackedFeatures {
     const vision::GrayImageView& image = frame.image;
     if (!tracker_.initialised() || lost_frames_ >= reacquire_after_) {
       last_init_ = tracker_.initialise(image, desired_);
-      if (last_init_ != vision::InitStatus::ok) {
+      const bool partial = last_init_ == vision::InitStatus::partial;
+      if (last_init_ != vision::InitStatus::ok && !partial) {
         ++lost_frames_;
         return false;
       }
       lost_frames_ = 0;
       ++acquisitions_;
+      if (partial) return false;  // tracked from the next frame; the missing dot joins later
     } else if (tracker_.track(image) != vision::TrackingStatus::all_tracked) {
       if (tracker_.status() == vision::TrackingStatus::all_lost) ++lost_frames_;
       return false;

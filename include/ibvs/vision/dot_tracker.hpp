@@ -50,6 +50,9 @@ enum class IBVS_NODISCARD_ENUM TrackingStatus : std::uint8_t {
 
 enum class IBVS_NODISCARD_ENUM InitStatus : std::uint8_t {
   ok,
+  /// N − 1 dots found and placed (N ≥ 4): tracking started, the missing dot is lost and is
+  /// taken where the others put it once it shows (status() is some_lost until then)
+  partial,
   invalid_image,
   frame_too_wide,
   too_few_dots,         ///< fewer blobs than dots
@@ -73,6 +76,7 @@ constexpr const char* to_string(TrackingStatus s) {
 constexpr const char* to_string(InitStatus s) {
   switch (s) {
     case InitStatus::ok: return "ok";
+    case InitStatus::partial: return "partial";
     case InitStatus::invalid_image: return "invalid_image";
     case InitStatus::frame_too_wide: return "frame_too_wide";
     case InitStatus::too_few_dots: return "too_few_dots";
@@ -201,6 +205,9 @@ template <class S, int N> class DotTracker {
   /// Finds the N dots in a full frame and orders them like `desired` (pixel positions of the
   /// desired features): by angle about the centroid, smallest rotation (order_by_angle). With more
   /// blobs than dots, the N that best fit a similarity of the desired configuration are taken.
+  /// When no N fit (one dot out of the frame or hidden), N − 1 blobs that fit the desired
+  /// configuration less one dot, within shape_tolerance and with the smallest rotation, start
+  /// the tracking: partial.
   InitStatus initialise(const GrayImageView& image, const std::array<Vec2<S>, M>& desired) {
     initialised_ = false;
     status_ = TrackingStatus::not_initialised;
@@ -210,12 +217,15 @@ template <class S, int N> class DotTracker {
     if (ds == DetectionStatus::region_too_tall) return InitStatus::frame_too_wide;
     if (ds == DetectionStatus::too_many_blobs) return InitStatus::too_many_candidates;
     const int n = int(detector_.blobs().size());
-    if (n < N) return InitStatus::too_few_dots;
     if (n > config_.max_candidates) return InitStatus::too_many_candidates;
     std::array<int, M> chosen{};
     S residual = S(0);
-    if (!best_subset(desired, chosen, residual)) return InitStatus::no_consistent_set;
-    if (n > N && residual > config_.init_tolerance) return InitStatus::no_consistent_set;
+    const bool whole = n >= N && best_subset(desired, chosen, residual) &&
+                       (n == N || residual <= config_.init_tolerance);
+    if (!whole) {
+      if (N >= 4 && n >= N - 1) return initialise_partial(desired);
+      return n < N ? InitStatus::too_few_dots : InitStatus::no_consistent_set;
+    }
     for (std::size_t i = 0; i < M; ++i) take(i, detector_.blobs()[std::size_t(chosen[i])]);
     for (std::size_t i = 0; i < M; ++i)
       if (config_.reject_damaged && dots_[i].damage != 0) return InitStatus::damaged_dot;
@@ -475,35 +485,99 @@ template <class S, int N> class DotTracker {
   /// The subset of the detector's blobs, in desired order, that best fits a similarity of `model`
   /// (residual relative to the scale). The detector's blobs stay valid until its next detect().
   bool best_subset(const std::array<Vec2<S>, M>& model, std::array<int, M>& chosen, S& residual) {
-    const int n = std::min(int(detector_.blobs().size()), config_.max_candidates);
     bool any = false;
     residual = S(1e30);
-    for (std::uint32_t mask = 0; mask < (1u << n); ++mask) {
-      if (std::popcount(mask) != N) continue;
-      std::array<int, M> idx{};
-      std::array<Vec2<S>, M> pts{};
-      std::size_t k = 0;
-      for (int b = 0; b < n; ++b)
-        if (mask & (1u << b)) {
-          idx[k] = b;
-          pts[k] = detector_.blobs()[std::size_t(b)].centre;
-          ++k;
-        }
-      const std::array<int, M> order = order_by_angle<S, M>(pts, model);
-      std::array<Vec2<S>, M> ordered{};
-      for (std::size_t j = 0; j < M; ++j) ordered[j] = pts[std::size_t(order[j])];
-      std::array<bool, M> all{};
-      all.fill(true);
-      const Similarity<S> sim = fit_similarity(model, ordered, all);
-      if (!sim.valid || !(sim.scale > S(0))) continue;
+    each_subset_fit(model, [&](const std::array<int, M>& idx, const Similarity<S>& sim) {
       const S r = sim.rms_residual / sim.scale;
       if (r < residual) {
         residual = r;
-        for (std::size_t j = 0; j < M; ++j) chosen[j] = idx[std::size_t(order[j])];
+        chosen = idx;
         any = true;
       }
-    }
+    });
     return any;
+  }
+
+  /// For every K of the detector's first max_candidates blobs, ordered like `model`
+  /// (order_by_angle), with a valid similarity from `model` to them: visit(their indices in
+  /// the model's order, the similarity).
+  template <std::size_t K, class Visit>
+  void each_subset_fit(const std::array<Vec2<S>, K>& model, Visit visit) const {
+    const int n = std::min(int(detector_.blobs().size()), config_.max_candidates);
+    for (std::uint32_t mask = 0; mask < (1u << n); ++mask) {
+      if (std::popcount(mask) != int(K)) continue;
+      std::array<int, K> idx{};
+      std::array<Vec2<S>, K> pts{};
+      for (int b = 0, k = 0; b < n; ++b)
+        if (mask & (1u << b)) {
+          idx[std::size_t(k)] = b;
+          pts[std::size_t(k++)] = detector_.blobs()[std::size_t(b)].centre;
+        }
+      const std::array<int, K> order = order_by_angle<S, K>(pts, model);
+      std::array<Vec2<S>, K> ordered{};
+      std::array<int, K> chosen{};
+      for (std::size_t j = 0; j < K; ++j) {
+        ordered[j] = pts[std::size_t(order[j])];
+        chosen[j] = idx[std::size_t(order[j])];
+      }
+      std::array<bool, K> all{};
+      all.fill(true);
+      const Similarity<S> sim = fit_similarity(model, ordered, all);
+      if (sim.valid && sim.scale > S(0)) visit(chosen, sim);
+    }
+  }
+
+  /// initialise() without dot m: the N − 1 blobs, in the desired order less m, that fit a
+  /// similarity of the desired configuration within shape_tolerance with the smallest rotation
+  /// (a square's three corners fit any three of its corners, a quarter turn apart).
+  InitStatus initialise_partial(const std::array<Vec2<S>, M>& desired) {
+    constexpr std::size_t K = M - 1;
+    std::size_t best_missing = M;
+    std::array<int, K> best{};
+    Similarity<S> best_sim;
+    S best_rotation = S(1e30);
+    for (std::size_t m = 0; m < M; ++m) {
+      std::array<Vec2<S>, K> model{};
+      for (std::size_t j = 0, k = 0; j < M; ++j)
+        if (j != m) model[k++] = desired[j];
+      each_subset_fit(model, [&](const std::array<int, K>& idx, const Similarity<S>& sim) {
+        const S rotation = std::abs(std::arg(sim.a));
+        if (sim.rms_residual / sim.scale <= config_.shape_tolerance && rotation < best_rotation) {
+          best_rotation = rotation;
+          best_missing = m;
+          best_sim = sim;
+          best = idx;
+        }
+      });
+    }
+    if (best_missing == M) return InitStatus::no_consistent_set;
+    for (std::size_t i = 0, k = 0; i < M; ++i)
+      if (i != best_missing) take(i, detector_.blobs()[std::size_t(best[k++])]);
+    S semi_major = S(0);
+    for (std::size_t i = 0; i < M; ++i)
+      if (i != best_missing) semi_major += dots_[i].semi_major / S(K);
+    for (std::size_t i = 0; i < M; ++i)
+      if (config_.reject_damaged && i != best_missing && dots_[i].damage != 0)
+        return InitStatus::damaged_dot;
+    for (std::size_t i = 0; i < M; ++i) {
+      TrackedDot<S>& d = dots_[i];
+      if (i == best_missing) {  // where the others put it, to be searched there
+        d = TrackedDot<S>{};
+        d.centre = best_sim.apply(desired[i]);
+        d.semi_major = semi_major;
+        d.status = DotStatus::lost;
+      } else {
+        d.status = DotStatus::tracked;
+      }
+      d.displacement.setZero();
+      d.lost_frames = 0;
+      d.prediction_error = S(-1);
+      reference_[i] = d.centre;
+      reference_area_[i] = d.area;
+    }
+    initialised_ = true;
+    status_ = TrackingStatus::some_lost;
+    return InitStatus::partial;
   }
 
   /// At most one dot left: detect in the whole frame and match the last complete configuration.
