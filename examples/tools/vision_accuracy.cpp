@@ -24,16 +24,26 @@
 
 namespace {
 
+/// What a run holds fixed beyond radius and noise: the command line's options.
+struct Condition {
+  double tilt_deg = 0;     ///< tilts are drawn uniform in [0, tilt_deg]
+  double blur = 0;         ///< [pixel]
+  double hidden_edge = 2;  ///< [radii] a bar hides the dot beyond this (sim::DotSceneParams)
+  double gradient = 0;     ///< illumination gain change per pixel
+  double background = -1;  ///< gray level; < 0: drawn in 150-230
+  double contrast = -1;    ///< gray levels; < 0: drawn in 80-200
+};
+
 /// A random single-dot scene: tilt uniform in [0, tilt_deg], random azimuth, roll, sub-pixel
-/// principal point, a look-away of up to ±3 px, background 150-230 and contrast 80-200.
-ibvs::sim::DotSceneParams random_dot_params(std::mt19937& rng, double radius_px, double tilt_deg,
-                                            double noise_sigma, double blur_sigma,
-                                            double hidden_edge) {
+/// principal point, a look-away of up to ±3 px, background 150-230 and contrast 80-200 unless
+/// the condition fixes them.
+ibvs::sim::DotSceneParams random_dot_params(std::mt19937& rng, double radius_px, double noise_sigma,
+                                            const Condition& c) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const double f = 600;  // the scene's focal length [pixel]
   ibvs::sim::DotSceneParams p;
   p.radius_px = radius_px;
-  p.tilt = tilt_deg * M_PI / 180 * unit(rng);
+  p.tilt = c.tilt_deg * M_PI / 180 * unit(rng);
   p.azimuth = 2 * M_PI * unit(rng);
   p.roll = 2 * M_PI * unit(rng);
   p.du = unit(rng) - 0.5;
@@ -41,11 +51,14 @@ ibvs::sim::DotSceneParams random_dot_params(std::mt19937& rng, double radius_px,
   p.look_y = (unit(rng) - 0.5) * 6 / f;  // y first: the draw order the published tables used
   p.look_x = (unit(rng) - 0.5) * 6 / f;
   p.background = 150 + 80 * unit(rng);
-  p.dot = std::max(0.0, p.background - (80 + 120 * unit(rng)));
+  const double contrast = 80 + 120 * unit(rng);
+  if (c.background >= 0) p.background = c.background;
+  p.dot = std::max(0.0, p.background - (c.contrast >= 0 ? c.contrast : contrast));
   p.noise_sigma = noise_sigma;
-  p.blur_sigma = blur_sigma;
+  p.blur_sigma = c.blur;
+  p.gradient = c.gradient;
   p.seed = static_cast<std::uint32_t>(rng());
-  p.occluder_edge = hidden_edge;
+  p.occluder_edge = c.hidden_edge;
   p.occluder_angle = 2 * M_PI * unit(rng);
   return p;
 }
@@ -63,9 +76,13 @@ struct Rms {
 void usage() {
   std::puts(
       "usage: ibvs_vision_accuracy [--trials N] [--tilt DEG] [--seed S] [--blur SIGMA]\n"
-      "                            [--hide EDGE] [--timing]\n"
+      "                            [--hide EDGE] [--background LEVEL] [--contrast LEVELS]\n"
+      "                            [--gradient G] [--timing]\n"
       "--hide: a bar hides each dot beyond EDGE radii from its centre (0.33: 30 % of a disc;\n"
       "        1 or more: nothing). 'flagged' counts the dots the tracker calls asymmetric.\n"
+      "--background, --contrast: fix the wall's gray level and the dot's depth below it\n"
+      "        (drawn in 150-230 and 80-200 otherwise); --gradient: illumination gain change\n"
+      "        per pixel along u (half of it, negated, along v).\n"
       "--timing: time full-frame detection and tracking steps on a 640x480 four-dot frame "
       "instead.\n"
       "Renders N random frames per (radius, noise) with the dot renderer (anti-aliased,\n"
@@ -152,7 +169,7 @@ long long whole(const std::string& option, const char* text, long long lo, long 
 
 int main(int argc, char** argv) {
   int trials = 500;
-  double tilt = 0, blur = 0, hidden_edge = 2;
+  Condition c;
   unsigned seed = 7;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -162,22 +179,34 @@ int main(int argc, char** argv) {
     } else if (a == "--trials" && i + 1 < argc) {
       trials = int(whole(a, argv[++i], 1, 10000000));
     } else if (a == "--tilt" && i + 1 < argc) {
-      tilt = number(a, argv[++i], 0, 89);
+      c.tilt_deg = number(a, argv[++i], 0, 89);
     } else if (a == "--seed" && i + 1 < argc) {
       seed = unsigned(whole(a, argv[++i], 0, 4294967295LL));
     } else if (a == "--timing") {
       return timing();
     } else if (a == "--blur" && i + 1 < argc) {
-      blur = number(a, argv[++i], 0, 100);
+      c.blur = number(a, argv[++i], 0, 100);
     } else if (a == "--hide" && i + 1 < argc) {
-      hidden_edge = number(a, argv[++i], 0, 2);
+      c.hidden_edge = number(a, argv[++i], 0, 2);
+    } else if (a == "--background" && i + 1 < argc) {
+      c.background = number(a, argv[++i], 0, 255);
+    } else if (a == "--contrast" && i + 1 < argc) {
+      c.contrast = number(a, argv[++i], 1, 255);
+    } else if (a == "--gradient" && i + 1 < argc) {
+      c.gradient = number(a, argv[++i], -0.01, 0.01);
     } else {
       usage();
       return 2;
     }
   }
-  std::printf("trials %d, tilt up to %.0f deg, blur %.2f px, hidden beyond %.2f radii, seed %u\n",
-              trials, tilt, blur, hidden_edge, seed);
+  std::printf(
+      "trials %d, tilt up to %.0f deg, blur %.2f px, hidden beyond %.2f radii, gradient "
+      "%.4f/px, seed %u\n",
+      trials, c.tilt_deg, c.blur, c.hidden_edge, c.gradient, seed);
+  if (c.background >= 0 || c.contrast >= 0)
+    std::printf("background %s, contrast %s\n",
+                c.background >= 0 ? std::to_string(int(c.background)).c_str() : "150-230",
+                c.contrast >= 0 ? std::to_string(int(c.contrast)).c_str() : "80-200");
   std::printf("radius  noise  ibvs_rms  ibvs_max  ibvs_fail  flagged");
 #ifdef IBVS_HAVE_VISP
   std::printf("  vpDot2_rms  vpDot2_max  vpDot2_fail");
@@ -197,8 +226,8 @@ int main(int argc, char** argv) {
       ibvs::vision::BlobDetector<double> detector(
           {.threshold_mode = ibvs::vision::ThresholdMode::otsu}, {.max_width = 256});
       for (int t = 0; t < trials; ++t) {
-        const ibvs::sim::DotScene scene = ibvs::sim::render_dot_scene(
-            random_dot_params(rng, radius, tilt, sigma, blur, hidden_edge));
+        const ibvs::sim::DotScene scene =
+            ibvs::sim::render_dot_scene(random_dot_params(rng, radius, sigma, c));
         const Eigen::Vector2d truth = scene.truth.image_centroid;
         bias.add((scene.truth.projected_centre - truth).squaredNorm());
         if (detector.detect(scene.image.view()) == ibvs::vision::DetectionStatus::ok &&
