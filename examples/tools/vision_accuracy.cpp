@@ -29,6 +29,7 @@ struct Condition {
   double tilt_deg = 0;     ///< tilts are drawn uniform in [0, tilt_deg]
   double blur = 0;         ///< [pixel]
   double hidden_edge = 2;  ///< [radii] a bar hides the dot beyond this (sim::DotSceneParams)
+  double clip_edge = 2;    ///< [radii] the frame ends this far right of the dot's centre
   double gradient = 0;     ///< illumination gain change per pixel
   double background = -1;  ///< gray level; < 0: drawn in 150-230
   double contrast = -1;    ///< gray levels; < 0: drawn in 80-200
@@ -63,6 +64,18 @@ ibvs::sim::DotSceneParams random_dot_params(std::mt19937& rng, double radius_px,
   return p;
 }
 
+/// The scene's frame cut `edge_px` right of the image of the dot's centre (the whole frame when
+/// that is past its end).
+ibvs::vision::GrayImage clipped_frame(const ibvs::sim::DotScene& scene, double edge_px) {
+  const ibvs::vision::GrayImageView all = scene.image.view();
+  const int width =
+      std::clamp(int(std::floor(scene.truth.projected_centre.x() + edge_px)) + 1, 1, all.width());
+  ibvs::vision::GrayImage out(width, all.height());
+  for (int y = 0; y < all.height(); ++y)
+    for (int x = 0; x < width; ++x) out.at(x, y) = all.at(x, y);
+  return out;
+}
+
 struct Rms {
   double sum = 0;
   int n = 0, failures = 0;
@@ -77,12 +90,13 @@ void usage() {
   std::puts(
       "usage: ibvs_vision_accuracy [--trials N] [--tilt DEG] [--seed S] [--blur SIGMA]\n"
       "                            [--hide EDGE] [--background LEVEL] [--contrast LEVELS]\n"
-      "                            [--gradient G] [--timing]\n"
+      "                            [--gradient G] [--clip EDGE] [--timing]\n"
       "--hide: a bar hides each dot beyond EDGE radii from its centre (0.33: 30 % of a disc;\n"
       "        1 or more: nothing). 'flagged' counts the dots the tracker calls asymmetric.\n"
       "--background, --contrast: fix the wall's gray level and the dot's depth below it\n"
       "        (drawn in 150-230 and 80-200 otherwise); --gradient: illumination gain change\n"
       "        per pixel along u (half of it, negated, along v).\n"
+      "--clip: the frame ends EDGE radii right of each dot's centre (< 1: the dot is cut).\n"
       "--timing: time full-frame detection and tracking steps on a 640x480 four-dot frame "
       "instead.\n"
       "Renders N random frames per (radius, noise) with the dot renderer (anti-aliased,\n"
@@ -188,6 +202,8 @@ int main(int argc, char** argv) {
       c.blur = number(a, argv[++i], 0, 100);
     } else if (a == "--hide" && i + 1 < argc) {
       c.hidden_edge = number(a, argv[++i], 0, 2);
+    } else if (a == "--clip" && i + 1 < argc) {
+      c.clip_edge = number(a, argv[++i], 0, 2);
     } else if (a == "--background" && i + 1 < argc) {
       c.background = number(a, argv[++i], 0, 255);
     } else if (a == "--contrast" && i + 1 < argc) {
@@ -201,8 +217,8 @@ int main(int argc, char** argv) {
   }
   std::printf(
       "trials %d, tilt up to %.0f deg, blur %.2f px, hidden beyond %.2f radii, gradient "
-      "%.4f/px, seed %u\n",
-      trials, c.tilt_deg, c.blur, c.hidden_edge, c.gradient, seed);
+      "%.4f/px, frame ending %.2f radii right, seed %u\n",
+      trials, c.tilt_deg, c.blur, c.hidden_edge, c.gradient, c.clip_edge, seed);
   if (c.background >= 0 || c.contrast >= 0)
     std::printf("background %s, contrast %s\n",
                 c.background >= 0 ? std::to_string(int(c.background)).c_str() : "150-230",
@@ -228,9 +244,10 @@ int main(int argc, char** argv) {
       for (int t = 0; t < trials; ++t) {
         const ibvs::sim::DotScene scene =
             ibvs::sim::render_dot_scene(random_dot_params(rng, radius, sigma, c));
+        const ibvs::vision::GrayImage image = clipped_frame(scene, c.clip_edge * radius);
         const Eigen::Vector2d truth = scene.truth.image_centroid;
         bias.add((scene.truth.projected_centre - truth).squaredNorm());
-        if (detector.detect(scene.image.view()) == ibvs::vision::DetectionStatus::ok &&
+        if (detector.detect(image.view()) == ibvs::vision::DetectionStatus::ok &&
             detector.blobs().size() == 1) {
           const double e = (detector.blobs()[0].centre - truth).norm();
           ours.add(e * e);
@@ -247,9 +264,9 @@ int main(int argc, char** argv) {
 #ifdef IBVS_HAVE_VISP
         // Seeded on the truth rounded to a pixel, as a user clicking on the dot would.
         double u = 0, v = 0;
-        if (ibvs::visp_bridge::visp_dot2_centre(scene.image.data(), scene.image.width(),
-                                                scene.image.height(), std::round(truth.x()),
-                                                std::round(truth.y()), u, v)) {
+        if (ibvs::visp_bridge::visp_dot2_centre(image.data(), image.width(), image.height(),
+                                                std::round(truth.x()), std::round(truth.y()), u,
+                                                v)) {
           const double e = std::hypot(u - truth.x(), v - truth.y());
           visp.add(e * e);
           visp_max = std::max(visp_max, e);
