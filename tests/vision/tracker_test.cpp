@@ -355,7 +355,7 @@ TYPED_TEST(Tracking, StartsFromThreeDotsAndTakesTheFourthWhenItShows) {
 }
 
 // The loop's feature extractor gives no features while a dot is missing, then all four from the
-// frame it shows, without a new full-frame search.
+// frame it shows.
 TYPED_TEST(Tracking, TheLoopsFeaturesWaitForTheFourthDot) {
   using S = TypeParam;
   std::vector<Shot> shots = approach(16);
@@ -379,7 +379,9 @@ TYPED_TEST(Tracking, TheLoopsFeaturesWaitForTheFourthDot) {
           << f << " dot " << i;
     }
   }
-  EXPECT_EQ(features.acquisitions(), 1);
+  // While the dot is missing the whole frame is searched again every reacquire_after + 1
+  // frames (frames 0 and 4): a dot that shows where the others do not put it is found so.
+  EXPECT_EQ(features.acquisitions(), 2);
 }
 
 // Two dots and a distractor are not a partial view: three blobs that fit no three of the

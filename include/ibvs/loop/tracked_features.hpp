@@ -4,7 +4,7 @@
 // found it detects them in the whole frame and orders them like the desired features (N − 1 of
 // them start the tracking, and the last joins when it shows); once
 // tracked, a frame in which any dot is lost gives no features (the loop stops the robot), and when
-// every dot was lost for a while the whole frame is searched again.
+// a dot was lost for a while the whole frame is searched again.
 #pragma once
 
 #include <array>
@@ -23,7 +23,9 @@ template <class S> struct TrackedFeaturesOptions {
   vision::TrackerCapacity capacity{640, 480};  ///< the largest frame the tracker takes [pixel]
   LensDistortion<S> lens{};                    ///< the camera's lens; none for an ideal pinhole
   vision::TrackerConfig<S> tracker{};
-  int reacquire_after = 3;  ///< frames with every dot lost after which the whole frame is searched
+  /// Frames with a dot lost after which the whole frame is searched again (a dot that came back
+  /// where the others did not predict it is found that way).
+  int reacquire_after = 3;
 };
 
 template <class S, int N> class TrackedFeatures {
@@ -56,7 +58,7 @@ template <class S, int N> class TrackedFeatures {
       ++acquisitions_;
       if (partial) return false;  // tracked from the next frame; the missing dot joins later
     } else if (tracker_.track(image) != vision::TrackingStatus::all_tracked) {
-      if (tracker_.status() == vision::TrackingStatus::all_lost) ++lost_frames_;
+      ++lost_frames_;
       return false;
     }
     lost_frames_ = 0;
