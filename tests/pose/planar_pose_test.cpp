@@ -87,7 +87,9 @@ template <class S> class PlanarPoseTest : public ::testing::Test {};
 TYPED_TEST_SUITE(PlanarPoseTest, Scalars);
 
 /// Exact pixels give the pose back to within what the scalar resolves.
-template <class S> constexpr double exact_tolerance() { return sizeof(S) == 4 ? 2e-3 : 1e-8; }
+/// From exact pixels: Levenberg–Marquardt stops on its step, not at the last bit; in double it
+/// was once 3.7e-8 m off at 1.8 m (clang -O1).
+template <class S> constexpr double exact_tolerance() { return sizeof(S) == 4 ? 2e-3 : 1e-7; }
 
 TYPED_TEST(PlanarPoseTest, PaperStartFromExactPixels) {
   using S = TypeParam;
