@@ -30,6 +30,7 @@ enum class IBVS_NODISCARD_ENUM Status : std::uint8_t {
   no_convergence,          ///< the pose estimate did not converge
   no_planar_solution,      ///< no homography decomposition is a planar motion of the robot
   invalid_filter_options,  ///< a pose filter's noise or gate not finite and > 0
+  ambiguous_pose,          ///< the dots fit a view and its flipped twin about equally well
 };
 
 constexpr const char* to_string(Status s) {
@@ -55,6 +56,7 @@ constexpr const char* to_string(Status s) {
     case Status::no_convergence: return "no_convergence";
     case Status::no_planar_solution: return "no_planar_solution";
     case Status::invalid_filter_options: return "invalid_filter_options";
+    case Status::ambiguous_pose: return "ambiguous_pose";
   }
   return "unknown";
 }

@@ -271,7 +271,8 @@ TEST(IbvsLawStatus, EveryStatusHasItsOwnName) {
                         Status::layout_mismatch,
                         Status::no_convergence,
                         Status::no_planar_solution,
-                        Status::invalid_filter_options};
+                        Status::invalid_filter_options,
+                        Status::ambiguous_pose};
   const char* names[] = {"ok",
                          "invalid_configuration",
                          "non_finite_input",
@@ -292,7 +293,8 @@ TEST(IbvsLawStatus, EveryStatusHasItsOwnName) {
                          "layout_mismatch",
                          "no_convergence",
                          "no_planar_solution",
-                         "invalid_filter_options"};
+                         "invalid_filter_options",
+                         "ambiguous_pose"};
   static_assert(std::size(all) == std::size(names));
   for (std::size_t i = 0; i < std::size(all); ++i) {
     EXPECT_STREQ(to_string(all[i]), names[i]);

@@ -131,7 +131,7 @@ TYPED_TEST(ParkTest, AtTheGoalItSettlesThenParksAndHolds) {
 
 // Settled 7 mm off the line (tolerance 5 mm): with 1σ = 2 mm the robot may be inside, so it keeps
 // gathering frames until max_settle_time before it spends a pass; with 1σ = 0.5 mm it is clearly
-// outside and backs out at once. 12 mm is outside 5 + 3·2 mm: it backs out at settle_timeout.
+// outside and backs out at once. 12 mm is outside 5 + 2·2 mm: it backs out at settle_timeout.
 TYPED_TEST(ParkTest, APassWaitsUntilTheEstimateSaysTheRobotIsOutside) {
   using S = TypeParam;
   const auto seconds_to_pass = [](S lateral, S sigma) {
@@ -140,7 +140,7 @@ TYPED_TEST(ParkTest, APassWaitsUntilTheEstimateSaysTheRobotIsOutside) {
     EXPECT_EQ(c.mode, ParkMode::settle);
     PoseBelief<S> b = sharp_belief<S>({S(0.001), lateral, S(0)});
     b.covariance(1, 1) = sigma * sigma;
-    for (int k = 1; k < 600; ++k) {
+    for (int k = 1; k < 900; ++k) {
       c = law.step(b, nullptr, nullptr);
       EXPECT_TRUE(c.command.wheels.isZero());
       if (c.mode == ParkMode::reverse) return S(k) / S(30);
@@ -250,8 +250,9 @@ template <class S> struct IdealCameraTask {
       park::Parking<S, 4>::goal_from_pixels(config, camera.predicted_pixels({S(0), S(0), S(0)}));
 };
 
-// Entering settle, the estimate restarts from the frames at rest: stop_frames after the stop
-// reaches the wheels (the motors' lag), the filter starts again from that frame's fit.
+// Entering settle, the estimate restarts from the frames at rest: stop_frames after the first
+// zero command reaches the wheels (the motors' lag), the filter starts again from that frame's
+// fit, and then from the fit of the frames' mean.
 TYPED_TEST(ParkTest, SettlingRestartsTheEstimateFromTheFramesAtRest) {
   using S = TypeParam;
   IdealCameraTask<S> task;
@@ -261,18 +262,29 @@ TYPED_TEST(ParkTest, SettlingRestartsTheEstimateFromTheFramesAtRest) {
   ASSERT_EQ(parking.configuration_problem(), Status::ok);
   const DiffDrive<double> robot = config.robot.template cast<double>();
   Pose2<double> pose{-0.3, 0.0, 0.0};
-  int settled_at = -1, restarted_at = -1;
+  int settled_at = -1, stopped_at = -1, restarted_at = -1;
   for (int k = 0; k < 30 * 30 && restarted_at < 0; ++k) {
     const Features<S, 4> pixels = camera.predicted_pixels({S(pose.x), S(pose.y), S(pose.theta)});
     const auto step = parking.step(&pixels);
     if (settled_at >= 0 && step.update == pose::PoseUpdate::started) restarted_at = k;
     if (settled_at < 0 && step.park.mode == ParkMode::settle) settled_at = k;
+    if (settled_at >= 0 && stopped_at < 0 && step.command().wheels.isZero()) stopped_at = k;
     const Vec2<double> u =
         robot.unicycle_from_wheels(step.command().wheels.template cast<double>());
     pose = odometry_step(pose, u(0), u(1), double(config.law.period));
   }
   ASSERT_GE(settled_at, 0) << "never settled";
-  EXPECT_EQ(restarted_at, settled_at + config.command_delay_frames + config.stop_frames + 1);
+  ASSERT_GE(stopped_at, settled_at);
+  EXPECT_EQ(restarted_at, stopped_at + config.command_delay_frames + config.stop_frames + 1);
+
+  // At rest the estimate is the fit of the mean pixels: after 4 frames, 1/4 of one's covariance.
+  const Features<S, 4> pixels = camera.predicted_pixels({S(pose.x), S(pose.y), S(pose.theta)});
+  const auto first = parking.filter().covariance();
+  ParkMode mode = ParkMode::settle;
+  for (int k = 0; k < 3; ++k) mode = parking.step(&pixels).park.mode;
+  ASSERT_EQ(mode, ParkMode::settle) << "still at rest";
+  EXPECT_TRUE(near(Mat3<S>(parking.filter().covariance() * S(4)), first,
+                   double(first.norm()) * (sizeof(S) == 4 ? 1e-3 : 1e-9)));
 
   for (const int stop_frames : {-1, park::Parking<S, 4>::max_stop_frames + 1}) {
     config.stop_frames = stop_frames;
@@ -280,6 +292,33 @@ TYPED_TEST(ParkTest, SettlingRestartsTheEstimateFromTheFramesAtRest) {
               Status::invalid_configuration)
         << stop_frames;
   }
+}
+
+// Far to the side, the view from the other side of the target's normal explains the pixels
+// nearly as well (0.125 px RMS, exact pixels; planar_pose_test). Told that the noise is 0.5 px,
+// the start waits at rest, ambiguous_pose and zero wheels, until the mean of the frames tells
+// the two apart (2N·rms²/σ² = 0.5 per frame, against min_flip_margin 9: the 18th frame), and
+// then starts on the true side.
+TYPED_TEST(ParkTest, AStartThatTheFlippedViewExplainsAlikeWaits) {
+  using S = TypeParam;
+  IdealCameraTask<S> task;
+  ASSERT_TRUE(task.goal.ok());
+  task.config.pose.pixel_sigma = S(0.5);
+  park::Parking<S, 4> parking(task.config, task.goal.pose);
+  const Features<S, 4> pixels = task.camera.predicted_pixels({S(-2), S(-0.4), S(-0.19)});
+  int started_at = -1;
+  for (int k = 0; k < 40 && started_at < 0; ++k) {
+    const auto step = parking.step(&pixels);
+    if (step.belief.started) {
+      started_at = k;
+      EXPECT_NEAR(double(step.belief.pose.y), -0.4, 0.01) << "on the true side";
+    } else {
+      EXPECT_EQ(step.measurement.status, Status::ambiguous_pose) << k;
+      EXPECT_TRUE(step.command().wheels.isZero()) << k;
+      EXPECT_EQ(step.park.mode, ParkMode::wait) << k;
+    }
+  }
+  EXPECT_NEAR(started_at, 17, 2);
 }
 
 /// One camera frame a step; the dots are seen as an ideal camera at `pose` would see them, unless

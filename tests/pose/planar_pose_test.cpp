@@ -1,6 +1,7 @@
 // The planar pose estimator against ground truth: exact answers from exact pixels over random
-// poses, mounts and layouts, a covariance that matches the error under pixel noise, the
-// Jacobian against finite differences, and degenerate input refused with a named status.
+// poses, mounts and layouts, a covariance that matches the error under pixel noise, the mean of
+// frames, the flipped view's second minimum, the Jacobian against finite differences, and
+// degenerate input refused with a named status.
 #include <cmath>
 #include <ibvs/pose/planar_pose.hpp>
 #include <ibvs/sim/camera_sensor.hpp>
@@ -202,6 +203,88 @@ TYPED_TEST(PlanarPoseTest, PredictedPixelsAreTheModelsImage) {
   EXPECT_GT(depth, S(1.5));
 }
 
+// ---- the mean of frames, and the flipped view ----
+
+/// The mean of n frames of one view fits the same pose with 1/n of one frame's covariance.
+TYPED_TEST(PlanarPoseTest, TheMeanOfFramesHasTheCovarianceOfTheMean) {
+  using S = TypeParam;
+  const Scene sc = Scene::paper();
+  Features<double, 4> uv;
+  ASSERT_TRUE(sc.pixels({-0.6, 0.1, -0.1}, uv));
+  const auto est = sc.estimator<S>();
+  const auto one = est.estimate(uv.cast<S>());
+  const auto sixteen = est.estimate_mean(uv.cast<S>(), 16);
+  ASSERT_TRUE(one.ok() && sixteen.ok());
+  EXPECT_LT(position_error(sixteen.pose, Pose2<double>{-0.6, 0.1, -0.1}), exact_tolerance<S>());
+  EXPECT_TRUE(near(Mat3<S>(sixteen.covariance * S(16)), one.covariance,
+                   double(one.covariance.norm()) * (sizeof(S) == 4 ? 1e-3 : 1e-9)));
+  EXPECT_EQ(est.estimate_mean(uv.cast<S>(), 0).status, Status::invalid_configuration);
+}
+
+/// Far to the side of the paper's target, exact pixels also fit the view from the other side
+/// of the target's normal, turned the other way, 0.125 px RMS off: a second minimum of the cost.
+/// cost_margin is 2N·rms²/σ² of it (the true view's rms is 0), by hand.
+TYPED_TEST(PlanarPoseTest, TheFlippedViewIsTheOtherMinimum) {
+  using S = TypeParam;
+  const Scene sc = Scene::paper();
+  const Pose2<double> truth{-2.0, -0.4, -0.19};
+  Features<double, 4> uv;
+  ASSERT_TRUE(sc.pixels(truth, uv));
+  const auto est = sc.estimator<S>();
+  const auto e = est.estimate(uv.cast<S>());
+  ASSERT_TRUE(e.ok());
+  const auto f = est.flipped(uv.cast<S>(), e);
+  ASSERT_TRUE(f.has_value());
+  ASSERT_TRUE(f->ok());
+  EXPECT_GT(f->pose.y, S(0.2)) << "the other side of the normal y = 0";
+  EXPECT_LT(f->pose.theta, S(truth.theta)) << "turned the other way, to keep the target in view";
+  EXPECT_GT(f->rms, S(0.05));
+  // A minimum: seeded there, the fit stays.
+  const auto again = est.estimate(uv.cast<S>(), f->pose);
+  EXPECT_LT(position_error(again.pose, Pose2<double>{f->pose.x, f->pose.y, f->pose.theta}), 1e-3);
+  const double sigma = 0.1;  // the default pixel_sigma
+  EXPECT_NEAR(est.cost_margin(e, *f), 8 * double(f->rms) * double(f->rms) / (sigma * sigma), 0.05);
+  EXPECT_GT(est.cost_margin(e, *f), S(9)) << "clearly worse without noise";
+  // The true view is its flip's flip.
+  const auto back = est.flipped(uv.cast<S>(), *f);
+  ASSERT_TRUE(back.has_value());
+  EXPECT_LT(position_error(back->pose, truth), 1e-3);
+  // In front of the target there is one minimum.
+  ASSERT_TRUE(sc.pixels({-0.5, 0.02, 0.0}, uv));
+  EXPECT_FALSE(est.flipped(uv.cast<S>(), est.estimate(uv.cast<S>())).has_value());
+}
+
+/// cost_margin by hand: rms 0.1 against 0.2 px over 8 coordinates, σ = 0.1 px, so the variance
+/// is the larger of 0.01 and the residual's 8·0.01/5 = 0.016; (8·0.04 − 8·0.01)/0.016 = 15. Over
+/// 4 frames the variance is a quarter, as in the covariance.
+TYPED_TEST(PlanarPoseTest, CostMarginByHand) {
+  using S = TypeParam;
+  const auto est = Scene::paper().estimator<S>();
+  pose::PlanarPoseEstimate<S> a, b;
+  a.rms = S(0.1);
+  b.rms = S(0.2);
+  EXPECT_NEAR(est.cost_margin(a, b), 15.0, 1e-4);
+  EXPECT_NEAR(est.cost_margin(a, b, 4), 60.0, 1e-3);
+  EXPECT_NEAR(est.cost_margin(b, a), -0.24 / (8 * 0.04 / 5), 1e-4);
+  a.rms = S(0);
+  EXPECT_NEAR(est.cost_margin(a, b, 4), 8 * 0.04 / (0.01 / 4), 1e-2);
+}
+
+/// Dots on the floor have no horizontal normal to flip across.
+TYPED_TEST(PlanarPoseTest, AFloorTargetHasNoFlippedView) {
+  using S = TypeParam;
+  Scene sc = Scene::paper();
+  sc.layout.points << 0.8, 1.0, 1.0, 0.8, 0.1, 0.1, -0.1, -0.1, 0, 0, 0, 0;
+  sc.mount.rotation =
+      Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitY()).toRotationMatrix() * sc.mount.rotation;
+  Features<double, 4> uv;
+  ASSERT_TRUE(sc.pixels({0, 0.02, 0.05}, uv));
+  const auto est = sc.estimator<S>();
+  const auto e = est.estimate(uv.cast<S>());
+  ASSERT_TRUE(e.ok());
+  EXPECT_FALSE(est.flipped(uv.cast<S>(), e).has_value());
+}
+
 // ---- refused input ----
 
 TYPED_TEST(PlanarPoseTest, NonFinitePixelsAreRefused) {
@@ -283,8 +366,11 @@ TYPED_TEST(PlanarPoseTest, EstimateAllocatesNothing) {
   AllocationCounter counter;
   const auto a = est.estimate(px);
   const auto b = est.estimate(px, a.pose);
+  const auto c = est.estimate_mean(px, 8);
+  const auto f = est.flipped(px, c, 8);
   EXPECT_EQ(counter.count(), 0u);
-  EXPECT_TRUE(a.ok() && b.ok());
+  EXPECT_TRUE(a.ok() && b.ok() && c.ok());
+  EXPECT_FALSE(f.has_value());
 }
 
 }  // namespace

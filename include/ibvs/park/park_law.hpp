@@ -77,8 +77,8 @@ template <class S> struct ParkOptions {
   S settle_sigma_position = S(0.0015);  ///< 1σ the estimate needs before a decision [m]
   S settle_sigma_heading = S(0.002);    ///< [rad]
   S settle_timeout = S(3);              ///< decide anyway after this long at rest [s]
-  S pass_confidence = S(3);       ///< a pass needs |lateral| > tolerance + this·1σ of it, or
-  S max_settle_time = S(10);      ///< this long at rest [s]
+  S pass_confidence = S(2);       ///< a pass needs |lateral| > tolerance + this·1σ of it, or
+  S max_settle_time = S(15);      ///< this long at rest [s]
   S hold_time = S(0.5);           ///< within tolerance this long is parked [s]
   S max_speed = S(0.2);           ///< forward or backward speed [m/s]
   S creep_speed = S(0.03);        ///< the slowest approach [m/s]

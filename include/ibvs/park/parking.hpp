@@ -1,13 +1,21 @@
 // Parking as one object: each frame, the pose from the dots (planar_pose.hpp), fused with the
-// wheel odometry (pose_filter.hpp), drives the parking law (park_law.hpp). When the law stands
-// still to settle, the estimate starts afresh from the frames seen at rest: the filter averages
-// them without odometry noise, and what it fused while driving (on odometry that motor lag and
-// calibration errors make inconsistent) no longer sways the decision.
+// wheel odometry (pose_filter.hpp), drives the parking law (park_law.hpp). While the wheels stand
+// still the estimate is the fit of the frames' mean pixels, afresh: noise averages down in the
+// pixels, where it is Gaussian, not in the poses, where the view and its flipped twin make it
+// two-humped; and what was fused while driving (on odometry that motor lag and calibration errors
+// make inconsistent) no longer sways the decision. The estimate starts only once the flipped view
+// is clearly worse.
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstddef>
+#include <limits>
 
+#include <Eigen/Cholesky>
+
+#include "ibvs/angle.hpp"
 #include "ibvs/kinematics.hpp"
 #include "ibvs/park/park_law.hpp"
 #include "ibvs/pose/planar_pose.hpp"
@@ -25,7 +33,9 @@ template <class S, int N> struct ParkingConfig {
   pose::PoseFilterOptions<S> filter{};
   ParkOptions<S> law{};
   int command_delay_frames = 1;  ///< periods between a command and the wheels following it (0..7)
-  int stop_frames = 2;  ///< periods the wheels take to stop once a stop reaches them (0..30)
+  int stop_frames = 2;        ///< periods the wheels take to stop once a stop reaches them (0..30)
+  int max_rest_frames = 300;  ///< frames at rest averaged at most; older ones fade (≥ 1)
+  S min_flip_margin = S(9);   ///< the flipped view must fit the mean this much worse (in σ²)
 };
 
 /// One period of parking.
@@ -55,7 +65,9 @@ template <class S, int N> class Parking {
     else if (law_.configuration_problem() != Status::ok)
       problem_ = law_.configuration_problem();
     else if (config.command_delay_frames < 0 || config.command_delay_frames > max_delay ||
-             config.stop_frames < 0 || config.stop_frames > max_stop_frames)
+             config.stop_frames < 0 || config.stop_frames > max_stop_frames ||
+             config.max_rest_frames < 1 || !(config.min_flip_margin >= S(0)) ||
+             !std::isfinite(config.min_flip_margin))
       problem_ = Status::invalid_configuration;
     sent_.fill(WheelSpeeds<S>::Zero());
   }
@@ -78,15 +90,32 @@ template <class S, int N> class Parking {
       out.park.command = {WheelSpeeds<S>::Zero(), problem_, false};
       return out;
     }
-    // The wheels followed, over the last period, the command sent delay + 1 periods ago.
+    // The wheels followed, over the last period, the command sent delay + 1 periods ago; they
+    // are at rest once that and the stop_frames before it were zero.
     const int delay = config_.command_delay_frames;
-    if (restart_in_ > 0 && --restart_in_ == 0) filter_.reset();  // at rest since the last frame
     filter_.predict(sent_[index(k_ - 1 - delay)], config_.law.period);
-    if (pixels) {
+    const bool at_rest = zeros_sent_ > delay + config_.stop_frames;
+    if (!at_rest) rest_frames_ = 0;
+    if (pixels && at_rest) {
+      if (rest_frames_ == 0) {  // the first frame at rest: what driving left is the prior
+        driven_ = filter_.started();
+        driven_pose_ = filter_.pose();
+        driven_covariance_ = filter_.covariance();
+      }
+      rest_frames_ = std::min(rest_frames_ + 1, config_.max_rest_frames);
+      mean_ = rest_frames_ == 1 ? *pixels : mean_ + (*pixels - mean_) / S(rest_frames_);
+      out.measurement = at_rest_estimate();
+      if (out.measurement.ok() || out.measurement.status == Status::ambiguous_pose) filter_.reset();
+      out.update = filter_.update(out.measurement);
+    } else if (pixels) {
       out.measurement = filter_.started() ? estimator_.estimate(*pixels, filter_.pose())
                                           : estimator_.estimate(*pixels);
       if (!out.measurement.ok() && filter_.started())
         out.measurement = estimator_.estimate(*pixels);
+      const bool starts =
+          !filter_.started() || filter_.rejections_in_a_row() >= config_.filter.restart_after;
+      if (starts && flip_is_likely(*pixels, out.measurement))
+        out.measurement.status = Status::ambiguous_pose;
       out.update = filter_.update(out.measurement);
     }
     coasting_ =
@@ -97,10 +126,7 @@ template <class S, int N> class Parking {
     Features<S, N> predicted;
     S nearest = S(0);
     if (filter_.started()) predicted = estimator_.predicted_pixels(filter_.pose(), &nearest);
-    const ParkMode before = law_.mode();
     out.park = law_.step(out.belief, pixels, nearest > S(0) ? &predicted : nullptr);
-    if (out.park.mode == ParkMode::settle && before != ParkMode::settle)
-      restart_in_ = delay + config_.stop_frames + 1;
     sent(out.park.command.wheels);
     return out;
   }
@@ -121,7 +147,9 @@ template <class S, int N> class Parking {
     filter_.reset();
     law_.reset();
     sent_.fill(WheelSpeeds<S>::Zero());
-    coasting_ = restart_in_ = 0;
+    coasting_ = rest_frames_ = 0;
+    driven_ = false;
+    zeros_sent_ = max_delay + max_stop_frames + 1;
   }
 
   const pose::PlanarPoseEstimator<S, N>& estimator() const { return estimator_; }
@@ -132,6 +160,51 @@ template <class S, int N> class Parking {
   void sent(const WheelSpeeds<S>& wheels) {
     sent_[index(k_)] = wheels;
     ++k_;
+    zeros_sent_ =
+        wheels.isZero(S(0)) ? std::min(zeros_sent_ + 1, max_delay + max_stop_frames + 1) : 0;
+  }
+
+  /// The fit of the mean pixels at rest, or its flipped twin when
+  /// that fits clearly better. When the two fit nearly alike: the one nearer the estimate that
+  /// driving left, or ambiguous_pose if the robot has not driven on an estimate since it came to
+  /// rest.
+  pose::PlanarPoseEstimate<S> at_rest_estimate() const {
+    // After the first frame at rest the filter holds the fit of the previous mean: it seeds this
+    // one.
+    auto m = rest_frames_ > 1 && filter_.started()
+                 ? estimator_.estimate_mean(mean_, rest_frames_, filter_.pose())
+                 : estimator_.estimate_mean(mean_, rest_frames_);
+    if (!m.ok() && rest_frames_ > 1) m = estimator_.estimate_mean(mean_, rest_frames_);
+    if (!m.ok()) return m;
+    const auto f = estimator_.flipped(mean_, m, rest_frames_);
+    if (!f) return m;
+    const bool flip_better = f->rms < m.rms;
+    const auto& best = flip_better ? *f : m;
+    const auto& other = flip_better ? m : *f;
+    if (estimator_.cost_margin(best, other, rest_frames_) >= config_.min_flip_margin) return best;
+    if (!driven_) {
+      auto ambiguous = best;
+      ambiguous.status = Status::ambiguous_pose;
+      return ambiguous;
+    }
+    return distance_to_driven(m) <= distance_to_driven(*f) ? m : *f;
+  }
+
+  /// Mahalanobis² of an estimate's pose from the one driving left.
+  S distance_to_driven(const pose::PlanarPoseEstimate<S>& e) const {
+    const Pose2<S>& x = driven_pose_;
+    const Vec3<S> d(e.pose.x - x.x, e.pose.y - x.y, wrap_angle<S>(e.pose.theta - x.theta));
+    const Eigen::LDLT<Mat3<S>> ldlt(driven_covariance_ + e.covariance);
+    return ldlt.info() == Eigen::Success ? d.dot(ldlt.solve(d))
+                                         : std::numeric_limits<S>::infinity();
+  }
+
+  /// Whether the flipped twin of one frame's fit `m` fits nearly as well (within
+  /// min_flip_margin) or better.
+  bool flip_is_likely(const Features<S, N>& pixels, const pose::PlanarPoseEstimate<S>& m) const {
+    if (!m.ok()) return false;
+    const auto f = estimator_.flipped(pixels, m);
+    return f && estimator_.cost_margin(m, *f) < config_.min_flip_margin;
   }
 
   static std::size_t index(long k) {
@@ -146,7 +219,12 @@ template <class S, int N> class Parking {
   std::array<WheelSpeeds<S>, max_delay + 1> sent_{};
   long k_ = 0;
   int coasting_ = 0;
-  int restart_in_ = 0;  ///< frames until the estimate restarts at rest (0: none due)
+  int zeros_sent_ = max_delay + max_stop_frames + 1;  ///< zero commands in a row, the last included
+  int rest_frames_ = 0;                               ///< frames in mean_
+  Features<S, N> mean_ = Features<S, N>::Zero();      ///< of the pixels seen at rest
+  bool driven_ = false;  ///< the filter had an estimate when the robot came to rest
+  Pose2<S> driven_pose_{};
+  Mat3<S> driven_covariance_ = Mat3<S>::Zero();
 };
 
 }  // namespace ibvs::park

@@ -10,7 +10,10 @@
 #include <numbers>
 #include <optional>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <Eigen/QR>
 
 #include "ibvs/angle.hpp"
@@ -57,6 +60,7 @@ template <class S, int N> class PlanarPoseEstimator {
                       const Intrinsics<S>& camera, const PlanarPoseOptions<S>& options = {})
       : layout_(layout), mount_(mount), camera_(camera), options_(options) {
     problem_ = check_configuration();
+    if (problem_ == Status::ok) find_normal();
   }
 
   /// ok, or why every estimate fails: invalid_layout, invalid_camera_mount or
@@ -74,9 +78,67 @@ template <class S, int N> class PlanarPoseEstimator {
   /// From the pixels and a pose near the answer (the last estimate, or the filter's prediction).
   PlanarPoseEstimate<S> estimate(const Features<S, N>& pixels, const Pose2<S>& near) const {
     if (const Status s = check_input(pixels); s != Status::ok) return failed(s);
-    if (!(std::isfinite(near.x) && std::isfinite(near.y) && std::isfinite(near.theta)))
-      return failed(Status::non_finite_input);
+    if (!finite(near)) return failed(Status::non_finite_input);
     return refine(pixels, near);
+  }
+
+  /// From the mean pixels of `frames` frames of one view (a robot at rest): as estimate(), with
+  /// the covariance of the mean (the σ² of one frame divided by `frames`). Averaging the pixels
+  /// keeps the noise Gaussian; averaging the frames' poses would not (flipped()). `frames` ≥ 1.
+  PlanarPoseEstimate<S> estimate_mean(const Features<S, N>& mean_pixels, int frames) const {
+    if (const Status s = check_input(mean_pixels); s != Status::ok) return failed(s);
+    if (frames < 1) return failed(Status::invalid_configuration);
+    const auto start = seed(mean_pixels);
+    if (!start) return failed(Status::layout_mismatch);
+    return refine(mean_pixels, *start, frames);
+  }
+
+  /// The same, seeded by a pose near the answer.
+  PlanarPoseEstimate<S> estimate_mean(const Features<S, N>& mean_pixels, int frames,
+                                      const Pose2<S>& near) const {
+    if (const Status s = check_input(mean_pixels); s != Status::ok) return failed(s);
+    if (frames < 1) return failed(Status::invalid_configuration);
+    if (!finite(near)) return failed(Status::non_finite_input);
+    return refine(mean_pixels, near, frames);
+  }
+
+  /// The other minimum of a planar target's two-fold ambiguity. The image barely tells a view
+  /// from one side of the target's normal from the view from the other side, turned so that the
+  /// target stays where it is in the image (far away, or under noise: research/full-pose.md), and
+  /// the cost can have a minimum at each. This is Gauss–Newton from `e`'s pose reflected across
+  /// the normal through the dots' centre, with the centre's bearing kept. Empty when the fit comes
+  /// back to e's minimum (within 1σ of it), fails, or the target's plane has no horizontal normal.
+  /// `frames` as for estimate_mean().
+  std::optional<PlanarPoseEstimate<S>> flipped(const Features<S, N>& pixels,
+                                               const PlanarPoseEstimate<S>& e,
+                                               int frames = 1) const {
+    if (!e.ok() || !normal_ || frames < 1 || check_input(pixels) != Status::ok) return {};
+    const Vec2<S> t = mount_.translation.template head<2>();
+    const Vec2<S> camera = Vec2<S>(e.pose.x, e.pose.y) + Eigen::Rotation2D<S>(e.pose.theta) * t;
+    const Vec2<S> to_centre = centre_ - camera;
+    const Vec2<S> reflected = S(2) * to_centre.dot(*normal_) * *normal_ - to_centre;
+    const Vec2<S> camera_flipped = centre_ - reflected;
+    const S theta = e.pose.theta + std::atan2(reflected.y(), reflected.x()) -
+                    std::atan2(to_centre.y(), to_centre.x());
+    const Vec2<S> origin = camera_flipped - Eigen::Rotation2D<S>(theta) * t;
+    const auto f = refine(pixels, {origin.x(), origin.y(), wrap_angle<S>(theta)}, frames);
+    if (!f.ok()) return {};
+    const Vec3<S> d(f.pose.x - e.pose.x, f.pose.y - e.pose.y,
+                    wrap_angle<S>(f.pose.theta - e.pose.theta));
+    const Eigen::LDLT<Mat3<S>> ldlt(e.covariance);
+    if (ldlt.info() == Eigen::Success && d.dot(ldlt.solve(d)) < S(1)) return {};
+    return f;
+  }
+
+  /// How much worse `other` explains the pixels than `e`, in units of e's pixel variance as in
+  /// its covariance (the larger of σ² and e's residual variance, over `frames`): twice the
+  /// log-likelihood ratio of the two under Gaussian pixel noise.
+  S cost_margin(const PlanarPoseEstimate<S>& e, const PlanarPoseEstimate<S>& other,
+                int frames = 1) const {
+    const S cost = S(2 * N) * e.rms * e.rms;
+    const S variance = std::max(options_.pixel_sigma * options_.pixel_sigma, cost / S(2 * N - 3)) /
+                       S(std::max(frames, 1));
+    return (S(2 * N) * other.rms * other.rms - cost) / variance;
   }
 
   /// The pixels the model predicts from `pose`, and the smallest depth of a dot (≤ 0: a dot is
@@ -162,6 +224,21 @@ template <class S, int N> class PlanarPoseEstimator {
     return e;
   }
 
+  static bool finite(const Pose2<S>& p) {
+    return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.theta);
+  }
+
+  /// The dots' centre on the floor, and their plane's horizontal unit normal when the plane
+  /// stands up (its normal within 60° of the horizontal).
+  void find_normal() {
+    const Vec3<S> mean = layout_.points.rowwise().mean();
+    centre_ = mean.template head<2>();
+    const Eigen::Matrix<S, 3, N> centred = layout_.points.colwise() - mean;
+    const Eigen::SelfAdjointEigenSolver<Mat3<S>> eig(centred * centred.transpose());
+    const Vec3<S> n = eig.eigenvectors().col(0);  // the least spread
+    if (n.template head<2>().norm() > S(0.5)) normal_ = n.template head<2>().normalized();
+  }
+
   Status check_configuration() const {
     if (layout_.check() != Status::ok) return Status::invalid_layout;
     if (!mount_.valid()) return Status::invalid_camera_mount;
@@ -196,7 +273,8 @@ template <class S, int N> class PlanarPoseEstimator {
     return true;
   }
 
-  PlanarPoseEstimate<S> refine(const Features<S, N>& pixels, const Pose2<S>& start) const {
+  PlanarPoseEstimate<S> refine(const Features<S, N>& pixels, const Pose2<S>& start,
+                               int frames = 1) const {
     PlanarPoseEstimate<S> e;
     Pose2<S> pose = start;
     Residuals r;
@@ -277,9 +355,12 @@ template <class S, int N> class PlanarPoseEstimator {
     const Mat3<S> Rinv = R.template triangularView<Eigen::Upper>().solve(Mat3<S>::Identity());
     // σ² is the larger of the assumed noise and the residual's own variance (2N − 3 degrees of
     // freedom): a model error (focal length, mount) that the fit cannot absorb widens the
-    // covariance instead of making the filter reject every frame.
+    // covariance instead of making the filter reject every frame. For a mean of frames, both
+    // are divided by their number, as fusing the frames one by one would: the model error
+    // then counts as noise that averages out.
     const S residual_variance = cost / S(2 * N - 3);
-    const S variance = std::max(options_.pixel_sigma * options_.pixel_sigma, residual_variance);
+    const S variance =
+        std::max(options_.pixel_sigma * options_.pixel_sigma, residual_variance) / S(frames);
     e.covariance = variance * Rinv * Rinv.transpose();
     e.status = Status::ok;
     return e;
@@ -290,6 +371,8 @@ template <class S, int N> class PlanarPoseEstimator {
   Intrinsics<S> camera_;
   PlanarPoseOptions<S> options_;
   Status problem_ = Status::ok;
+  Vec2<S> centre_ = Vec2<S>::Zero();
+  std::optional<Vec2<S>> normal_;
 };
 
 }  // namespace ibvs::pose
