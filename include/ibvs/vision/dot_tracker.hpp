@@ -227,8 +227,7 @@ template <class S, int N> class DotTracker {
       return n < N ? InitStatus::too_few_dots : InitStatus::no_consistent_set;
     }
     for (std::size_t i = 0; i < M; ++i) take(i, detector_.blobs()[std::size_t(chosen[i])]);
-    for (std::size_t i = 0; i < M; ++i)
-      if (config_.reject_damaged && dots_[i].damage != 0) return InitStatus::damaged_dot;
+    if (any_damaged(M)) return InitStatus::damaged_dot;
     for (std::size_t i = 0; i < M; ++i) {
       TrackedDot<S>& d = dots_[i];
       reference_[i] = d.centre;
@@ -328,7 +327,8 @@ template <class S, int N> class DotTracker {
       if (worst == M || worst_error <= config_.shape_tolerance * std::max(scale, S(1))) break;
       found[worst] = false;
       window_error[worst] = S(-1);
-      dots_[worst].centre = previous[worst];
+      dots_[worst] = before[worst];  // the last good area, size and threshold, not this blob's
+      dots_[worst].damage = 0;
     }
 
     // 3. Lost dots: where the found ones say they are, or a full-frame search.
@@ -410,6 +410,13 @@ template <class S, int N> class DotTracker {
     std::array<Vec2<S>, M> c{};
     for (std::size_t i = 0; i < M; ++i) c[i] = dots_[i].centre;
     return c;
+  }
+
+  /// With reject_damaged, whether a dot initialise() took (all but `skip`) is damaged.
+  bool any_damaged(std::size_t skip) const {
+    for (std::size_t i = 0; i < M; ++i)
+      if (config_.reject_damaged && i != skip && dots_[i].damage != 0) return true;
+    return false;
   }
 
   /// Whether found dot i's area, relative to the last complete view, fell under (1 −
@@ -556,9 +563,7 @@ template <class S, int N> class DotTracker {
     S semi_major = S(0);
     for (std::size_t i = 0; i < M; ++i)
       if (i != best_missing) semi_major += dots_[i].semi_major / S(K);
-    for (std::size_t i = 0; i < M; ++i)
-      if (config_.reject_damaged && i != best_missing && dots_[i].damage != 0)
-        return InitStatus::damaged_dot;
+    if (any_damaged(best_missing)) return InitStatus::damaged_dot;
     for (std::size_t i = 0; i < M; ++i) {
       TrackedDot<S>& d = dots_[i];
       if (i == best_missing) {  // where the others put it, to be searched there

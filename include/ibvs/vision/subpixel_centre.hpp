@@ -161,8 +161,8 @@ struct CoverageMoments {
     const double u03 = m03 / m00 - 3 * b * e02 + 2 * b * b * b;
     const double det = u20 * u02 - u11 * u11;
     if (!(det > 1e-9 * u20 * u02)) return 0;  // all weight on a line or a point
-    // P = Σ⁻¹; v = E[(zᵀz)·(p − mean)] = E[((p − mean)ᵀP(p − mean))·(p − mean)]; |E[|z|²z]|² =
-    // vᵀPv.
+    // With P = Σ⁻¹ and v = E[(zᵀz)·(p − mean)] = E[((p − mean)ᵀP(p − mean))·(p − mean)],
+    // |E[|z|²z]|² = vᵀPv.
     const double p = u02 / det, q = -u11 / det, r = u20 / det;
     const double vx = p * u30 + 2 * q * u21 + r * u12;
     const double vy = p * u21 + 2 * q * u12 + r * u03;
