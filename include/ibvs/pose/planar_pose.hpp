@@ -1,6 +1,6 @@
 // The robot's planar pose (x, y, θ) from the pixels of N dots with a known metric layout:
-// Levenberg–Marquardt on the 2N reprojection residuals, with the camera's mount (height, tilt)
-// known, so that three unknowns remain instead of six.
+// Gauss–Newton with a line search on the 2N reprojection residuals, with the camera's mount
+// (height, tilt) known, so that three unknowns remain instead of six.
 #pragma once
 
 #include <algorithm>
@@ -285,50 +285,69 @@ template <class S, int N> class PlanarPoseEstimator {
     int it = 0;
     // Gauss–Newton with step halving. Lateral offset and heading make a long narrow valley of
     // the cost (research/full-pose.md), where damping the normal equations would crawl.
+    // QR of J, not the normal equations: cond(J) reaches ~4000 at 2.5 m, and cond(JᵀJ) its
+    // square is beyond float. The last one gives the covariance.
+    Eigen::HouseholderQR<Jacobian> qr;
     for (; it < options_.max_iterations && !converged; ++it) {
-      // QR of J, not the normal equations: cond(J) reaches ~4000 at 2.5 m, and cond(JᵀJ) its
-      // square is beyond float.
-      const Vec3<S> delta = -Eigen::HouseholderQR<Jacobian>(J).solve(r);
+      qr.compute(J);
+      const Vec3<S> delta = -qr.solve(r);
       if (!delta.allFinite()) return failed(Status::numerical_failure);
-      // The step length: the least cost of α = 1, 2 and the vertex of the parabola through
-      // α = 0, 1, 2, else the first of α = 1/2, 1/4, ... that lowers the cost. Along the weak
-      // direction the residual's curvature makes plain Gauss–Newton overshoot or crawl.
       const auto moved = [&](S alpha) {
         return Pose2<S>{pose.x + alpha * delta(0), pose.y + alpha * delta(1),
                         pose.theta + alpha * delta(2)};
       };
+      // Converged: the full step moves the image by under step_tolerance pixels RMS (a small
+      // fraction of σ in every direction, however weak). It is taken if it lowers the cost;
+      // the covariance is this pose's, which so small a step does not change.
+      const S rms = std::sqrt(cost / S(2 * N));
+      if ((J * delta).norm() <
+          std::max(options_.step_tolerance, S(1e-2) * rms) * std::sqrt(S(2 * N))) {
+        Residuals rn;
+        if (linearize(pixels, moved(S(1)), rn, nullptr) && rn.squaredNorm() <= cost) {
+          pose = moved(S(1));
+          cost = rn.squaredNorm();
+        }
+        converged = true;
+        continue;
+      }
+      // The step length: α = 1 when it lowers the cost by half of what the linear model
+      // predicts (near the answer, always); else the least cost of α = 1, 2 and the vertex of
+      // the parabola through α = 0, 1, 2, else the first of α = 1/2, 1/4, ... that lowers the
+      // cost. Along the weak direction the residual's curvature makes plain Gauss–Newton
+      // overshoot or crawl (each step ≈ −0.45 of the last at 0.5 px noise).
       const auto cost_at = [&](S alpha) {
         Residuals rn;
         return linearize(pixels, moved(alpha), rn, nullptr) ? rn.squaredNorm()
                                                             : std::numeric_limits<S>::infinity();
       };
-      const S c1 = cost_at(S(1)), c2 = cost_at(S(2));
-      S best_alpha = c2 < c1 ? S(2) : S(1), best = std::min(c1, c2);
-      const S curvature = c2 - S(2) * c1 + cost;  // second difference, 2a of a·α² + b·α + c
-      if (curvature > S(0) && std::isfinite(c2)) {
-        const S vertex = std::clamp(S(0.5) - (c1 - cost) / curvature, S(0.05), S(4));
-        if (const S cv = cost_at(vertex); cv < best) {
-          best = cv;
-          best_alpha = vertex;
+      const S c1 = cost_at(S(1));
+      const S predicted = cost - (r + J * delta).squaredNorm();
+      S best_alpha = S(1), best = c1;
+      if (!(c1 <= cost - S(0.5) * predicted)) {
+        const S c2 = cost_at(S(2));
+        if (c2 < c1) {
+          best_alpha = S(2);
+          best = c2;
+        }
+        const S curvature = c2 - S(2) * c1 + cost;  // second difference, 2a of a·α² + b·α + c
+        if (curvature > S(0) && std::isfinite(c2)) {
+          const S vertex = std::clamp(S(0.5) - (c1 - cost) / curvature, S(0.05), S(4));
+          if (const S cv = cost_at(vertex); cv < best) {
+            best = cv;
+            best_alpha = vertex;
+          }
+        }
+        for (S alpha = S(0.5); !(best <= cost) && alpha > S(1e-3); alpha /= S(2)) {
+          best = cost_at(alpha);
+          best_alpha = alpha;
         }
       }
-      for (S alpha = S(0.5); !(best <= cost) && alpha > S(1e-3); alpha /= S(2)) {
-        best = cost_at(alpha);
-        best_alpha = alpha;
-      }
-      const bool accepted = best <= cost;
-      if (accepted) {
+      // No step along the direction lowers the cost: a minimum at this scalar's precision.
+      converged = !(best <= cost);
+      if (!converged) {
         pose = moved(best_alpha);
         cost = best;
       }
-      // Converged: the full step moves the image by under step_tolerance pixels RMS (a small
-      // fraction of σ in every direction, however weak), or no step along the direction lowers
-      // the cost (a minimum at this scalar's precision). In the weak direction the residual's
-      // curvature makes Gauss–Newton linear (each step ≈ −0.45 of the last at 0.5 px noise).
-      const S rms = std::sqrt(cost / S(2 * N));
-      converged =
-          !accepted || (J * delta).norm() <
-                           std::max(options_.step_tolerance, S(1e-2) * rms) * std::sqrt(S(2 * N));
       linearize(pixels, pose, r, &J);
     }
     pose.theta = wrap_angle<S>(pose.theta);
@@ -344,7 +363,6 @@ template <class S, int N> class PlanarPoseEstimator {
       return e;
     }
     // (JᵀJ)⁻¹ = R⁻¹R⁻ᵀ from J = QR.
-    const Eigen::HouseholderQR<Jacobian> qr(J);
     const Mat3<S> R =
         qr.matrixQR().template topLeftCorner<3, 3>().template triangularView<Eigen::Upper>();
     const Vec3<S> d = R.diagonal().cwiseAbs();
