@@ -321,6 +321,46 @@ TYPED_TEST(ParkTest, AStartThatTheFlippedViewExplainsAlikeWaits) {
   EXPECT_NEAR(started_at, 17, 2);
 }
 
+// At rest, a frame with a non-finite pixel or a dot 20 px off (a misdetection) stays out of the
+// mean: the next frame's estimate is the same. Three frames of another view in a row start a
+// new mean there.
+TYPED_TEST(ParkTest, AFrameAtRestThatIsNotTheViewStaysOutOfTheMean) {
+  using S = TypeParam;
+  IdealCameraTask<S> task;
+  ASSERT_TRUE(task.goal.ok());
+  task.config.law.max_settle_time = S(100);
+  park::Parking<S, 4> parking(task.config, task.goal.pose);
+  const Pose2<S> at{S(-0.001), S(0.003), S(0)};  // within the tolerance: it settles and parks
+  const Features<S, 4> pixels = task.camera.predicted_pixels(at);
+  for (int k = 0; k < 10; ++k) {
+    const auto step = parking.step(&pixels);
+    ASSERT_TRUE(step.command().wheels.isZero()) << k;
+  }
+  const Pose2<S> before = parking.filter().pose();
+  const auto same_estimate = [&] {
+    const auto step = parking.step(&pixels);
+    EXPECT_TRUE(step.measurement.ok());
+    return std::abs(double(parking.filter().pose().y - before.y)) < 1e-6 &&
+           std::abs(double(parking.filter().pose().theta - before.theta)) < 1e-6;
+  };
+  Features<S, 4> bad = pixels;
+  bad(3) = std::numeric_limits<S>::quiet_NaN();
+  EXPECT_EQ(parking.step(&bad).measurement.status, Status::non_finite_input);
+  EXPECT_TRUE(same_estimate()) << "after a NaN frame";
+  bad = pixels;
+  bad(2) += S(20);
+  EXPECT_FALSE(parking.step(&bad).measurement.ok());
+  EXPECT_TRUE(same_estimate()) << "after a misdetection";
+  // The view changed: a new mean after three frames.
+  const Pose2<S> moved{S(-0.05), S(0.004), S(0.02)};
+  const Features<S, 4> other = task.camera.predicted_pixels(moved);
+  pose::PlanarPoseEstimate<S> last;
+  for (int k = 0; k < 3; ++k) last = parking.step(&other).measurement;
+  ASSERT_TRUE(last.ok());
+  EXPECT_NEAR(double(last.pose.x), -0.05, 1e-3);
+  EXPECT_NEAR(double(last.pose.theta), 0.02, 1e-3);
+}
+
 /// One camera frame a step; the dots are seen as an ideal camera at `pose` would see them, unless
 /// the frame number is in `hidden`.
 template <class S> struct ProjectingWorld {

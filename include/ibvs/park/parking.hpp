@@ -51,6 +51,8 @@ template <class S, int N> class Parking {
  public:
   static constexpr int max_delay = 7;
   static constexpr int max_stop_frames = 30;
+  /// Frames at rest in a row off the mean (near_mean) after which the mean starts again.
+  static constexpr int max_outliers = 3;
 
   /// Parks at `goal`, a pose in the layout's frame.
   Parking(const ParkingConfig<S, N>& config, const Pose2<S>& goal)
@@ -95,13 +97,21 @@ template <class S, int N> class Parking {
     const int delay = config_.command_delay_frames;
     filter_.predict(sent_[index(k_ - 1 - delay)], config_.law.period);
     const bool at_rest = zeros_sent_ > delay + config_.stop_frames;
-    if (!at_rest) rest_frames_ = 0;
-    if (pixels && at_rest) {
+    if (!at_rest) rest_frames_ = outliers_ = 0;
+    if (pixels && at_rest && !pixels->allFinite()) {
+      out.measurement.status = Status::non_finite_input;  // kept out of the mean
+      out.update = filter_.update(out.measurement);
+    } else if (pixels && at_rest && rest_frames_ > 0 && !near_mean(*pixels) &&
+               ++outliers_ < max_outliers) {
+      out.update = filter_.update(out.measurement);  // a misdetection: kept out of the mean
+    } else if (pixels && at_rest) {
       if (rest_frames_ == 0) {  // the first frame at rest: what driving left is the prior
         driven_ = filter_.started();
         driven_pose_ = filter_.pose();
         driven_covariance_ = filter_.covariance();
       }
+      if (outliers_ >= max_outliers) rest_frames_ = 0;  // the view changed: a new mean
+      outliers_ = 0;
       rest_frames_ = std::min(rest_frames_ + 1, config_.max_rest_frames);
       mean_ = rest_frames_ == 1 ? *pixels : mean_ + (*pixels - mean_) / S(rest_frames_);
       out.measurement = at_rest_estimate();
@@ -147,7 +157,7 @@ template <class S, int N> class Parking {
     filter_.reset();
     law_.reset();
     sent_.fill(WheelSpeeds<S>::Zero());
-    coasting_ = rest_frames_ = 0;
+    coasting_ = rest_frames_ = outliers_ = 0;
     driven_ = false;
     zeros_sent_ = max_delay + max_stop_frames + 1;
   }
@@ -190,6 +200,13 @@ template <class S, int N> class Parking {
     return distance_to_driven(m) <= distance_to_driven(*f) ? m : *f;
   }
 
+  /// Whether every coordinate of a frame at rest is within max(2 px, 6σ) of the mean: a frame
+  /// beyond is a misdetection, or the view changed (max_outliers of them in a row).
+  bool near_mean(const Features<S, N>& pixels) const {
+    const S gate = std::max(S(2), S(6) * config_.pose.pixel_sigma);
+    return ((pixels - mean_).cwiseAbs().array() <= gate).all();
+  }
+
   /// Mahalanobis² of an estimate's pose from the one driving left.
   S distance_to_driven(const pose::PlanarPoseEstimate<S>& e) const {
     const Pose2<S>& x = driven_pose_;
@@ -221,7 +238,8 @@ template <class S, int N> class Parking {
   int coasting_ = 0;
   int zeros_sent_ = max_delay + max_stop_frames + 1;  ///< zero commands in a row, the last included
   int rest_frames_ = 0;                               ///< frames in mean_
-  Features<S, N> mean_ = Features<S, N>::Zero();      ///< of the pixels seen at rest
+  int outliers_ = 0;                              ///< frames at rest in a row kept out of the mean
+  Features<S, N> mean_ = Features<S, N>::Zero();  ///< of the pixels seen at rest
   bool driven_ = false;  ///< the filter had an estimate when the robot came to rest
   Pose2<S> driven_pose_{};
   Mat3<S> driven_covariance_ = Mat3<S>::Zero();
