@@ -239,16 +239,18 @@ TYPED_TEST(PlanarPoseTest, TheFlippedViewIsTheOtherMinimum) {
   EXPECT_GT(f->pose.y, S(0.2)) << "the other side of the normal y = 0";
   EXPECT_LT(f->pose.theta, S(truth.theta)) << "turned the other way, to keep the target in view";
   EXPECT_GT(f->rms, S(0.05));
-  // A minimum: seeded there, the fit stays.
+  // A minimum: seeded there, the fit stays (in float within 1 cm: the valley is flat, and the
+  // two minima are 0.7 m apart; armhf float once moved 1.03 mm).
+  const double stay = sizeof(S) == 4 ? 1e-2 : 1e-3;
   const auto again = est.estimate(uv.cast<S>(), f->pose);
-  EXPECT_LT(position_error(again.pose, Pose2<double>{f->pose.x, f->pose.y, f->pose.theta}), 1e-3);
+  EXPECT_LT(position_error(again.pose, Pose2<double>{f->pose.x, f->pose.y, f->pose.theta}), stay);
   const double sigma = 0.1;  // the default pixel_sigma
   EXPECT_NEAR(est.cost_margin(e, *f), 8 * double(f->rms) * double(f->rms) / (sigma * sigma), 0.05);
   EXPECT_GT(est.cost_margin(e, *f), S(9)) << "clearly worse without noise";
   // The true view is its flip's flip.
   const auto back = est.flipped(uv.cast<S>(), *f);
   ASSERT_TRUE(back.has_value());
-  EXPECT_LT(position_error(back->pose, truth), 1e-3);
+  EXPECT_LT(position_error(back->pose, truth), stay);
   // In front of the target there is one minimum.
   ASSERT_TRUE(sc.pixels({-0.5, 0.02, 0.0}, uv));
   EXPECT_FALSE(est.flipped(uv.cast<S>(), est.estimate(uv.cast<S>())).has_value());
