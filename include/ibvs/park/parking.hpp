@@ -98,33 +98,14 @@ template <class S, int N> class Parking {
     filter_.predict(sent_[index(k_ - 1 - delay)], config_.law.period);
     const bool at_rest = zeros_sent_ > delay + config_.stop_frames;
     if (!at_rest) rest_frames_ = outliers_ = 0;
-    if (pixels && at_rest && !pixels->allFinite()) {
-      out.measurement.status = Status::non_finite_input;  // kept out of the mean
-      out.update = filter_.update(out.measurement);
-    } else if (pixels && at_rest && rest_frames_ > 0 && !near_mean(*pixels) &&
-               ++outliers_ < max_outliers) {
-      out.update = filter_.update(out.measurement);  // a misdetection: kept out of the mean
-    } else if (pixels && at_rest) {
-      if (rest_frames_ == 0) {  // the first frame at rest: what driving left is the prior
-        driven_ = filter_.started();
-        driven_pose_ = filter_.pose();
-        driven_covariance_ = filter_.covariance();
-      }
-      if (outliers_ >= max_outliers) rest_frames_ = 0;  // the view changed: a new mean
-      outliers_ = 0;
-      rest_frames_ = std::min(rest_frames_ + 1, config_.max_rest_frames);
-      mean_ = rest_frames_ == 1 ? *pixels : mean_ + (*pixels - mean_) / S(rest_frames_);
-      out.measurement = at_rest_estimate();
-      if (out.measurement.ok() || out.measurement.status == Status::ambiguous_pose) filter_.reset();
-      out.update = filter_.update(out.measurement);
+    if (pixels && at_rest) {
+      step_at_rest(*pixels, out);
     } else if (pixels) {
       out.measurement = filter_.started() ? estimator_.estimate(*pixels, filter_.pose())
                                           : estimator_.estimate(*pixels);
       if (!out.measurement.ok() && filter_.started())
         out.measurement = estimator_.estimate(*pixels);
-      const bool starts =
-          !filter_.started() || filter_.rejections_in_a_row() >= config_.filter.restart_after;
-      if (starts && flip_is_likely(*pixels, out.measurement))
+      if (filter_.starts_afresh() && flip_is_likely(*pixels, out.measurement))
         out.measurement.status = Status::ambiguous_pose;
       out.update = filter_.update(out.measurement);
     }
@@ -159,7 +140,7 @@ template <class S, int N> class Parking {
     sent_.fill(WheelSpeeds<S>::Zero());
     coasting_ = rest_frames_ = outliers_ = 0;
     driven_ = false;
-    zeros_sent_ = max_delay + max_stop_frames + 1;
+    zeros_sent_ = zeros_counted;
   }
 
   const pose::PlanarPoseEstimator<S, N>& estimator() const { return estimator_; }
@@ -170,8 +151,34 @@ template <class S, int N> class Parking {
   void sent(const WheelSpeeds<S>& wheels) {
     sent_[index(k_)] = wheels;
     ++k_;
-    zeros_sent_ =
-        wheels.isZero(S(0)) ? std::min(zeros_sent_ + 1, max_delay + max_stop_frames + 1) : 0;
+    zeros_sent_ = wheels.isZero(S(0)) ? std::min(zeros_sent_ + 1, zeros_counted) : 0;
+  }
+
+  /// A frame at rest: a non-finite one, or a misdetection (near_mean), stays out of the mean;
+  /// max_outliers of them in a row start a new mean, the view having changed.
+  void step_at_rest(const Features<S, N>& pixels, ParkingStep<S, N>& out) {
+    if (!pixels.allFinite()) {
+      out.measurement.status = Status::non_finite_input;
+      out.update = filter_.update(out.measurement);
+      return;
+    }
+    if (rest_frames_ == 0) {  // the first frame at rest: what driving left is the prior
+      driven_ = filter_.started();
+      driven_pose_ = filter_.pose();
+      driven_covariance_ = filter_.covariance();
+    } else if (!near_mean(pixels)) {
+      if (++outliers_ < max_outliers) {
+        out.update = filter_.update(out.measurement);
+        return;
+      }
+      rest_frames_ = 0;
+    }
+    outliers_ = 0;
+    rest_frames_ = std::min(rest_frames_ + 1, config_.max_rest_frames);
+    mean_ = rest_frames_ == 1 ? pixels : mean_ + (pixels - mean_) / S(rest_frames_);
+    out.measurement = at_rest_estimate();
+    if (out.measurement.ok() || out.measurement.status == Status::ambiguous_pose) filter_.reset();
+    out.update = filter_.update(out.measurement);
   }
 
   /// The fit of the mean pixels at rest, or its flipped twin when
@@ -236,9 +243,10 @@ template <class S, int N> class Parking {
   std::array<WheelSpeeds<S>, max_delay + 1> sent_{};
   long k_ = 0;
   int coasting_ = 0;
-  int zeros_sent_ = max_delay + max_stop_frames + 1;  ///< zero commands in a row, the last included
-  int rest_frames_ = 0;                               ///< frames in mean_
-  int outliers_ = 0;                              ///< frames at rest in a row kept out of the mean
+  static constexpr int zeros_counted = max_delay + max_stop_frames + 1;  ///< enough for at rest
+  int zeros_sent_ = zeros_counted;  ///< zero commands in a row, the last included (at most that)
+  int rest_frames_ = 0;             ///< frames in mean_
+  int outliers_ = 0;                ///< frames at rest in a row kept out of the mean
   Features<S, N> mean_ = Features<S, N>::Zero();  ///< of the pixels seen at rest
   bool driven_ = false;  ///< the filter had an estimate when the robot came to rest
   Pose2<S> driven_pose_{};

@@ -69,17 +69,12 @@ template <class S, int N> class PlanarPoseEstimator {
 
   /// From the pixels alone: the seed is the closed-form solution of seed().
   PlanarPoseEstimate<S> estimate(const Features<S, N>& pixels) const {
-    if (const Status s = check_input(pixels); s != Status::ok) return failed(s);
-    const auto start = seed(pixels);
-    if (!start) return failed(Status::layout_mismatch);
-    return refine(pixels, *start);
+    return estimate_mean(pixels, 1);
   }
 
   /// From the pixels and a pose near the answer (the last estimate, or the filter's prediction).
   PlanarPoseEstimate<S> estimate(const Features<S, N>& pixels, const Pose2<S>& near) const {
-    if (const Status s = check_input(pixels); s != Status::ok) return failed(s);
-    if (!finite(near)) return failed(Status::non_finite_input);
-    return refine(pixels, near);
+    return estimate_mean(pixels, 1, near);
   }
 
   /// From the mean pixels of `frames` frames of one view (a robot at rest): as estimate(), with

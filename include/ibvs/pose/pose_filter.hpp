@@ -98,7 +98,7 @@ template <class S> class PoseFilter {
       ++rejections_;
       return PoseUpdate::rejected_fit;
     }
-    if (!started_ || rejections_ >= options_.restart_after) {
+    if (starts_afresh()) {
       x_ = m.pose;
       P_ = m.covariance;
       started_ = true;
@@ -132,6 +132,9 @@ template <class S> class PoseFilter {
   }
 
   bool started() const { return started_; }
+  /// Whether the next accepted measurement sets the state instead of being fused: not started,
+  /// or restart_after rejections in a row.
+  bool starts_afresh() const { return !started_ || rejections_ >= options_.restart_after; }
   const Pose2<S>& pose() const { return x_; }
   const Mat3<S>& covariance() const { return P_; }
   int rejections_in_a_row() const { return rejections_; }
