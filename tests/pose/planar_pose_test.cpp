@@ -305,6 +305,20 @@ TYPED_TEST(PlanarPoseTest, NonFinitePixelsAreRefused) {
             Status::non_finite_input);
 }
 
+// A wall layout's principal axes: the least spread is along the wall's normal (x), with no
+// spread at all, and the axes are orthonormal.
+TYPED_TEST(PlanarPoseTest, AWallLayoutsLeastPrincipalAxisIsItsNormal) {
+  using S = TypeParam;
+  const TargetLayout<S, 4> layout = Scene::paper().layout.cast<S>();
+  EXPECT_NEAR(layout.centre().x(), layout.points(0, 0), tolerance<S>());
+  const auto axes = layout.principal_axes();
+  EXPECT_NEAR(axes.eigenvalues()(0), S(0), tolerance<S>());
+  EXPECT_GT(axes.eigenvalues()(1), S(1e-4));
+  EXPECT_NEAR(std::abs(axes.eigenvectors()(0, 0)), S(1), tolerance<S>());
+  EXPECT_TRUE((axes.eigenvectors().transpose() * axes.eigenvectors())
+                  .isApprox(Mat3<S>::Identity(), tolerance<S>()));
+}
+
 TYPED_TEST(PlanarPoseTest, DegenerateLayoutsAreRefused) {
   using S = TypeParam;
   Scene sc = Scene::paper();

@@ -2,6 +2,7 @@
 // estimate, the gates reject what the prediction cannot explain, and over a simulated drive the
 // normalized estimation error stays within its chi-square bounds.
 #include <cmath>
+#include <limits>
 #include <ibvs/pose/pose_filter.hpp>
 #include <ibvs/sim/target.hpp>
 #include <random>
@@ -27,6 +28,27 @@ template <class S> PlanarPoseEstimate<S> measurement(const Pose2<S>& p, S sigma)
 
 template <class S> class PoseFilterTest : public ::testing::Test {};
 TYPED_TEST_SUITE(PoseFilterTest, Scalars);
+
+// The heading difference is wrapped: headings either side of ±π are close, and the
+// Mahalanobis² of a difference d under Σ = diag(σ²) is Σ dᵢ²/σᵢ², +∞ under a NaN or an
+// indefinite covariance.
+TYPED_TEST(PoseFilterTest, PoseDifferenceWrapsTheHeading) {
+  using S = TypeParam;
+  const S pi = S(3.14159265358979);
+  const Pose2<S> a{S(1), S(2), pi - S(0.1)};
+  const Pose2<S> b{S(0.5), S(2.5), -pi + S(0.1)};
+  const Vec3<S> d = pose::pose_difference(a, b);
+  EXPECT_NEAR(d(0), S(0.5), tolerance<S>());
+  EXPECT_NEAR(d(1), S(-0.5), tolerance<S>());
+  EXPECT_NEAR(d(2), S(-0.2), S(100) * tolerance<S>());
+  const Mat3<S> sigma = Vec3<S>(S(0.25), S(1), S(0.04)).asDiagonal();
+  EXPECT_NEAR(pose::mahalanobis_squared(a, b, sigma), S(1 + 0.25 + 1), S(100) * tolerance<S>());
+  Mat3<S> bad = sigma;
+  bad(1, 1) = std::numeric_limits<S>::quiet_NaN();
+  EXPECT_EQ(pose::mahalanobis_squared(a, b, bad), std::numeric_limits<S>::infinity());
+  bad = -sigma;
+  EXPECT_EQ(pose::mahalanobis_squared(a, b, bad), std::numeric_limits<S>::infinity());
+}
 
 TYPED_TEST(PoseFilterTest, PredictionIsTheOdometryArc) {
   using S = TypeParam;

@@ -11,14 +11,11 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
-#include <limits>
 
-#include <Eigen/Cholesky>
-
-#include "ibvs/angle.hpp"
 #include "ibvs/kinematics.hpp"
 #include "ibvs/park/park_law.hpp"
 #include "ibvs/pose/planar_pose.hpp"
+#include "ibvs/pose/pose_difference.hpp"
 #include "ibvs/pose/pose_filter.hpp"
 #include "ibvs/pose/target_layout.hpp"
 
@@ -216,11 +213,8 @@ template <class S, int N> class Parking {
 
   /// Mahalanobis² of an estimate's pose from the one driving left.
   S distance_to_driven(const pose::PlanarPoseEstimate<S>& e) const {
-    const Pose2<S>& x = driven_pose_;
-    const Vec3<S> d(e.pose.x - x.x, e.pose.y - x.y, wrap_angle<S>(e.pose.theta - x.theta));
-    const Eigen::LDLT<Mat3<S>> ldlt(driven_covariance_ + e.covariance);
-    return ldlt.info() == Eigen::Success ? d.dot(ldlt.solve(d))
-                                         : std::numeric_limits<S>::infinity();
+    return pose::mahalanobis_squared(e.pose, driven_pose_,
+                                     Mat3<S>(driven_covariance_ + e.covariance));
   }
 
   /// Whether the flipped twin of one frame's fit `m` fits nearly as well (within

@@ -10,15 +10,14 @@
 #include <numbers>
 #include <optional>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <Eigen/QR>
 
 #include "ibvs/angle.hpp"
 #include "ibvs/camera.hpp"
 #include "ibvs/kinematics.hpp"
+#include "ibvs/pose/pose_difference.hpp"
 #include "ibvs/pose/target_layout.hpp"
 #include "ibvs/pose/world_to_camera.hpp"
 #include "ibvs/status.hpp"
@@ -118,10 +117,7 @@ template <class S, int N> class PlanarPoseEstimator {
     const Vec2<S> origin = camera_flipped - Eigen::Rotation2D<S>(theta) * t;
     const auto f = refine(pixels, {origin.x(), origin.y(), wrap_angle<S>(theta)}, frames);
     if (!f.ok()) return {};
-    const Vec3<S> d(f.pose.x - e.pose.x, f.pose.y - e.pose.y,
-                    wrap_angle<S>(f.pose.theta - e.pose.theta));
-    const Eigen::LDLT<Mat3<S>> ldlt(e.covariance);
-    if (ldlt.info() == Eigen::Success && d.dot(ldlt.solve(d)) < S(1)) return {};
+    if (mahalanobis_squared(f.pose, e.pose, e.covariance) < S(1)) return {};
     return f;
   }
 
@@ -226,11 +222,8 @@ template <class S, int N> class PlanarPoseEstimator {
   /// The dots' centre on the floor, and their plane's horizontal unit normal when the plane
   /// stands up (its normal within 60° of the horizontal).
   void find_normal() {
-    const Vec3<S> mean = layout_.points.rowwise().mean();
-    centre_ = mean.template head<2>();
-    const Eigen::Matrix<S, 3, N> centred = layout_.points.colwise() - mean;
-    const Eigen::SelfAdjointEigenSolver<Mat3<S>> eig(centred * centred.transpose());
-    const Vec3<S> n = eig.eigenvectors().col(0);  // the least spread
+    centre_ = layout_.centre().template head<2>();
+    const Vec3<S> n = layout_.principal_axes().eigenvectors().col(0);  // the least spread
     if (n.template head<2>().norm() > S(0.5)) normal_ = n.template head<2>().normalized();
   }
 

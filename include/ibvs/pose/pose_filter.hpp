@@ -13,6 +13,7 @@
 #include "ibvs/kinematics.hpp"
 #include "ibvs/nodiscard.hpp"
 #include "ibvs/pose/planar_pose.hpp"
+#include "ibvs/pose/pose_difference.hpp"
 #include "ibvs/status.hpp"
 #include "ibvs/types.hpp"
 
@@ -105,7 +106,7 @@ template <class S> class PoseFilter {
       rejections_ = 0;
       return PoseUpdate::started;
     }
-    const Vec3<S> nu(m.pose.x - x_.x, m.pose.y - x_.y, wrap_angle<S>(m.pose.theta - x_.theta));
+    const Vec3<S> nu = pose_difference(m.pose, x_);
     const Mat3<S> Sigma = P_ + m.covariance;
     const Eigen::LDLT<Mat3<S>> ldlt(Sigma);
     const S d2 = nu.dot(ldlt.solve(nu));

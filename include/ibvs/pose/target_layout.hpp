@@ -25,6 +25,16 @@ template <class S, int N> struct TargetLayout {
     return l;
   }
 
+  /// The dots' centre (their mean).
+  Vec3<S> centre() const { return points.rowwise().mean(); }
+
+  /// The principal axes of the dots' scatter about their centre: eigenvalues (ascending) and
+  /// unit eigenvectors (columns). The first axis is the plane's normal, for dots on a plane.
+  Eigen::SelfAdjointEigenSolver<Mat3<S>> principal_axes() const {
+    const Eigen::Matrix<S, 3, N> centred = points.colwise() - centre();
+    return Eigen::SelfAdjointEigenSolver<Mat3<S>>(centred * centred.transpose());
+  }
+
   /// ok, or invalid_layout: a coordinate not finite, fewer than three dots, or the dots (nearly)
   /// on one line, i.e. the second principal spread under 1e-3 of the first.
   Status check() const {
@@ -32,11 +42,7 @@ template <class S, int N> struct TargetLayout {
       return Status::invalid_layout;
     } else {
       if (!points.allFinite()) return Status::invalid_layout;
-      const Vec3<S> mean = points.rowwise().mean();
-      const Eigen::Matrix<S, 3, N> centred = points.colwise() - mean;
-      const Mat3<S> scatter = centred * centred.transpose();
-      const Eigen::SelfAdjointEigenSolver<Mat3<S>> eig(scatter, Eigen::EigenvaluesOnly);
-      const Vec3<S> lambda = eig.eigenvalues();  // ascending
+      const Vec3<S> lambda = principal_axes().eigenvalues();  // ascending
       if (!(lambda(2) > S(0)) || !(lambda(1) >= S(1e-6) * lambda(2))) return Status::invalid_layout;
       return Status::ok;
     }
