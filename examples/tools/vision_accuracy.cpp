@@ -7,13 +7,16 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <optional>
 #include <random>
 #include <string>
 
 #include <chrono>
 
 #include <ibvs/number_text.hpp>
+#include <ibvs/lens_distortion.hpp>
 #include <ibvs/sim/dot_scene.hpp>
+#include <ibvs/sim/lens_warp.hpp>
 #include <ibvs/vision/blob_detector.hpp>
 #include <ibvs/vision/disc_centre.hpp>
 #include <ibvs/vision/dot_tracker.hpp>
@@ -33,6 +36,39 @@ struct Condition {
   double gradient = 0;     ///< illumination gain change per pixel
   double background = -1;  ///< gray level; < 0: drawn in 150-230
   double contrast = -1;    ///< gray levels; < 0: drawn in 80-200
+  double k1 = 0;           ///< radial distortion (Brown–Conrady k1); 0: a pinhole
+  double field = 150;      ///< [pixel] the dot's distance from the lens's centre, when k1 ≠ 0
+};
+
+/// The lens of the condition, and where its centre is for a scene: `field` pixels from the
+/// scene's principal point in a random direction.
+struct Lens {
+  ibvs::Intrinsics<double> camera;
+  ibvs::LensDistortion<double> distortion;
+
+  Lens(const Condition& c, const ibvs::Intrinsics<double>& scene, std::mt19937& rng)
+      : camera(scene) {
+    const double phi = 2 * M_PI * std::uniform_real_distribution<double>(0.0, 1.0)(rng);
+    camera.u0 -= c.field * std::cos(phi);
+    camera.v0 -= c.field * std::sin(phi);
+    distortion.model = ibvs::DistortionModel::brown_conrady;
+    distortion.k = {c.k1, 0, 0, 0, 0};
+  }
+
+  /// The image through the lens of an ideal (pinhole) frame, the background filling what the
+  /// ideal frame does not cover.
+  ibvs::vision::GrayImage warp(const ibvs::vision::GrayImage& ideal, double background) const {
+    ibvs::vision::GrayImage out(ideal.width(), ideal.height());
+    const ibvs::sim::LensWarp w(camera, distortion, ideal.width(), ideal.height());
+    w.apply(ideal.view(), out.mutable_view(), std::uint8_t(std::lround(background)));
+    return out;
+  }
+
+  /// A centre measured in the image through the lens, undistorted; NaN where it has no inverse.
+  Eigen::Vector2d undistort(const Eigen::Vector2d& measured) const {
+    const ibvs::Undistorted<double> u = distortion.undistort(camera.normalized(measured));
+    return u.ok() ? camera.pixel(u.point) : Eigen::Vector2d::Constant(NAN);
+  }
 };
 
 /// A random single-dot scene: tilt uniform in [0, tilt_deg], random azimuth, roll, sub-pixel
@@ -90,13 +126,18 @@ void usage() {
   std::puts(
       "usage: ibvs_vision_accuracy [--trials N] [--tilt DEG] [--seed S] [--blur SIGMA]\n"
       "                            [--hide EDGE] [--background LEVEL] [--contrast LEVELS]\n"
-      "                            [--gradient G] [--clip EDGE] [--timing]\n"
+      "                            [--gradient G] [--clip EDGE] [--lens K1 [--field PX]]\n"
+      "                            [--timing]\n"
       "--hide: a bar hides each dot beyond EDGE radii from its centre (0.33: 30 % of a disc;\n"
       "        1 or more: nothing). 'flagged' counts the dots the tracker calls asymmetric.\n"
       "--background, --contrast: fix the wall's gray level and the dot's depth below it\n"
       "        (drawn in 150-230 and 80-200 otherwise); --gradient: illumination gain change\n"
       "        per pixel along u (half of it, negated, along v).\n"
       "--clip: the frame ends EDGE radii right of each dot's centre (< 1: the dot is cut).\n"
+      "--lens: the frame goes through a lens with radial distortion K1 (Brown-Conrady; -0.3 is\n"
+      "        a strong webcam barrel) whose centre is PX pixels (default 150) from the dot, in\n"
+      "        a random direction; both detectors' centres are undistorted before they are\n"
+      "        compared, and lens_shift_rms is how far the lens moved the dot's centre.\n"
       "--timing: time full-frame detection and tracking steps on a 640x480 four-dot frame "
       "instead.\n"
       "Renders N random frames per (radius, noise) with the dot renderer (anti-aliased,\n"
@@ -208,6 +249,10 @@ int main(int argc, char** argv) {
       c.background = number(a, argv[++i], 0, 255);
     } else if (a == "--contrast" && i + 1 < argc) {
       c.contrast = number(a, argv[++i], 1, 255);
+    } else if (a == "--lens" && i + 1 < argc) {
+      c.k1 = number(a, argv[++i], -1, 1);
+    } else if (a == "--field" && i + 1 < argc) {
+      c.field = number(a, argv[++i], 0, 400);
     } else if (a == "--gradient" && i + 1 < argc) {
       c.gradient = number(a, argv[++i], -0.01, 0.01);
     } else {
@@ -223,15 +268,18 @@ int main(int argc, char** argv) {
     std::printf("background %s, contrast %s\n",
                 c.background >= 0 ? std::to_string(int(c.background)).c_str() : "150-230",
                 c.contrast >= 0 ? std::to_string(int(c.contrast)).c_str() : "80-200");
+  if (c.k1 != 0)
+    std::printf("lens k1 %.3f, centre %.0f px from the dot; centres undistorted\n", c.k1, c.field);
   std::printf("radius  noise  ibvs_rms  ibvs_max  ibvs_fail  flagged");
 #ifdef IBVS_HAVE_VISP
   std::printf("  vpDot2_rms  vpDot2_max  vpDot2_fail");
 #endif
-  std::printf("  centroid-vs-projected_rms  corrected-vs-projected_rms\n");
+  std::printf("  centroid-vs-projected_rms  corrected-vs-projected_rms%s\n",
+              c.k1 != 0 ? "  lens_shift_rms" : "");
   for (double sigma : {0.0, 5.0})
     for (double radius : {4.0, 8.0, 16.0}) {
       std::mt19937 rng(seed);
-      Rms ours, bias, corrected;
+      Rms ours, bias, corrected, lens_shift;
       double ours_max = 0;
       int flagged = 0;
       const ibvs::vision::TrackerConfig<double> judge;
@@ -242,20 +290,32 @@ int main(int argc, char** argv) {
       ibvs::vision::BlobDetector<double> detector(
           {.threshold_mode = ibvs::vision::ThresholdMode::otsu}, {.max_width = 256});
       for (int t = 0; t < trials; ++t) {
-        const ibvs::sim::DotScene scene =
-            ibvs::sim::render_dot_scene(random_dot_params(rng, radius, sigma, c));
-        const ibvs::vision::GrayImage image = clipped_frame(scene, c.clip_edge * radius);
+        const ibvs::sim::DotSceneParams params = random_dot_params(rng, radius, sigma, c);
+        const ibvs::sim::DotScene scene = ibvs::sim::render_dot_scene(params);
+        const ibvs::vision::GrayImage ideal = clipped_frame(scene, c.clip_edge * radius);
         const Eigen::Vector2d truth = scene.truth.image_centroid;
+        // Through a lens, the frame is warped and each measured centre undistorted.
+        std::optional<Lens> lens;
+        if (c.k1 != 0) lens.emplace(c, scene.camera, rng);
+        const ibvs::vision::GrayImage image = lens ? lens->warp(ideal, params.background) : ideal;
+        const auto measured = [&](const Eigen::Vector2d& centre) {
+          return lens ? lens->undistort(centre) : centre;
+        };
+        if (lens) {
+          const Eigen::Vector2d seen =
+              lens->camera.pixel(lens->distortion.distort(lens->camera.normalized(truth)));
+          lens_shift.add((seen - truth).squaredNorm());
+        }
         bias.add((scene.truth.projected_centre - truth).squaredNorm());
         if (detector.detect(image.view()) == ibvs::vision::DetectionStatus::ok &&
             detector.blobs().size() == 1) {
-          const double e = (detector.blobs()[0].centre - truth).norm();
+          const double e = (measured(detector.blobs()[0].centre) - truth).norm();
           ours.add(e * e);
           ours_max = std::max(ours_max, e);
           const ibvs::vision::Blobd& b = detector.blobs()[0];
           // With the plane's normal known: the image of the disc's centre (disc_centre.hpp).
           const Eigen::Vector2d pole = ibvs::vision::disc_centre_image(
-              b.centre, b.ellipse_covariance, scene.camera, scene.normal_in_camera);
+              measured(b.centre), b.ellipse_covariance, scene.camera, scene.normal_in_camera);
           corrected.add((pole - scene.truth.projected_centre).squaredNorm());
           flagged += ibvs::vision::looks_asymmetric(b, judge);
         } else {
@@ -264,10 +324,13 @@ int main(int argc, char** argv) {
 #ifdef IBVS_HAVE_VISP
         // Seeded on the truth rounded to a pixel, as a user clicking on the dot would.
         double u = 0, v = 0;
+        const Eigen::Vector2d click =
+            lens ? lens->camera.pixel(lens->distortion.distort(lens->camera.normalized(truth)))
+                 : truth;
         if (ibvs::visp_bridge::visp_dot2_centre(image.data(), image.width(), image.height(),
-                                                std::round(truth.x()), std::round(truth.y()), u,
+                                                std::round(click.x()), std::round(click.y()), u,
                                                 v)) {
-          const double e = std::hypot(u - truth.x(), v - truth.y());
+          const double e = (measured({u, v}) - truth).norm();
           visp.add(e * e);
           visp_max = std::max(visp_max, e);
         } else {
@@ -280,7 +343,9 @@ int main(int argc, char** argv) {
 #ifdef IBVS_HAVE_VISP
       std::printf("  %10.4f  %10.4f  %11d", visp.value(), visp_max, visp.failures);
 #endif
-      std::printf("  %25.4f  %26.4f\n", bias.value(), corrected.value());
+      std::printf("  %25.4f  %26.4f", bias.value(), corrected.value());
+      if (c.k1 != 0) std::printf("  %14.4f", lens_shift.value());
+      std::printf("\n");
     }
   return 0;
 }
