@@ -130,6 +130,27 @@ TEST(Otsu, SplitsTwoModesAndRefusesOne) {
   EXPECT_EQ(otsu(one).threshold, -1);
 }
 
+// A wall of 1,000 pixels within ±1 of 200 (median 200, MAD 1, so 3σ = 4.4 levels) and 50 pixels
+// at 170: the dot's side begins max(5, min_contrast / 2 = 10) levels below the median.
+TEST(TailThreshold, BeginsBeyondTheWallsNoiseByHand) {
+  Histogram h{};
+  h[199] = 300;
+  h[200] = 400;
+  h[201] = 300;
+  h[170] = 50;
+  EXPECT_EQ(tail_threshold(h, true, 20, 5), 190);  // the dark class [0, 190]
+  EXPECT_EQ(tail_threshold(h, true, 20, 51), -1);  // too few pixels beyond
+  EXPECT_EQ(tail_threshold(h, false, 20, 5), -1);  // nothing brighter than 210
+  h[240] = 20;
+  EXPECT_EQ(tail_threshold(h, false, 20, 5), 209);  // the light class (209, 255]
+  // A noisier wall, 190-210 evenly: median 200, MAD 5, 3σ = 22.2, so 23 levels.
+  Histogram wide{};
+  for (int v = 190; v <= 210; ++v) wide[std::size_t(v)] = 100;
+  wide[150] = 30;
+  EXPECT_EQ(tail_threshold(wide, true, 20, 5), 200 - 23);
+  EXPECT_EQ(tail_threshold(Histogram{}, true, 20, 5), -1);
+}
+
 template <class S> class Detector : public ::testing::Test {};
 TYPED_TEST_SUITE(Detector, Scalars);
 
@@ -628,6 +649,44 @@ TYPED_TEST(Detector, LowContrastDotsAreFoundOnBrightAndDimWalls) {
           best = std::min(best, (b.centre.template cast<double>() - t.image_centroid).norm());
         EXPECT_LT(best, 0.3);
       }
+    }
+  }
+}
+
+// A dot of radius 4 px and 30 levels under σ = 5 noise is 3.5 % of its window: Otsu halves the
+// wall's noise instead (classes ~8 levels apart), and the detector thresholds 3σ beyond the
+// wall's median. Every such dot is found, on a bright and on a dim wall, and windows of noise
+// alone give no blob.
+TYPED_TEST(Detector, ASmallFaintDotInNoiseIsFoundWhereOtsuHalvesTheWall) {
+  using S = TypeParam;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  BlobDetector<S> detector({.threshold_mode = ThresholdMode::otsu}, {.max_width = 64});
+  for (const double background : {200.0, 70.0}) {
+    int missed = 0;
+    double worst = 0;
+    for (int t = 0; t < 100; ++t) {
+      const DotScene scene =
+          render_dot_scene({4, 0, 0, 2 * M_PI * unit(rng), unit(rng) - 0.5, unit(rng) - 0.5,
+                            background, 30, std::uint32_t(rng())},
+                           5);
+      if (detector.detect(scene.image.view()) != DetectionStatus::ok ||
+          detector.blobs().size() != 1) {
+        ++missed;
+        continue;
+      }
+      worst = std::max(
+          worst,
+          (detector.blobs()[0].centre.template cast<double>() - scene.truth.image_centroid).norm());
+    }
+    EXPECT_LE(missed, 1) << "background " << background;
+    EXPECT_LT(worst, 0.5) << "background " << background;
+    for (int t = 0; t < 100; ++t) {
+      const DotScene noise =
+          render_dot_scene({4, 0, 0, 0, 0, 0, background, 0, std::uint32_t(rng())}, 5);
+      const DetectionStatus status = detector.detect(noise.image.view());
+      EXPECT_TRUE(status == DetectionStatus::no_blob || status == DetectionStatus::uniform_region)
+          << to_string(status) << ", background " << background;
     }
   }
 }

@@ -127,7 +127,7 @@ template <class S> class BlobDetector {
     local_ = false;
     if (config_.threshold_mode == ThresholdMode::otsu) {
       histogram(image, roi, histogram_);
-      if (!set_otsu_threshold()) return DetectionStatus::uniform_region;
+      if (!set_otsu_threshold() && !set_tail_threshold()) return DetectionStatus::uniform_region;
     } else if (config_.threshold_mode == ThresholdMode::local) {
       config_.tile_shift = TileThresholds::clamp_shift(config_.tile_shift);
       if (roi.height > capacity_.max_height || !tiles_.fits(roi, config_.tile_shift))
@@ -149,6 +149,15 @@ template <class S> class BlobDetector {
     const double separation = split.light_mean - split.dark_mean;
     if (split.threshold < 0 || separation < double(config_.min_contrast)) return false;
     threshold_ = dark() ? split.threshold + 1 : split.threshold;
+    return true;
+  }
+
+  /// threshold_ from tail_threshold(histogram_), where Otsu found no two classes; false when no
+  /// pixels stand out of the background's noise.
+  bool set_tail_threshold() {
+    const int t = tail_threshold(histogram_, dark(), config_.min_contrast, config_.min_area);
+    if (t < 0) return false;
+    threshold_ = dark() ? t + 1 : t;
     return true;
   }
 

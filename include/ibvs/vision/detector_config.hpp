@@ -95,7 +95,7 @@ enum class IBVS_NODISCARD_ENUM DetectionStatus : std::uint8_t {
   empty_region,         ///< the region does not overlap the image
   region_too_wide,      ///< wider than the detector was built for
   region_too_tall,      ///< local mode or detect_single(): taller than the detector was built for
-  uniform_region,       ///< Otsu found no two classes (an all-black or all-white region)
+  uniform_region,       ///< Otsu found no two classes, and nothing stands out of the noise (flat)
   too_many_components,  ///< more components than the table holds (a textured or noisy scene)
   too_many_blobs,       ///< more blobs than the output holds: the first ones are kept
   not_one_dot,          ///< detect_single(): the foreground is not one dot (see there)

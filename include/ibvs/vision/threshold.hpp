@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -65,6 +66,37 @@ inline OtsuSplit otsu(const Histogram& h) {
     }
   }
   return best;
+}
+
+/// Where Otsu fails on a small dot in a noisy region: a dot of a few per cent of the pixels
+/// splits the histogram less than the background's own noise does, and Otsu halves the
+/// background instead. The background level is then the histogram's median m, its noise
+/// σ = 1.4826·MAD (the median absolute deviation; the dot's few pixels barely move either), and
+/// the dot's side begins max(3σ, min_contrast / 2) beyond m. Returns the threshold as otsu()
+/// does (the dark class is [0, threshold]), or -1 when fewer than min_pixels lie on the dot's
+/// side or it leaves the gray scale.
+inline int tail_threshold(const Histogram& h, bool dark, int min_contrast, int min_pixels) {
+  std::uint64_t total = 0;
+  for (std::uint32_t n : h) total += n;
+  if (total == 0) return -1;
+  constexpr double kSigmas = 3;
+  const std::uint64_t half = (total + 1) / 2;
+  int median = 0;
+  std::uint64_t below = h[0];  // pixels at or below median
+  while (below < half) below += h[std::size_t(++median)];
+  int mad = 0;  // the smallest d with half the pixels in [median − d, median + d]
+  for (std::uint64_t within = h[std::size_t(median)]; within < half;) {
+    ++mad;
+    if (median - mad >= 0) within += h[std::size_t(median - mad)];
+    if (median + mad <= 255) within += h[std::size_t(median + mad)];
+  }
+  const int offset = std::max(int(std::ceil(kSigmas * 1.4826 * mad)), (min_contrast + 1) / 2);
+  const int first = dark ? median - offset : median + offset;  // the dot side's first level
+  if (first < 0 || first > 255) return -1;
+  std::uint64_t beyond = 0;
+  for (int v = first; v >= 0 && v <= 255; v += dark ? -1 : 1) beyond += h[std::size_t(v)];
+  if (beyond < std::uint64_t(std::max(1, min_pixels))) return -1;
+  return dark ? first : first - 1;
 }
 
 /// The local mode's thresholds: a region cut into square tiles of 2^shift pixels from its
