@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <vector>
 
+#include <Eigen/Core>
 #include <Eigen/LU>
 
 #include "ibvs/types.hpp"
@@ -179,7 +180,7 @@ template <class S> class SubpixelCentre {
 
   explicit SubpixelCentre(int max_width)
       : masks_(3 * static_cast<std::size_t>(max_width + 2)),
-        columns_(kColumnSums * static_cast<std::size_t>(max_width + 2 * kMaxMargin)) {}
+        columns_(kColumnSums * static_cast<std::size_t>(padded(max_width + 2 * kMaxMargin))) {}
 
   /// The box the centre is taken over: `box` grown by `margin` (clamped to [0, kMaxMargin]),
   /// in the image.
@@ -264,47 +265,50 @@ template <class S> class SubpixelCentre {
     if (!(C > S(0))) return S(0);  // keep the binary centre
 
     // w = clamp(v·gain/b − offset, 0, 1) with b = max(1, background), gain = ±centre level /
-    // (C − 2δ) and offset = gain + δ/(C − 2δ), summed per column (Σw, Σw·Y): element-wise
-    // sums, which GCC vectorises where a reduction over a row would need -ffast-math.
+    // (C − 2δ) and offset = gain + δ/(C − 2δ), summed per column (Σw, Σw·Y, ...) as Eigen
+    // array expressions, which Eigen vectorises on SSE2 and NEON alike (GCC leaves float loops
+    // unvectorised on NEON, which flushes denormals).
     const S delta = std::min(noise_dead_zone * ring.sigma, S(0.25) * C);
     const S scale = S(1) / (C - S(2) * delta);
     const S gain = sign * centre_level * scale;
     const S offset = gain + delta * scale;
-    S* col_w = columns_.data();
-    S* col_wy = col_w + g.width;
-    S* col_wyy = col_wy + g.width;
-    S* col_wyyy = col_wyy + g.width;
-    S* col_ww = col_wyyy + g.width;
-    S* row_w = col_ww + g.width;
-    std::fill(col_w, col_w + kColumnSums * g.width, S(0));
+    // Every row is padded to whole aligned packets and computed in full, so that each pixel
+    // takes the same vector arithmetic wherever the box lies (NEON's division is an
+    // approximation that a scalar remainder would not share).
+    using Row = Eigen::Map<Eigen::Array<S, Eigen::Dynamic, 1>, Eigen::Aligned16>;
+    const Eigen::Index W = padded(g.width);
+    const auto column = [&](int k) { return Row(columns_.data() + k * W, W); };
+    Row col_w = column(0);
+    Row col_wy = column(1);
+    Row col_wyy = column(2);
+    Row col_wyyy = column(3);
+    Row col_ww = column(4);
+    Row w = column(5);
+    Row v = column(6);
+    Row ramp = column(7);
+    Row(columns_.data(), 5 * W).setZero();  // the five sums
+    for (int X = 0; X < W; ++X) ramp(X) = S(X);
+    v.setZero();  // the padding stays 0
     // Coordinates relative to the grown box's centre keep the float powers small.
     const S xc = S(0.5) * S(g.width - 1);
     const S yc = S(0.5) * S(g.height - 1);
     for (int Y = 0; Y < g.height; ++Y) {
       const std::uint8_t* p = image.row(g.y + Y) + g.x;
+      for (int X = 0; X < g.width; ++X) v(X) = S(p[X]);
       const S level = plane(0) + plane(2) * S(Y);
+      w = (v * (gain / (level + plane(1) * ramp).max(S(1))) - offset).max(S(0)).min(S(1));
       const S y = S(Y) - yc;
-      const S yy = y * y;
-      const S yyy = yy * y;
-      // Two loops, each with few enough arrays for GCC to check them for overlap and vectorise.
-      for (int X = 0; X < g.width; ++X) {
-        const S b = clamp_below(level + plane(1) * S(X), S(1));
-        const S w = coverage(S(p[X]) * (gain / b) - offset);
-        row_w[X] = w;
-        col_w[X] += w;
-        col_ww[X] += w * w;
-      }
-      for (int X = 0; X < g.width; ++X) {
-        col_wy[X] += row_w[X] * y;
-        col_wyy[X] += row_w[X] * yy;
-        col_wyyy[X] += row_w[X] * yyy;
-      }
+      col_w += w;
+      col_ww += w.square();
+      col_wy += w * y;
+      col_wyy += w * (y * y);
+      col_wyyy += w * (y * y * y);
     }
     CoverageMoments m;
     double sww = 0;
     for (int X = 0; X < g.width; ++X) {
-      m.add_column(double(S(X) - xc), col_w[X], col_wy[X], col_wyy[X], col_wyyy[X]);
-      sww += double(col_ww[X]);
+      m.add_column(double(S(X) - xc), col_w(X), col_wy(X), col_wyy(X), col_wyyy(X));
+      sww += double(col_ww(X));
     }
     if (!(m.m00 > 0)) return S(0);
     blob.centre = Vec2<S>(S(double(g.x) + double(xc) + m.m10 / m.m00),
@@ -329,16 +333,16 @@ template <class S> class SubpixelCentre {
   }
 
  private:
-  /// max(lo, b) and clamp(t, 0, 1) as |·| arithmetic, which GCC vectorises without
-  /// -ffast-math (a floating-point min or max it does not): max(lo, b) = (lo + b + |b − lo|)/2
-  /// and clamp(t, 0, 1) = (1 + |t| − |t − 1|)/2, both exact up to rounding.
-  static S clamp_below(S b, S lo) { return S(0.5) * (lo + b + std::abs(b - lo)); }
-  static S coverage(S t) { return S(0.5) * (S(1) + std::abs(t) - std::abs(t - S(1))); }
-
   std::vector<std::uint8_t> masks_;  ///< interior_sums(): foreground masks of three rows
-  /// refine(): Σw, Σw·y, Σw·y², Σw·y³ and Σw² per column of the grown box, and a row's w.
-  static constexpr int kColumnSums = 6;
-  std::vector<S> columns_;
+  /// refine(): Σw, Σw·y, Σw·y², Σw·y³ and Σw² per column of the grown box, and a row's w,
+  /// gray levels and column numbers.
+  static constexpr int kColumnSums = 8;
+  /// n rounded up to whole 16-byte packets of S.
+  static int padded(int n) {
+    constexpr int lanes = int(16 / sizeof(S));
+    return (n + lanes - 1) / lanes * lanes;
+  }
+  std::vector<S, Eigen::aligned_allocator<S>> columns_;
 };
 
 }  // namespace ibvs::vision
