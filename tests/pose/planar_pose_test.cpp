@@ -170,6 +170,41 @@ TYPED_TEST(PlanarPoseTest, CovarianceMatchesTheErrorUnderNoise) {
   EXPECT_NEAR(nees / n, 3.0, 0.5);
 }
 
+// Why parking at 0.5 px needs time at rest (docs/results.md): what one frame at the goal leaves
+// unknown, the orbit about the target (lateral and heading together), is barely better seen from
+// anywhere near it. With exact odometry, a second view from farther back along the normal
+// tells the lateral offset less than a second frame at the goal, and one from 5-20 cm aside at
+// most 10 % more. Information adds: I = Σ⁻¹ of each view, moved to the goal's pose by the
+// Jacobian of the view's pose in the goal's, ∂(x, y, θ)_view/∂(x, y, θ)_goal.
+TEST(PlanarPoseGeometry, ViewsNearTheGoalAddLittleToItsLateralOffset) {
+  const Scene sc = Scene::paper();
+  pose::PlanarPoseOptions<double> o;
+  o.pixel_sigma = 0.5;
+  const auto est = sc.estimator<double>(o);
+  const auto information = [&](const Pose2<double>& p) {
+    Features<double, 4> uv;
+    EXPECT_TRUE(sc.pixels(p, uv, 10));
+    const auto e = est.estimate(uv, p);
+    EXPECT_EQ(e.status, Status::ok);
+    return Mat3<double>(e.covariance.inverse());
+  };
+  const Mat3<double> goal = information({0, 0, 0});
+  const double one = std::sqrt(goal.inverse()(1, 1));
+  const double two_at_goal = std::sqrt((2 * goal).inverse()(1, 1));
+  EXPECT_GT(one, 0.04);  // one frame: the lateral offset to ±4 cm and more
+  const auto with_view = [&](const Pose2<double>& v) {
+    Mat3<double> M = Mat3<double>::Identity();  // the view's pose against the goal's (θ = 0)
+    M(0, 2) = -v.y;
+    M(1, 2) = v.x;
+    return std::sqrt((goal + M.transpose() * information(v) * M).inverse()(1, 1));
+  };
+  for (const double back : {0.15, 0.3, 0.5, 0.8})
+    EXPECT_GT(with_view({-back, 0, 0}), two_at_goal) << back << " m back";
+  for (const double aside : {0.05, 0.1, 0.2})
+    EXPECT_GT(with_view({-0.3, aside, std::atan2(-aside, 1.3)}), 0.9 * two_at_goal)
+        << aside << " m aside";
+}
+
 TYPED_TEST(PlanarPoseTest, JacobianMatchesFiniteDifferences) {
   EXPECT_TRUE(rc::check("∂p_c/∂(x, y, θ) by central differences", [] {
     const auto [sc, truth] = *seen_scene();
