@@ -81,4 +81,7 @@ struct MomentEllipse {
   }
 };
 
+using Blobf = Blob<float>;
+using Blobd = Blob<double>;
+
 }  // namespace ibvs::vision

@@ -1,13 +1,11 @@
-// Dot detection: a threshold (fixed, Otsu's, or per tile, threshold.hpp), the connected
-// components of the foreground (run_labelling.hpp), per component its moments' ellipse as a
-// shape filter (blob.hpp) and, for the blobs accepted, a sub-pixel centre from gray-level
-// weights (subpixel_centre.hpp).
+// Dot detection: a threshold (fixed, Otsu's or per tile: threshold.hpp), the foreground's
+// connected components (run_labelling.hpp), their moments' ellipse as a shape filter (blob.hpp)
+// and, for the blobs accepted, a sub-pixel centre from gray levels (subpixel_centre.hpp).
 #pragma once
 
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
-#include <cstdlib>
 #include <span>
 #include <vector>
 
@@ -26,7 +24,7 @@ template <class S> class BlobDetector {
  public:
   explicit BlobDetector(const DetectorConfig& config = {}, const DetectorCapacity& capacity = {})
       : config_(config),
-        capacity_(at_least_one(capacity)),
+        capacity_(capacity.at_least_one()),
         tiles_(capacity_.max_width, capacity_.max_height, config.tile_shift),
         labeller_(capacity_.max_width, capacity_.max_components),
         centre_(capacity_.max_width) {
@@ -63,7 +61,7 @@ template <class S> class BlobDetector {
          ++again) {
       for (int v = 0; v < 256; ++v)
         if (!is_foreground(std::uint8_t(v), threshold_)) histogram_[std::size_t(v)] = 0;
-      if (!set_otsu_threshold()) break;
+      if (!set_histogram_threshold(false)) break;
       if (!label(image, roi)) return DetectionStatus::too_many_components;
       status = collect_blobs(image, roi);
     }
@@ -103,14 +101,6 @@ template <class S> class BlobDetector {
   /// Otsu mode: how many times a foreground class that crosses the region is split again.
   static constexpr int kMaxResplits = 2;
 
-  static DetectorCapacity at_least_one(DetectorCapacity c) {
-    c.max_width = std::max(1, c.max_width);
-    c.max_height = std::max(1, c.max_height);
-    c.max_components = std::max(1, c.max_components);
-    c.max_blobs = std::max(1, c.max_blobs);
-    return c;
-  }
-
   bool dark() const { return config_.polarity == Polarity::dark_on_light; }
   bool is_foreground(std::uint8_t v, int t) const { return dark() ? int(v) < t : int(v) > t; }
   int threshold_at(int x, int y) const { return local_ ? tiles_.at(x, y) : threshold_; }
@@ -127,7 +117,7 @@ template <class S> class BlobDetector {
     local_ = false;
     if (config_.threshold_mode == ThresholdMode::otsu) {
       histogram(image, roi, histogram_);
-      if (!set_otsu_threshold() && !set_tail_threshold()) return DetectionStatus::uniform_region;
+      if (!set_histogram_threshold(true)) return DetectionStatus::uniform_region;
     } else if (config_.threshold_mode == ThresholdMode::local) {
       config_.tile_shift = TileThresholds::clamp_shift(config_.tile_shift);
       if (roi.height > capacity_.max_height || !tiles_.fits(roi, config_.tile_shift))
@@ -142,20 +132,14 @@ template <class S> class BlobDetector {
     return DetectionStatus::ok;
   }
 
-  /// threshold_ from Otsu's split of histogram_; false when its two classes are not
-  /// min_contrast apart (a uniform region).
-  bool set_otsu_threshold() {
+  /// threshold_ from Otsu's split of histogram_, or, when its two classes are not min_contrast
+  /// apart and `or_tail`, from tail_threshold(); false when neither gives one (a uniform region).
+  bool set_histogram_threshold(bool or_tail) {
     const OtsuSplit split = otsu(histogram_);
-    const double separation = split.light_mean - split.dark_mean;
-    if (split.threshold < 0 || separation < double(config_.min_contrast)) return false;
-    threshold_ = dark() ? split.threshold + 1 : split.threshold;
-    return true;
-  }
-
-  /// threshold_ from tail_threshold(histogram_), where Otsu found no two classes; false when no
-  /// pixels stand out of the background's noise.
-  bool set_tail_threshold() {
-    const int t = tail_threshold(histogram_, dark(), config_.min_contrast, config_.min_area);
+    int t =
+        split.light_mean - split.dark_mean >= double(config_.min_contrast) ? split.threshold : -1;
+    if (t < 0 && or_tail)
+      t = tail_threshold(histogram_, dark(), config_.min_contrast, config_.min_area);
     if (t < 0) return false;
     threshold_ = dark() ? t + 1 : t;
     return true;
@@ -175,23 +159,11 @@ template <class S> class BlobDetector {
     });
   }
 
-  /// A component touching the region's edge (its centre would be biased by the cut).
-  static bool touches_edge(const Component& c, const Rect& roi) {
-    return c.x0 <= roi.x || c.y0 <= roi.y || c.x1 >= roi.right() - 1 || c.y1 >= roi.bottom() - 1;
-  }
-
-  /// True when a component touches the region's edge and spans at least 3/4 of its width or
-  /// height (noise may cut a few pixels off a shaded background's corner). A dot cut by the
-  /// edge spans at most its diameter, and the tracker's windows (default window_factor) are 1.5
-  /// diameters + 6 px and more.
+  /// Whether a foreground component crosses the region (Component::crosses).
   bool crosses_region(const Rect& roi) const {
     const std::span<const Component> components = labeller_.components();
-    for (std::size_t i = 0; i < components.size(); ++i) {
-      const Component& c = components[i];
-      const bool wide = 4 * (c.x1 - c.x0 + 1) >= 3 * roi.width;
-      const bool tall = 4 * (c.y1 - c.y0 + 1) >= 3 * roi.height;
-      if (c.parent == int(i) && touches_edge(c, roi) && (wide || tall)) return true;
-    }
+    for (std::size_t i = 0; i < components.size(); ++i)
+      if (components[i].parent == int(i) && components[i].crosses(roi)) return true;
     return false;
   }
 
@@ -211,7 +183,7 @@ template <class S> class BlobDetector {
         ++counts_.too_large;
         continue;
       }
-      if (touches_edge(c, roi)) {
+      if (c.touches_edge(roi)) {
         ++counts_.at_edge;
         continue;
       }
@@ -234,46 +206,17 @@ template <class S> class BlobDetector {
       }
       ++counts_.accepted;
     }
-    if (counts_.components == 0 && local_) measure_contrast(image, roi);
+    if (counts_.components == 0 && local_) {  // how close the region came: one more pass
+      const TileThresholds::Contrast c = tiles_.strongest_contrast(image, roi, dark());
+      counts_.contrast = c.contrast;
+      counts_.contrast_needed = c.needed;
+    }
     return blobs_.empty() ? DetectionStatus::no_blob : DetectionStatus::ok;
   }
 
-  /// Local mode, nothing found: how close the region came, into counts_ (a pass over it, only
-  /// when the detection has failed).
-  void measure_contrast(const GrayImageView& image, const Rect& roi) {
-    counts_.contrast = 0;
-    counts_.contrast_needed = std::abs(tiles_.level_at(roi.x, roi.y) - tiles_.at(roi.x, roi.y));
-    for (int y = roi.y; y < roi.bottom(); ++y) {
-      const std::uint8_t* row = image.row(y);
-      for (int x = roi.x; x < roi.right(); ++x) {
-        const int level = tiles_.level_at(x, y);
-        const int c = dark() ? level - int(row[x]) : int(row[x]) - level;
-        if (c > counts_.contrast) {
-          counts_.contrast = c;
-          counts_.contrast_needed = std::abs(level - tiles_.at(x, y));
-        }
-      }
-    }
-  }
-
-  /// The sub-pixel centre over the box grown by refine_margin, or, when the dot's edge is
-  /// blurred wider than that margin holds (3.5σ of the edge), grown by 3.5σ: at most two more
-  /// looks, up to SubpixelCentre's largest margin.
+  /// The sub-pixel centre (subpixel_centre.hpp) over the box grown by refine_margin, or wider
+  /// where the dot's edge is blurred.
   void refine(const GrayImageView& image, Blob<S>& blob) {
-    const Blob<S> binary = blob;
-    int margin = std::clamp(config_.refine_margin, 0, SubpixelCentre<S>::kMaxMargin);
-    for (int look = 0; look < 3; ++look) {
-      if (look > 0) blob = binary;
-      const S sigma = refine_with_margin(image, margin, blob);
-      const int needed = int(std::ceil(S(3.5) * std::min(sigma, S(SubpixelCentre<S>::kMaxMargin))));
-      if (needed <= margin || margin == SubpixelCentre<S>::kMaxMargin) return;
-      margin = std::min(needed, SubpixelCentre<S>::kMaxMargin);
-    }
-  }
-
-  /// One sub-pixel look over the box grown by `margin`; the dot's edge σ.
-  S refine_with_margin(const GrayImageView& image, int margin, Blob<S>& blob) {
-    const Rect g = SubpixelCentre<S>::grown_box(image, blob.box, margin);
     const auto mask_row = [&](int y, int x0, int n, std::uint8_t* out) {
       const std::uint8_t* row = image.row(y) + x0;
       if (!local_) {
@@ -285,8 +228,8 @@ template <class S> class BlobDetector {
     const auto foreground = [&](int x, int y) {
       return is_foreground(image.at(x, y), threshold_at(x, y));
     };
-    const InteriorSums interior = centre_.interior_sums(image, blob.box, g, mask_row);
-    return centre_.refine(image, dark(), S(config_.noise_dead_zone), g, interior, foreground, blob);
+    centre_.refine_following_blur(image, dark(), S(config_.noise_dead_zone), config_.refine_margin,
+                                  mask_row, foreground, blob);
   }
 
   DetectorConfig config_;
@@ -303,7 +246,5 @@ template <class S> class BlobDetector {
 
 using BlobDetectorf = BlobDetector<float>;
 using BlobDetectord = BlobDetector<double>;
-using Blobf = Blob<float>;
-using Blobd = Blob<double>;
 
 }  // namespace ibvs::vision

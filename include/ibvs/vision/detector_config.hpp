@@ -2,6 +2,8 @@
 // is built to hold, and the statuses it answers with.
 #pragma once
 
+#include <algorithm>
+
 #include <cstdint>
 #include <cstdio>
 #include <string>
@@ -44,6 +46,12 @@ struct DetectorCapacity {
   int max_height = 1088;      ///< the tallest region of the local mode and of detect_single()
   int max_components = 8192;  ///< components of a region, before merging
   int max_blobs = 64;
+
+  /// Every size at least 1.
+  DetectorCapacity at_least_one() const {
+    return {std::max(1, max_width), std::max(1, max_height), std::max(1, max_components),
+            std::max(1, max_blobs)};
+  }
 };
 
 /// Why the last detection found what it found: the foreground components of the region and

@@ -66,6 +66,21 @@ struct Component {
     x1 = std::max(x1, other.x1);
     y1 = std::max(y1, other.y1);
   }
+
+  /// Whether the box touches the edge of `roi` (its centre would be biased by the cut).
+  bool touches_edge(const Rect& roi) const {
+    return x0 <= roi.x || y0 <= roi.y || x1 >= roi.right() - 1 || y1 >= roi.bottom() - 1;
+  }
+
+  /// Whether it touches the edge of `roi` and spans at least 3/4 of its width or height (noise
+  /// may cut a few pixels off a shaded background's corner). A dot cut by the edge spans at most
+  /// its diameter, and the tracker's windows (default window_factor) are 1.5 diameters + 6 px
+  /// and more.
+  bool crosses(const Rect& roi) const {
+    const bool wide = 4 * (x1 - x0 + 1) >= 3 * roi.width;
+    const bool tall = 4 * (y1 - y0 + 1) >= 3 * roi.height;
+    return touches_edge(roi) && (wide || tall);
+  }
 };
 
 /// The foreground test along one row: a pixel is foreground when it is below (Dark) or above its

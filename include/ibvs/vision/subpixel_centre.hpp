@@ -190,6 +190,26 @@ template <class S> class SubpixelCentre {
     return grown.clipped_to(image.bounds());
   }
 
+  /// The centre of `blob` over its box grown by `margin`, or, when the dot's edge is blurred
+  /// wider than that margin holds (3.5σ of the edge, refine()'s value), grown by 3.5σ: at most
+  /// two more looks, up to kMaxMargin. mask_row as for interior_sums(), is_foreground as for
+  /// refine().
+  template <class MaskRow, class IsForeground>
+  void refine_following_blur(const GrayImageView& image, bool dark, S noise_dead_zone, int margin,
+                             MaskRow mask_row, IsForeground is_foreground, Blob<S>& blob) {
+    const Blob<S> binary = blob;
+    margin = std::clamp(margin, 0, kMaxMargin);
+    for (int look = 0; look < 3; ++look) {
+      if (look > 0) blob = binary;
+      const Rect g = grown_box(image, blob.box, margin);
+      const InteriorSums interior = interior_sums(image, blob.box, g, mask_row);
+      const S sigma = refine(image, dark, noise_dead_zone, g, interior, is_foreground, blob);
+      const int needed = int(std::ceil(S(3.5) * std::min(sigma, S(kMaxMargin))));
+      if (needed <= margin || margin == kMaxMargin) return;
+      margin = std::min(needed, kMaxMargin);
+    }
+  }
+
   /// The interior sums of the foreground of `box`, relative to the corner of g. The box grown
   /// by one pixel must lie in the image; mask_row(y, x0, n, out) sets out[i] to 1 where pixel
   /// (x0 + i, y) is foreground and to 0 elsewhere, for i in [0, n).

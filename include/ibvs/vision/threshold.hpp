@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
 #include <vector>
 
 #include "ibvs/vision/block_sums.hpp"
@@ -169,6 +170,25 @@ class TileThresholds {
     const int tx = std::clamp((x - x0_) >> shift_, 0, nx_ - 1);
     const int ty = std::clamp((y - y0_) >> shift_, 0, ny_ - 1);
     return levels_[index(tx, ty)];
+  }
+
+  /// The most contrasted pixel of `roi` against its tile's background level (dark: below it),
+  /// and the contrast its tile's threshold asks there: why nothing passed.
+  struct Contrast {
+    int contrast = 0;
+    int needed = 0;
+  };
+  Contrast strongest_contrast(const GrayImageView& image, const Rect& roi, bool dark) const {
+    Contrast best{0, std::abs(level_at(roi.x, roi.y) - at(roi.x, roi.y))};
+    for (int y = roi.y; y < roi.bottom(); ++y) {
+      const std::uint8_t* row = image.row(y);
+      for (int x = roi.x; x < roi.right(); ++x) {
+        const int level = level_at(x, y);
+        const int c = dark ? level - int(row[x]) : int(row[x]) - level;
+        if (c > best.contrast) best = {c, std::abs(level - at(x, y))};
+      }
+    }
+    return best;
   }
 
   /// The thresholds of the tile row that holds row y (the nearest one outside the region),
