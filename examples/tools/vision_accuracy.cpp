@@ -45,22 +45,19 @@ struct Condition {
 struct Lens {
   ibvs::Intrinsics<double> camera;
   ibvs::LensDistortion<double> distortion;
+  ibvs::sim::LensWarp warp;  ///< a frame through the lens, and a point's image through it
 
-  Lens(const Condition& c, const ibvs::Intrinsics<double>& scene, std::mt19937& rng)
-      : camera(scene) {
-    const double phi = 2 * M_PI * std::uniform_real_distribution<double>(0.0, 1.0)(rng);
-    camera.u0 -= c.field * std::cos(phi);
-    camera.v0 -= c.field * std::sin(phi);
-    distortion.model = ibvs::DistortionModel::brown_conrady;
-    distortion.k = {c.k1, 0, 0, 0, 0};
-  }
+  Lens(const Condition& c, const ibvs::Intrinsics<double>& scene, int width, int height,
+       std::mt19937& rng)
+      : camera(centred_off(scene, c.field, rng)),
+        distortion{ibvs::DistortionModel::brown_conrady, {c.k1, 0, 0, 0, 0}},
+        warp(camera, distortion, width, height) {}
 
   /// The image through the lens of an ideal (pinhole) frame, the background filling what the
   /// ideal frame does not cover.
-  ibvs::vision::GrayImage warp(const ibvs::vision::GrayImage& ideal, double background) const {
+  ibvs::vision::GrayImage image(const ibvs::vision::GrayImage& ideal, double background) const {
     ibvs::vision::GrayImage out(ideal.width(), ideal.height());
-    const ibvs::sim::LensWarp w(camera, distortion, ideal.width(), ideal.height());
-    w.apply(ideal.view(), out.mutable_view(), std::uint8_t(std::lround(background)));
+    warp.apply(ideal.view(), out.mutable_view(), std::uint8_t(std::lround(background)));
     return out;
   }
 
@@ -68,6 +65,15 @@ struct Lens {
   Eigen::Vector2d undistort(const Eigen::Vector2d& measured) const {
     const ibvs::Undistorted<double> u = distortion.undistort(camera.normalized(measured));
     return u.ok() ? camera.pixel(u.point) : Eigen::Vector2d::Constant(NAN);
+  }
+
+ private:
+  static ibvs::Intrinsics<double> centred_off(ibvs::Intrinsics<double> k, double field,
+                                              std::mt19937& rng) {
+    const double phi = 2 * M_PI * std::uniform_real_distribution<double>(0.0, 1.0)(rng);
+    k.u0 -= field * std::cos(phi);
+    k.v0 -= field * std::sin(phi);
+    return k;
   }
 };
 
@@ -296,16 +302,13 @@ int main(int argc, char** argv) {
         const Eigen::Vector2d truth = scene.truth.image_centroid;
         // Through a lens, the frame is warped and each measured centre undistorted.
         std::optional<Lens> lens;
-        if (c.k1 != 0) lens.emplace(c, scene.camera, rng);
-        const ibvs::vision::GrayImage image = lens ? lens->warp(ideal, params.background) : ideal;
+        if (c.k1 != 0) lens.emplace(c, scene.camera, ideal.width(), ideal.height(), rng);
+        const ibvs::vision::GrayImage image = lens ? lens->image(ideal, params.background) : ideal;
         const auto measured = [&](const Eigen::Vector2d& centre) {
           return lens ? lens->undistort(centre) : centre;
         };
-        if (lens) {
-          const Eigen::Vector2d seen =
-              lens->camera.pixel(lens->distortion.distort(lens->camera.normalized(truth)));
-          lens_shift.add((seen - truth).squaredNorm());
-        }
+        const Eigen::Vector2d seen = lens ? lens->warp.distorted_pixel(truth) : truth;
+        if (lens) lens_shift.add((seen - truth).squaredNorm());
         bias.add((scene.truth.projected_centre - truth).squaredNorm());
         if (detector.detect(image.view()) == ibvs::vision::DetectionStatus::ok &&
             detector.blobs().size() == 1) {
@@ -322,14 +325,10 @@ int main(int argc, char** argv) {
           ++ours.failures;
         }
 #ifdef IBVS_HAVE_VISP
-        // Seeded on the truth rounded to a pixel, as a user clicking on the dot would.
+        // Seeded where the dot is seen, rounded to a pixel, as a user clicking on it would.
         double u = 0, v = 0;
-        const Eigen::Vector2d click =
-            lens ? lens->camera.pixel(lens->distortion.distort(lens->camera.normalized(truth)))
-                 : truth;
         if (ibvs::visp_bridge::visp_dot2_centre(image.data(), image.width(), image.height(),
-                                                std::round(click.x()), std::round(click.y()), u,
-                                                v)) {
+                                                std::round(seen.x()), std::round(seen.y()), u, v)) {
           const double e = (measured({u, v}) - truth).norm();
           visp.add(e * e);
           visp_max = std::max(visp_max, e);
