@@ -14,7 +14,7 @@ target_compile_options(ibvs_test_support PUBLIC
   "SHELL:-include ${CMAKE_CURRENT_SOURCE_DIR}/support/svd_instances.hpp")
 target_link_libraries(ibvs_test_support PUBLIC ibvs::ibvs ibvs_support ibvs_warnings GTest::gtest GTest::gtest_main rapidcheck
                                          PRIVATE ibvs_heap_counter)
-# The bbb preset runs the typed tests in float only, the board's scalar (test_support.hpp).
+# The bbb and sanitize presets run the typed tests in float only (test_support.hpp).
 option(IBVS_TEST_FLOAT_ONLY "Run the typed tests in float only (instantiation.cpp still compiles both)" OFF)
 if(IBVS_TEST_FLOAT_ONLY)
   target_compile_definitions(ibvs_test_support PUBLIC IBVS_TEST_FLOAT_ONLY)

@@ -14,8 +14,9 @@ namespace ibvs::test {
 
 /// The scalars the typed tests run over: float and double. A build that defines
 /// IBVS_TEST_FLOAT_ONLY runs them in float alone: the bbb preset, whose board runs the loop in
-/// float and whose suites run 10-30 times slower under qemu-arm. instantiation.cpp still compiles
-/// every public template for both there.
+/// float and whose suites run 10-30 times slower under qemu-arm, and the sanitize preset, which
+/// compiles them a second time (dev runs both scalars). instantiation.cpp still compiles every
+/// public template for both there.
 #ifdef IBVS_TEST_FLOAT_ONLY
 using Scalars = ::testing::Types<float>;
 #else
