@@ -315,26 +315,12 @@ int servo_with(Source& camera, Law& law, Driver& wheels, const ServoConfig& c, c
   return status;
 }
 
-/// Parking's configuration in the loop's scalar and its goal, taught by showing: the pose the
-/// estimator gives the [target] dots.
-struct ParkingSetUp {
-  park::ParkingConfig<S, kDots> config;
-  pose::PlanarPoseEstimate<S> goal;
-};
-
-ParkingSetUp parking_set_up(const ServoConfig& c) {
-  ParkingSetUp p{c.parking_config<S>(), {}};
-  p.goal = park::Parking<S, kDots>::goal_from_pixels(p.config, c.pinhole_target_pixels<S>());
-  return p;
-}
-
 /// The law the configuration asks for. check_law() has accepted it.
 template <class Source, class Driver> int servo(Source& camera, Driver& wheels,
                                                 const ServoConfig& c, const CliOptions& o,
                                                 std::FILE* log, const TruthColumns& truth) {
   if (c.law_type == LawType::park) {
-    const ParkingSetUp p = parking_set_up(c);
-    loop::ParkingServoLaw<S, kDots> law(p.config, p.goal.pose);
+    loop::ParkingServoLaw<S, kDots> law(c.parking_config<S>(), c.pinhole_target_pixels<S>());
     return servo_with(camera, law, wheels, c, o, log, truth);
   }
   IbvsLaw<S, kDots> law(c.robot.cast<S>(), c.mount().cast<S>(), c.desired_features<S>(),
@@ -355,16 +341,18 @@ std::string check_law(const ServoConfig& c) {
     return "law.type = park needs the dots' positions on the target: give [target] layout, or "
            "use law.type = ibvs";
   // In the loop's own scalar: a value that fits a double may not fit a float.
-  const ParkingSetUp p = parking_set_up(c);
-  if (!p.goal.ok()) {
+  const auto config = c.parking_config<S>();
+  const Features<S, kDots> taught = c.pinhole_target_pixels<S>();
+  const auto goal = park::Parking<S, kDots>::goal_from_pixels(config, taught);
+  if (!goal.ok()) {
     char buf[200];
     std::snprintf(buf, sizeof buf,
                   "the [target] layout does not fit the [target] dots as this camera and mount "
                   "see them: %s (%.2f px RMS)",
-                  to_string(p.goal.status), double(p.goal.rms));
+                  to_string(goal.status), double(goal.rms));
     return buf;
   }
-  const Status s = park::Parking<S, kDots>(p.config, p.goal.pose).configuration_problem();
+  const Status s = park::Parking<S, kDots>(config, taught).configuration_problem();
   if (s != Status::ok)
     return std::string("the parking law cannot run with this configuration: ") + to_string(s);
   return {};

@@ -80,7 +80,9 @@ struct ServoConfig {
   double heading_tolerance = 0.0087;  ///< [rad] ... and this of its heading (0.5°)
   double max_speed = 0.2;             ///< [m/s] forward or backward
   double pixel_sigma = 0.1;           ///< σ of a dot centre [pixel]: the pose's noise model
-  int command_delay = 1;              ///< frames between a command and the wheels following it
+  double focal_sigma =
+      0.2;  ///< σ of the focal lengths' relative error, re-estimated at rest; 0 trusts them
+  int command_delay = 1;  ///< frames between a command and the wheels following it
   // [target]
   bool has_target = false;  ///< false until dots are given (or taught)
   Features<double, kDots> target_pixels = Features<double, kDots>::Zero();
@@ -156,6 +158,7 @@ struct ServoConfig {
     p.mount = mount().cast<T>();
     p.camera = intrinsics.cast<T>();
     p.pose.pixel_sigma = T(pixel_sigma);
+    p.focal_sigma = T(focal_sigma);
     p.law.period = T(1) / T(fps);
     p.law.limits = limits.cast<T>();
     p.law.image_width = width;
@@ -180,9 +183,10 @@ struct ServoConfig {
            law_type == o.law_type && interaction == o.interaction && inversion == o.inversion &&
            position_tolerance == o.position_tolerance && heading_tolerance == o.heading_tolerance &&
            max_speed == o.max_speed && pixel_sigma == o.pixel_sigma &&
-           command_delay == o.command_delay && gain.at_zero == o.gain.at_zero &&
-           gain.at_infinity == o.gain.at_infinity && gain.slope_at_zero == o.gain.slope_at_zero &&
-           smooth_start == o.smooth_start && has_target == o.has_target &&
+           focal_sigma == o.focal_sigma && command_delay == o.command_delay &&
+           gain.at_zero == o.gain.at_zero && gain.at_infinity == o.gain.at_infinity &&
+           gain.slope_at_zero == o.gain.slope_at_zero && smooth_start == o.smooth_start &&
+           has_target == o.has_target &&
            (!has_target ||
             (target_pixels == o.target_pixels && target_depths == o.target_depths)) &&
            has_layout == o.has_layout && (!has_layout || layout == o.layout) && baud == o.baud &&
@@ -387,6 +391,8 @@ inline ConfigResult parse_config(std::string_view text, const ServoConfig& defau
       one_real(c.max_speed);
     else if (section == "law" && key == "pixel_sigma")
       one_real(c.pixel_sigma);
+    else if (section == "law" && key == "focal_sigma")
+      one_real(c.focal_sigma);
     else if (section == "law" && key == "command_delay") {
       long v = -1;
       if (w.size() != 1 || !detail::parse_integer(w[0], v) || v < 0 ||
@@ -565,6 +571,8 @@ inline ConfigResult parse_config(std::string_view text, const ServoConfig& defau
     error(0, "law.position_tolerance and law.heading_tolerance must be > 0");
   if (!(c.max_speed > 0)) error(0, "law.max_speed must be > 0");
   if (!(c.pixel_sigma > 0)) error(0, "law.pixel_sigma must be > 0");
+  if (!(c.focal_sigma >= 0) || !std::isfinite(c.focal_sigma))
+    error(0, "law.focal_sigma must be >= 0 (0: the focal lengths are taken as given)");
   if (c.has_layout && pose::TargetLayout<double, kDots>::on_wall(c.layout).check() != Status::ok)
     error(0, "target.layout: the dots lie (nearly) on one line");
   if (!(c.target_depths.minCoeff() > 0)) error(0, "target.depth must be > 0");
@@ -684,6 +692,7 @@ inline std::string format_config(const ServoConfig& c) {
   line("heading_tolerance = " + real_text(c.heading_tolerance));
   line("max_speed = " + real_text(c.max_speed));
   line("pixel_sigma = " + real_text(c.pixel_sigma));
+  line("focal_sigma = " + real_text(c.focal_sigma));
   line("command_delay = " + std::to_string(c.command_delay));
   line("");
   line("[target]");

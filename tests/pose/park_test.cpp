@@ -1,5 +1,6 @@
 // The parking law: refused configurations and input stop the wheels with a named status, the
-// mode logic (wait, reverse first when too near, settle, parked, the field-of-view guard), and
+// mode logic (wait, reverse first when too near, settle, parked, the field-of-view guard), the
+// focal length re-estimated at rest, and
 // the closed loop in the simulator judged on the true pose: random starts park, never bring a
 // dot within 10 px of the border, and never step a wheel beyond the acceleration limit. As the
 // servo loop's law it parks through servo_step and restarts from rest after a stop.
@@ -359,6 +360,93 @@ TYPED_TEST(ParkTest, AFrameAtRestThatIsNotTheViewStaysOutOfTheMean) {
   ASSERT_TRUE(last.ok());
   EXPECT_NEAR(double(last.pose.x), -0.05, 1e-3);
   EXPECT_NEAR(double(last.pose.theta), 0.02, 1e-3);
+}
+
+// The focal length re-estimated at rest (focal_scale.hpp): the model's is 480 px, the camera's
+// 600 px, and the goal is taught where the view is oblique (the paper's start), so that one frame
+// there tells the scale. The robot stands at the goal, parked, the wheels still.
+template <class S> struct ShortFocalTask {
+  park::ParkingConfig<S, 4> config = [] {
+    park::ParkingConfig<S, 4> c;
+    c.layout = paper_layout<S>();
+    c.camera = {S(480), S(480), S(320), S(240)};
+    c.pose.pixel_sigma = S(0.05);
+    c.command_delay_frames = 0;
+    return c;
+  }();
+  Pose2<S> goal{S(-1), S(0.25), S(-0.2)};
+  Features<S, 4> seen(const Pose2<S>& pose, S focal = S(600)) const {
+    return pose::PlanarPoseEstimator<S, 4>(config.layout, config.mount,
+                                           {focal, focal, S(320), S(240)})
+        .predicted_pixels(pose);
+  }
+};
+
+/// One view is not enough (a principal point's error bends the focal scale alike); a second view,
+/// 0.4° turned, that agrees sets it, and the taught goal moves to where the true camera put it.
+TYPED_TEST(ParkTest, AFocalLengthThatTwoViewsAgreeOnIsUsed) {
+  using S = TypeParam;
+  const ShortFocalTask<S> task;
+  park::Parking<S, 4> parking(task.config, task.seen(task.goal));
+  ASSERT_EQ(parking.configuration_problem(), Status::ok);
+  EXPECT_GT(std::abs(double(parking.law().goal().x) + 1), 0.1) << "480 px puts the goal off";
+  const Features<S, 4> first = task.seen(task.goal);
+  for (int k = 0; k < 16; ++k) ASSERT_TRUE(parking.step(&first).command().wheels.isZero()) << k;
+  EXPECT_EQ(parking.focal_scale().scale, S(1)) << "one view";
+  const Features<S, 4> second = task.seen({task.goal.x, task.goal.y, task.goal.theta + S(0.007)});
+  for (int k = 0; k < 16; ++k) ASSERT_TRUE(parking.step(&second).command().wheels.isZero()) << k;
+  const double sigma = std::sqrt(double(parking.focal_scale().variance));
+  EXPECT_LT(sigma, 0.02);
+  EXPECT_NEAR(double(parking.focal_scale().scale), 1.25, 3 * sigma);
+  const Pose2<S>& goal = parking.law().goal();
+  EXPECT_NEAR(double(goal.x), -1.0, 0.02);
+  EXPECT_NEAR(double(goal.y), 0.25, 0.01);
+  EXPECT_NEAR(double(goal.theta), -0.2, 0.01);
+  EXPECT_EQ(parking.estimator().camera().px, parking.focal_scale().scale * S(480));
+}
+
+/// A second view that sees the model's focal length (a model error a focal scale does not
+/// explain) leaves the configured focal lengths in use, and later views change nothing.
+TYPED_TEST(ParkTest, ViewsThatDisagreeOnTheFocalLengthLeaveTheConfiguredOne) {
+  using S = TypeParam;
+  const ShortFocalTask<S> task;
+  park::Parking<S, 4> parking(task.config, task.seen(task.goal));
+  const Pose2<S> turned{task.goal.x, task.goal.y, task.goal.theta + S(0.007)};
+  const Features<S, 4> views[] = {task.seen(task.goal), task.seen(turned, S(480)),
+                                  task.seen(task.goal), task.seen(turned)};
+  for (const auto& view : views)
+    for (int k = 0; k < 16; ++k) EXPECT_EQ(parking.step(&view).command().status, Status::ok);
+  EXPECT_EQ(parking.focal_scale().scale, S(1));
+  EXPECT_EQ(parking.estimator().camera().px, S(480));
+  // Without the disagreement the same views would have set it (the test above).
+  park::ParkingConfig<S, 4> trusted = task.config;
+  trusted.focal_sigma = S(0);
+  park::Parking<S, 4> fixed(trusted, task.seen(task.goal));
+  for (const auto& view : {views[0], views[3]})
+    for (int k = 0; k < 16; ++k) EXPECT_EQ(fixed.step(&view).command().status, Status::ok);
+  EXPECT_EQ(fixed.focal_scale().scale, S(1)) << "focal_sigma = 0 takes the focal lengths as given";
+  trusted.focal_sigma = S(-1);
+  EXPECT_EQ((park::Parking<S, 4>(trusted, task.goal).configuration_problem()),
+            Status::invalid_configuration);
+}
+
+/// The closed loop with the model's focal length 20 % short (480 px for 600): the robot learns it
+/// at rest and parks on the true pose, every dot kept 10 px inside. With the focal length taken
+/// as given (focal_sigma = 0) the same start loses the dots.
+TYPED_TEST(ParkTest, ParksWithTheFocalLengthTwentyPercentShort) {
+  using S = TypeParam;
+  auto c = park_scenario<S>({S(-1), S(0), S(-0.3)});
+  c.assumed.intrinsics.px *= S(0.8);
+  c.assumed.intrinsics.py *= S(0.8);
+  const auto r = sim::run<S, 4>(c);
+  EXPECT_TRUE(sim::reached_goal(r.summary))
+      << r.summary.final_pose_error.distance() << " m, " << r.summary.final_pose_error.heading
+      << " rad, " << r.summary.min_border << " px";
+  EXPECT_NEAR(double(r.log.back().focal_scale), 1.25, 5e-3);
+  c.parking.focal_sigma = S(0);
+  const auto fixed = sim::run<S, 4>(c);
+  EXPECT_FALSE(sim::reached_goal(fixed.summary));
+  EXPECT_LT(fixed.summary.min_border, S(10));
 }
 
 /// One camera frame a step; the dots are seen as an ideal camera at `pose` would see them, unless

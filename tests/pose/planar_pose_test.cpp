@@ -1,8 +1,9 @@
 // The planar pose estimator against ground truth: exact answers from exact pixels over random
 // poses, mounts and layouts, a covariance that matches the error under pixel noise, the mean of
-// frames, the flipped view's second minimum, the Jacobian against finite differences, and
-// degenerate input refused with a named status.
+// frames, the flipped view's second minimum, the Jacobian against finite differences, the focal
+// length's scale fitted with the pose, and degenerate input refused with a named status.
 #include <cmath>
+#include <ibvs/pose/focal_scale.hpp>
 #include <ibvs/pose/planar_pose.hpp>
 #include <ibvs/sim/camera_sensor.hpp>
 #include <ibvs/sim/target.hpp>
@@ -422,6 +423,108 @@ TYPED_TEST(PlanarPoseTest, EstimateAllocatesNothing) {
   EXPECT_EQ(counter.count(), 0u);
   EXPECT_TRUE(a.ok() && b.ok() && c.ok());
   EXPECT_FALSE(f.has_value());
+}
+
+// The focal scale (focal_scale.hpp): the pixels of a camera whose focal lengths are s times the
+// model's, fitted as the mean of many frames from the prior (1, 0.2²), seeded by the model's own
+// fit: 256 frames (Parking's most, σ of the mean 0.006 px) or 10000 (0.001 px).
+
+/// Wherever the robot stands on the parking map's ground (0.3-2 m back, ±0.5 m aside, turned by
+/// up to ±0.3 rad, every dot 10 px inside), the truth lies within 3σ of the posterior: an oblique
+/// view pins s down, a head-on one leaves it to the prior (whose 3σ, 0.6, covers every s drawn).
+TYPED_TEST(PlanarPoseTest, FocalScaleHoldsTheTrueOneWithinItsUncertainty) {
+  using S = TypeParam;
+  EXPECT_TRUE(rc::check("|ŝ − s| ≤ 3σ + 2e-3", [] {
+    const Scene sc = Scene::paper();
+    const Pose2<double> truth{*real(-2, -0.3), *real(-0.5, 0.5), *real(-0.3, 0.3)};
+    Features<double, 4> uv;
+    RC_PRE(sc.pixels(truth, uv, 10));
+    const double scale = *real(0.8, 1.25);
+    Scene model = sc;
+    model.camera.px /= scale;
+    model.camera.py /= scale;
+    const auto est = model.estimator<S>();
+    const auto start = est.estimate(uv.cast<S>());  // what Parking has: the fit at s̄ = 1
+    RC_PRE(start.ok());  // 2 m away and 0.4 m aside a focal length 20 % short can fail it
+    const auto fit = pose::fit_focal_scale(est, Features<S, 4>(uv.cast<S>()), 256, start.pose,
+                                           pose::FocalScale<S>{});
+    RC_ASSERT(fit.has_value());
+    RC_ASSERT(fit->estimate.ok());
+    const double sigma = std::sqrt(double(fit->posterior.variance));
+    RC_ASSERT(sigma <= 0.2 * (1 + 1e-3));
+    RC_ASSERT(std::abs(double(fit->posterior.scale) - scale) <= 3 * sigma + 2e-3);
+  }));
+}
+
+/// From the paper's start, 1 m to the side of the normal and turned, a focal length 20 % short
+/// is found to 1e-3 (3e-3 in float) and with it the pose, which the fixed focal length put 0.4 m
+/// off.
+TYPED_TEST(PlanarPoseTest, FocalScaleFromAnObliqueViewGivesThePoseBack) {
+  using S = TypeParam;
+  const Scene sc = Scene::paper();
+  const Pose2<double> truth{-1.0, 0.25, -0.2};
+  Features<double, 4> uv;
+  ASSERT_TRUE(sc.pixels(truth, uv));
+  Scene model = sc;
+  model.camera.px *= 0.8;
+  model.camera.py *= 0.8;
+  const auto est = model.estimator<S>();
+  const Features<S, 4> px = uv.cast<S>();
+  const auto fixed = est.estimate_mean(px, 10000);
+  ASSERT_TRUE(fixed.ok());
+  EXPECT_GT(position_error(fixed.pose, truth), 0.3);
+  AllocationCounter counter;
+  const auto fit = pose::fit_focal_scale(est, px, 10000, fixed.pose, pose::FocalScale<S>{});
+  EXPECT_EQ(counter.count(), 0u);
+  ASSERT_TRUE(fit.has_value());
+  EXPECT_NEAR(double(fit->posterior.scale), 1.25, sizeof(S) == 4 ? 3e-3 : 1e-3);
+  EXPECT_LT(std::sqrt(double(fit->posterior.variance)), 1e-2);
+  EXPECT_LT(position_error(fit->estimate.pose, truth), 5e-3);
+  EXPECT_LT(heading_error(fit->estimate.pose, truth), 2e-3);
+  // The estimate is the model's fit with its focal lengths times ŝ.
+  const auto again =
+      est.with_camera(pose::scaled_focal(model.camera.cast<S>(), fit->posterior.scale))
+          .estimate_mean(px, 10000, fit->estimate.pose);
+  ASSERT_TRUE(again.ok());
+  EXPECT_LT(position_error(again.pose,
+                           Pose2<double>{double(fit->estimate.pose.x), double(fit->estimate.pose.y),
+                                         double(fit->estimate.pose.theta)}),
+            exact_tolerance<S>());
+}
+
+/// Head on, the focal length and the distance trade exactly: the posterior is the prior.
+TYPED_TEST(PlanarPoseTest, FocalScaleHeadOnIsThePrior) {
+  using S = TypeParam;
+  const Scene sc = Scene::paper();
+  Features<double, 4> uv;
+  ASSERT_TRUE(sc.pixels({0, 0, 0}, uv));
+  const auto est = sc.estimator<S>();
+  const pose::FocalScale<S> prior{S(1.1), S(0.01)};
+  const auto fit = pose::fit_focal_scale(est, Features<S, 4>(uv.cast<S>()), 100, {}, prior);
+  ASSERT_TRUE(fit.has_value());
+  EXPECT_NEAR(double(fit->posterior.scale), 1.1, 2e-3);
+  EXPECT_NEAR(double(fit->posterior.variance), 0.01, 1e-3);
+}
+
+TYPED_TEST(PlanarPoseTest, FocalScaleRefusesInvalidInput) {
+  using S = TypeParam;
+  const Scene sc = Scene::paper();
+  Features<double, 4> uv;
+  ASSERT_TRUE(sc.pixels({-1, 0.25, -0.2}, uv));
+  const auto est = sc.estimator<S>();
+  Features<S, 4> px = uv.cast<S>();
+  const Pose2<S> near{S(-1), S(0.25), S(-0.2)};
+  const pose::FocalScale<S> prior{};
+  EXPECT_TRUE(pose::fit_focal_scale(est, px, 1, near, prior).has_value());
+  EXPECT_FALSE(pose::fit_focal_scale(est, px, 0, near, prior).has_value());
+  EXPECT_FALSE(pose::fit_focal_scale(est, px, 1, near, pose::FocalScale<S>{S(1), S(0)}));
+  EXPECT_FALSE(pose::fit_focal_scale(est, px, 1, near, pose::FocalScale<S>{S(-1), S(0.04)}));
+  px(3) = std::numeric_limits<S>::quiet_NaN();
+  EXPECT_FALSE(pose::fit_focal_scale(est, px, 1, near, prior).has_value());
+  // A camera that is not one: every fit fails.
+  const auto broken = est.with_camera({S(0), S(0), S(320), S(240)});
+  EXPECT_EQ(broken.configuration_problem(), Status::invalid_configuration);
+  EXPECT_FALSE(pose::fit_focal_scale(broken, Features<S, 4>(uv.cast<S>()), 1, near, prior));
 }
 
 }  // namespace

@@ -275,7 +275,7 @@ TYPED_TEST(Sim, CsvHasTheDocumentedHeaderAndOneRowPerStep) {
   const std::string documented =
       "step,t,x,y,theta,v,omega,wr,wl,wr_cmd,wl_cmd,wr_applied,wl_applied,u1,v1,u2,v2,u3,v3,u4,v4,"
       "s1,s2,s3,s4,s5,s6,s7,s8,e1,e2,e3,e4,e5,e6,e7,e8,e_norm,V,V_rate,visible,limited,outcome,law_"
-      "status,monitor,border,park_mode,park_outcome,est_along,est_lateral,est_heading";
+      "status,monitor,border,park_mode,park_outcome,est_along,est_lateral,est_heading,focal_scale";
   EXPECT_EQ(header, documented);
   const auto fields = [](const std::string& line) {
     return std::count(line.begin(), line.end(), ',') + 1;

@@ -116,6 +116,7 @@ TEST(ServoConfig, EveryConfigurationReadsBackExactly) {
     c.heading_tolerance = *real(0.001, 0.05);
     c.max_speed = *real(0.05, 1);
     c.pixel_sigma = *real(0.01, 2);
+    c.focal_sigma = *real(0, 0.5);
     c.command_delay = *rc::gen::inRange(0, 8);
     c.has_layout = *rc::gen::arbitrary<bool>();
     c.layout.col(0) << *real(-1, -0.1), *real(0.1, 1);  // one dot in each quadrant: no line
@@ -311,6 +312,7 @@ TEST(ServoConfig, ValuesThatParseButCannotWorkAreRefused) {
   EXPECT_TRUE(
       has_error(servo::parse_config("[target]\nlayout = 0 0 1 1 2 2 3 3\n"), 0, "on one line"));
   EXPECT_TRUE(has_error(servo::parse_config("[law]\npixel_sigma = 0\n"), 0, "pixel_sigma"));
+  EXPECT_TRUE(has_error(servo::parse_config("[law]\nfocal_sigma = -0.1\n"), 0, "focal_sigma"));
   EXPECT_TRUE(has_error(servo::load_config("/nonexistent/ibvs.ini"), 0, "cannot read"));
   // Comments and blank lines are nothing.
   const ConfigResult r =

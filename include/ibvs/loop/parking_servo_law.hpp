@@ -20,6 +20,10 @@ template <class S, int N> class ParkingServoLaw {
   ParkingServoLaw(const park::ParkingConfig<S, N>& config, const Pose2<S>& goal)
       : camera_(config.camera), parking_(config, goal) {}
 
+  /// Taught by showing: the goal is where `desired_pixels` are seen (park::Parking).
+  ParkingServoLaw(const park::ParkingConfig<S, N>& config, const Features<S, N>& desired_pixels)
+      : camera_(config.camera), parking_(config, desired_pixels) {}
+
   Status configuration_problem() const { return parking_.configuration_problem(); }
 
   /// One frame with all N dots seen. Allocates nothing.

@@ -154,7 +154,10 @@ template <class S, int N> class ParkLaw {
   ParkLaw(const DiffDrive<S>& robot, const CameraMount<S>& mount, const Intrinsics<S>& camera,
           const pose::TargetLayout<S, N>& layout, const Pose2<S>& goal,
           const ParkOptions<S>& options = {})
-      : robot_(robot), mount_(mount), camera_(camera), goal_(goal), options_(options) {
+      : robot_(robot),
+        mount_(mount),
+        floor_points_(layout.points.template topRows<2>()),
+        options_(options) {
     if (!robot.valid())
       problem_ = Status::invalid_robot;
     else if (!mount.valid())
@@ -166,19 +169,23 @@ template <class S, int N> class ParkLaw {
     else if (!options.valid() || !camera.valid() || !std::isfinite(goal.x) ||
              !std::isfinite(goal.y) || !std::isfinite(goal.theta))
       problem_ = Status::invalid_configuration;
-    for (int i = 0; i < N; ++i) {
-      const Pose2<S> d = relative_pose<S>(goal, {layout.points(0, i), layout.points(1, i), S(0)});
-      dots_(0, i) = d.x;
-      dots_(1, i) = d.y;
-    }
     const Vec3<S> axis = mount.rotation.col(2);  // the optical axis in the robot frame
     axis_azimuth_ = std::atan2(axis.y(), axis.x());
-    left_limit_ = std::atan((camera.u0 - options.reference_margin) / camera.px);
-    right_limit_ =
-        std::atan((S(options.image_width) - options.reference_margin - camera.u0) / camera.px);
+    set_model(camera, goal);
   }
 
   Status configuration_problem() const { return problem_; }
+
+  /// A new camera model and the goal it puts the taught image at (the focal length re-estimated,
+  /// focal_scale.hpp). The mode and the passes are kept. False, and nothing changed, when either
+  /// is invalid.
+  bool recalibrate(const Intrinsics<S>& camera, const Pose2<S>& goal) {
+    if (problem_ != Status::ok || !camera.valid() || !std::isfinite(goal.x) ||
+        !std::isfinite(goal.y) || !std::isfinite(goal.theta))
+      return false;
+    set_model(camera, goal);
+    return true;
+  }
 
   /// One period. `pixels` are this frame's measured dots, or nullptr when none were seen; the
   /// field-of-view guard checks them and the pixels predicted from the belief.
@@ -425,15 +432,29 @@ template <class S, int N> class ParkLaw {
     return {v, w};
   }
 
+  void set_model(const Intrinsics<S>& camera, const Pose2<S>& goal) {
+    camera_ = camera;
+    goal_ = goal;
+    for (int i = 0; i < N; ++i) {
+      const Pose2<S> d = relative_pose<S>(goal, {floor_points_(0, i), floor_points_(1, i), S(0)});
+      dots_(0, i) = d.x;
+      dots_(1, i) = d.y;
+    }
+    left_limit_ = std::atan((camera.u0 - options_.reference_margin) / camera.px);
+    right_limit_ =
+        std::atan((S(options_.image_width) - options_.reference_margin - camera.u0) / camera.px);
+  }
+
   S border_distance(const Features<S, N>& uv) const {
     return ibvs::border_distance<S, N>(uv, options_.image_width, options_.image_height);
   }
 
   DiffDrive<S> robot_;
   CameraMount<S> mount_;
-  Intrinsics<S> camera_;
-  Pose2<S> goal_;
+  Eigen::Matrix<S, 2, N> floor_points_;  ///< the dots' (x, y) in the layout's frame
   ParkOptions<S> options_;
+  Intrinsics<S> camera_{};
+  Pose2<S> goal_{};
   Status problem_ = Status::ok;
   Eigen::Matrix<S, 2, N> dots_;  ///< the dots' floor positions in the goal's frame
   S axis_azimuth_ = S(0);

@@ -4,16 +4,19 @@
 // pixels, where it is Gaussian, not in the poses, where the view and its flipped twin make it
 // two-humped; and what was fused while driving (on odometry that motor lag and calibration errors
 // make inconsistent) no longer sways the decision. The estimate starts only once the flipped view
-// is clearly worse.
+// is clearly worse. At rest the focal lengths are re-estimated from the mean (focal_scale.hpp).
 #pragma once
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <limits>
+#include <optional>
 
 #include "ibvs/kinematics.hpp"
 #include "ibvs/park/park_law.hpp"
+#include "ibvs/pose/focal_scale.hpp"
 #include "ibvs/pose/planar_pose.hpp"
 #include "ibvs/pose/pose_difference.hpp"
 #include "ibvs/pose/pose_filter.hpp"
@@ -33,6 +36,9 @@ template <class S, int N> struct ParkingConfig {
   int stop_frames = 2;        ///< periods the wheels take to stop once a stop reaches them (0..30)
   int max_rest_frames = 300;  ///< frames at rest averaged at most; older ones fade (≥ 1)
   S min_flip_margin = S(9);   ///< the flipped view must fit the mean this much worse (in σ²)
+  /// σ of the camera's focal lengths relative to the true ones, the prior of their estimate at
+  /// rest; 0 takes them as given.
+  S focal_sigma = S(0.2);
 };
 
 /// One period of parking.
@@ -66,10 +72,18 @@ template <class S, int N> class Parking {
     else if (config.command_delay_frames < 0 || config.command_delay_frames > max_delay ||
              config.stop_frames < 0 || config.stop_frames > max_stop_frames ||
              config.max_rest_frames < 1 || !(config.min_flip_margin >= S(0)) ||
-             !std::isfinite(config.min_flip_margin))
+             !std::isfinite(config.min_flip_margin) || !(config.focal_sigma >= S(0)) ||
+             !std::isfinite(config.focal_sigma))
       problem_ = Status::invalid_configuration;
     sent_.fill(WheelSpeeds<S>::Zero());
+    focal_ = focal_before_rest_ = initial_focal();
   }
+
+  /// Teaches by showing: parks where the robot sees `desired_pixels`, the goal being the pose
+  /// goal_from_pixels() gives them, again each time the focal lengths are re-estimated.
+  /// configuration_problem() is the status of that estimate when it fails.
+  Parking(const ParkingConfig<S, N>& config, const Features<S, N>& desired_pixels)
+      : Parking(config, goal_from_pixels(config, desired_pixels), desired_pixels) {}
 
   /// Teach by showing: the goal is where the pose estimate of the desired image puts the robot,
   /// so that the same model judges the goal and the current pose and calibration errors of the
@@ -130,7 +144,8 @@ template <class S, int N> class Parking {
     sent(WheelSpeeds<S>::Zero());
   }
 
-  /// Forgets the estimate and the passes (a kidnapped robot, a new run).
+  /// Forgets the estimate and the passes (a kidnapped robot, a new run); keeps the focal scale
+  /// learned, a property of the camera.
   void reset() {
     filter_.reset();
     law_.reset();
@@ -143,8 +158,19 @@ template <class S, int N> class Parking {
   const pose::PlanarPoseEstimator<S, N>& estimator() const { return estimator_; }
   const pose::PoseFilter<S>& filter() const { return filter_; }
   const ParkLaw<S, N>& law() const { return law_; }
+  /// The focal lengths in use are config.camera's times focal_scale().scale.
+  const pose::FocalScale<S>& focal_scale() const { return focal_; }
 
  private:
+  Parking(const ParkingConfig<S, N>& config, const pose::PlanarPoseEstimate<S>& goal,
+          const Features<S, N>& desired_pixels)
+      : Parking(config, goal.pose) {
+    if (!goal.ok())
+      problem_ = goal.status;
+    else if (problem_ == Status::ok)
+      desired_ = desired_pixels;
+  }
+
   void sent(const WheelSpeeds<S>& wheels) {
     sent_[index(k_)] = wheels;
     ++k_;
@@ -172,8 +198,15 @@ template <class S, int N> class Parking {
     }
     outliers_ = 0;
     rest_frames_ = std::min(rest_frames_ + 1, config_.max_rest_frames);
+    if (rest_frames_ == 1) {
+      focal_before_rest_ = focal_;
+      ++rest_count_;
+    }
     mean_ = rest_frames_ == 1 ? pixels : mean_ + (pixels - mean_) / S(rest_frames_);
     out.measurement = at_rest_estimate();
+    const bool usable = out.measurement.ok() || out.measurement.status == Status::ambiguous_pose;
+    if (usable && learn_focal_now() && refit_focal(out.measurement.pose))
+      out.measurement = at_rest_estimate();
     if (out.measurement.ok() || out.measurement.status == Status::ambiguous_pose) filter_.reset();
     out.update = filter_.update(out.measurement);
   }
@@ -202,6 +235,94 @@ template <class S, int N> class Parking {
       return ambiguous;
     }
     return distance_to_driven(m) <= distance_to_driven(*f) ? m : *f;
+  }
+
+  /// At 1, 2, 4, 8, ... frames at rest: the information in the mean doubles each time.
+  bool learn_focal_now() const {
+    return config_.focal_sigma > S(0) && !focal_disabled_ && rest_frames_ >= 1 &&
+           (rest_frames_ & (rest_frames_ - 1)) == 0;
+  }
+
+  /// The focal scale from the mean at rest (focal_scale.hpp), with the belief before this rest
+  /// as the prior, so that each rest's frames count once. A view's evidence counts once its σ is
+  /// under half the prior's. The first view's waits for a second view's to agree (within 3σ);
+  /// then the two set the focal lengths of the estimator, of the law and of a taught goal, and
+  /// each later view refines them. A view that disagrees shows a model error that is not the focal
+  /// length's (a principal point, a mount: research/full-pose.md), which a focal scale would only
+  /// bend: the configured focal lengths are used again and no longer re-estimated. True when the
+  /// focal lengths in use changed.
+  bool refit_focal(const Pose2<S>& near) {
+    const pose::FocalScale<S>& prior = focal_before_rest_;
+    const auto fit = pose::fit_focal_scale(estimator_.with_camera(config_.camera), mean_,
+                                           rest_frames_, near, prior);
+    if (!fit || fit->posterior.variance > prior.variance / S(4)) return false;
+    const auto view = evidence(prior, fit->posterior);
+    if (!focal_learned_) {
+      if (!first_view_ || first_view_rest_ == rest_count_) {
+        first_view_ = view;
+        first_view_rest_ = rest_count_;
+        return false;
+      }
+      if (!agree(*first_view_, view)) {
+        focal_disabled_ = true;
+        return false;
+      }
+      focal_learned_ = true;
+      focal_before_rest_ = fuse(prior, *first_view_);
+      return adopt(fuse(focal_before_rest_, view));
+    }
+    if (!agree(prior, view)) {
+      focal_disabled_ = true;
+      return adopt(initial_focal());
+    }
+    return adopt(fit->posterior);
+  }
+
+  /// Uses `f` when it moves the focal lengths by over 0.1 % (true then); else keeps them and
+  /// takes its variance.
+  bool adopt(const pose::FocalScale<S>& f) {
+    if (std::abs(f.scale - focal_.scale) > S(1e-3) * focal_.scale) return use_focal(f);
+    focal_.variance = f.variance;
+    return false;
+  }
+
+  /// What a view alone says: the posterior divided by the prior (Gaussians, in information form).
+  static pose::FocalScale<S> evidence(const pose::FocalScale<S>& prior,
+                                      const pose::FocalScale<S>& posterior) {
+    const S information = S(1) / posterior.variance - S(1) / prior.variance;
+    return {(posterior.scale / posterior.variance - prior.scale / prior.variance) / information,
+            S(1) / information};
+  }
+
+  static pose::FocalScale<S> fuse(const pose::FocalScale<S>& a, const pose::FocalScale<S>& b) {
+    const S information = S(1) / a.variance + S(1) / b.variance;
+    return {(a.scale / a.variance + b.scale / b.variance) / information, S(1) / information};
+  }
+
+  static bool agree(const pose::FocalScale<S>& a, const pose::FocalScale<S>& b) {
+    return (a.scale - b.scale) * (a.scale - b.scale) <= S(9) * (a.variance + b.variance);
+  }
+
+  pose::FocalScale<S> initial_focal() const {
+    return {S(1),
+            std::max(config_.focal_sigma * config_.focal_sigma, std::numeric_limits<S>::min())};
+  }
+
+  /// The estimator, the goal of a taught image and the law with the focal lengths times
+  /// f.scale; false, and nothing changed, when the taught image does not fit with them.
+  bool use_focal(const pose::FocalScale<S>& f) {
+    const Intrinsics<S> camera = pose::scaled_focal(config_.camera, f.scale);
+    const auto estimator = estimator_.with_camera(camera);
+    Pose2<S> goal = law_.goal();
+    if (desired_) {
+      const auto taught = estimator.estimate(*desired_, goal);
+      if (!taught.ok()) return false;
+      goal = taught.pose;
+    }
+    if (!law_.recalibrate(camera, goal)) return false;
+    estimator_ = estimator;
+    focal_ = f;
+    return true;
   }
 
   /// Whether every coordinate of a frame at rest is within max(2 px, 6σ) of the mean: a frame
@@ -245,6 +366,14 @@ template <class S, int N> class Parking {
   bool driven_ = false;  ///< the filter had an estimate when the robot came to rest
   Pose2<S> driven_pose_{};
   Mat3<S> driven_covariance_ = Mat3<S>::Zero();
+  std::optional<Features<S, N>> desired_;    ///< the taught image, when the goal is taught
+  pose::FocalScale<S> focal_{};              ///< of the focal lengths in use
+  pose::FocalScale<S> focal_before_rest_{};  ///< the prior of this rest's estimate
+  bool focal_learned_ = false;               ///< two views agreed: focal_ is their estimate
+  bool focal_disabled_ = false;  ///< two views disagreed: the configured focal lengths stay
+  std::optional<pose::FocalScale<S>> first_view_;  ///< its evidence, until a second view's
+  long first_view_rest_ = 0;                       ///< the rest it was seen in
+  long rest_count_ = 0;                            ///< rests so far
 };
 
 }  // namespace ibvs::park

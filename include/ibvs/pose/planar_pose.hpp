@@ -195,6 +195,14 @@ template <class S, int N> class PlanarPoseEstimator {
     return out;
   }
 
+  /// The same estimator for another camera (its focal lengths re-estimated: focal_scale.hpp).
+  PlanarPoseEstimator with_camera(const Intrinsics<S>& camera) const {
+    PlanarPoseEstimator e = *this;
+    e.camera_ = camera;
+    if (problem_ == Status::ok && !camera.valid()) e.problem_ = Status::invalid_configuration;
+    return e;
+  }
+
   const TargetLayout<S, N>& layout() const { return layout_; }
   const CameraMount<S>& mount() const { return mount_; }
   const Intrinsics<S>& camera() const { return camera_; }

@@ -116,6 +116,7 @@ template <class S, int N> struct StepRecord {
   int passes = 0;  ///< reverse passes so far
   Pose2<S> estimate{std::numeric_limits<S>::quiet_NaN(), std::numeric_limits<S>::quiet_NaN(),
                     std::numeric_limits<S>::quiet_NaN()};  ///< estimated pose in the goal frame
+  S focal_scale = S(1);  ///< the parking law's focal lengths over the assumed ones
 };
 
 /// The whole closed loop. Construction does the one-off work (desired image, the law's constant
@@ -179,6 +180,7 @@ template <class S, int N> class Simulation {
       r.park_mode = p.park.mode;
       r.park_outcome = p.park.outcome;
       r.passes = p.park.passes;
+      r.focal_scale = parking_->focal_scale().scale;
       if (p.belief.started) r.estimate = p.park.error;
       r.outcome = !frame.all_visible() ? StepOutcome::target_lost
                   : p.command().ok()   ? StepOutcome::commanded
@@ -227,8 +229,6 @@ template <class S, int N> class Simulation {
   const Features<S, N>& desired_pixels() const { return desired_frame_.pixels; }
   const Depths<S, N>& desired_depths() const { return desired_frame_.depths; }
   const IbvsLaw<S, N>& law() const { return law_; }
-  /// The parking law's goal in the target's frame, estimated from the desired image (park only).
-  const Pose2<S>& parking_goal() const { return parking_goal_; }
   const LyapunovMonitor<S>& monitor() const { return monitor_; }
   const WheelMotors<S>& motors() const { return motors_; }
   const SimulationConfig<S, N>& config() const { return config_; }
@@ -252,13 +252,7 @@ template <class S, int N> class Simulation {
     p.command_delay_frames = config_.delay_frames;
     // The estimator is told the noise it will see (a robot builder sets the detector's).
     p.pose.pixel_sigma = std::max(config_.pixel_noise, S(0.05));
-    const auto goal = park::Parking<S, N>::goal_from_pixels(p, desired_frame_.pixels);
-    if (!goal.ok()) {
-      problem_ = goal.status;
-      return;
-    }
-    parking_goal_ = goal.pose;
-    parking_.emplace(p, goal.pose);
+    parking_.emplace(p, desired_frame_.pixels);
     problem_ = parking_->configuration_problem();
   }
 
@@ -294,7 +288,6 @@ template <class S, int N> class Simulation {
   Features<S, N> s_star_;
   IbvsLaw<S, N> law_;
   std::optional<park::Parking<S, N>> parking_;
-  Pose2<S> parking_goal_{};
   Pose2<S> pose_;
   std::array<WheelSpeeds<S>, max_delay + 1> delay_line_{};
   Status problem_ = Status::ok;
