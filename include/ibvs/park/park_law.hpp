@@ -166,8 +166,7 @@ template <class S, int N> class ParkLaw {
       problem_ = Status::invalid_layout;
     else if (!options.limits.valid())
       problem_ = Status::invalid_wheel_limits;
-    else if (!options.valid() || !camera.valid() || !std::isfinite(goal.x) ||
-             !std::isfinite(goal.y) || !std::isfinite(goal.theta))
+    else if (!options.valid() || !valid_model(camera, goal))
       problem_ = Status::invalid_configuration;
     const Vec3<S> axis = mount.rotation.col(2);  // the optical axis in the robot frame
     axis_azimuth_ = std::atan2(axis.y(), axis.x());
@@ -180,9 +179,7 @@ template <class S, int N> class ParkLaw {
   /// focal_scale.hpp). The mode and the passes are kept. False, and nothing changed, when either
   /// is invalid.
   bool recalibrate(const Intrinsics<S>& camera, const Pose2<S>& goal) {
-    if (problem_ != Status::ok || !camera.valid() || !std::isfinite(goal.x) ||
-        !std::isfinite(goal.y) || !std::isfinite(goal.theta))
-      return false;
+    if (problem_ != Status::ok || !valid_model(camera, goal)) return false;
     set_model(camera, goal);
     return true;
   }
@@ -430,6 +427,11 @@ template <class S, int N> class ParkLaw {
                            options_.max_turn_rate);
     const S v = top < options_.clear_margin ? -options_.creep_speed : S(0);
     return {v, w};
+  }
+
+  static bool valid_model(const Intrinsics<S>& camera, const Pose2<S>& goal) {
+    return camera.valid() && std::isfinite(goal.x) && std::isfinite(goal.y) &&
+           std::isfinite(goal.theta);
   }
 
   void set_model(const Intrinsics<S>& camera, const Pose2<S>& goal) {

@@ -204,10 +204,9 @@ template <class S, int N> class Parking {
     }
     mean_ = rest_frames_ == 1 ? pixels : mean_ + (pixels - mean_) / S(rest_frames_);
     out.measurement = at_rest_estimate();
-    const bool usable = out.measurement.ok() || out.measurement.status == Status::ambiguous_pose;
-    if (usable && learn_focal_now() && refit_focal(out.measurement.pose))
+    if (restarts_filter(out.measurement) && learn_focal_now() && refit_focal(out.measurement.pose))
       out.measurement = at_rest_estimate();
-    if (out.measurement.ok() || out.measurement.status == Status::ambiguous_pose) filter_.reset();
+    if (restarts_filter(out.measurement)) filter_.reset();
     out.update = filter_.update(out.measurement);
   }
 
@@ -235,6 +234,12 @@ template <class S, int N> class Parking {
       return ambiguous;
     }
     return distance_to_driven(m) <= distance_to_driven(*f) ? m : *f;
+  }
+
+  /// An estimate at rest the filter restarts from (and the focal length is fitted from): a fit,
+  /// or one that waits for its flipped twin to be told apart.
+  static bool restarts_filter(const pose::PlanarPoseEstimate<S>& e) {
+    return e.ok() || e.status == Status::ambiguous_pose;
   }
 
   /// At 1, 2, 4, 8, ... frames at rest: the information in the mean doubles each time.
