@@ -480,6 +480,12 @@ TYPED_TEST(ParkTest, AsAServoLawItParksAndRestartsFromRestAfterAStop) {
   const auto& [config, camera, goal] = task;
   loop::ParkingServoLaw<S, 4> law(config, goal.pose);
   static_assert(loop::ServoLaw<loop::ParkingServoLaw<S, 4>>);
+  // Taught by its image instead, it parks at the same goal.
+  const loop::ParkingServoLaw<S, 4> taught(config, camera.predicted_pixels({S(0), S(0), S(0)}));
+  ASSERT_EQ(taught.configuration_problem(), Status::ok);
+  EXPECT_EQ(taught.parking().law().goal().x, goal.pose.x);
+  EXPECT_EQ(taught.parking().law().goal().y, goal.pose.y);
+  EXPECT_EQ(taught.parking().law().goal().theta, goal.pose.theta);
   ProjectingWorld<S> world{&camera, config.camera, {-0.9, 0.2, -0.1}};
   world.hidden = 45;
   loop::NoWheels<S> wheels;
