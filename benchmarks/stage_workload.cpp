@@ -6,17 +6,17 @@
 //
 // Stages (kStages below, the one list of them: `ibvs_stage_workload --list` prints it for
 // scripts/bbb-estimate and scripts/test):
-//   step-desired-joint      IbvsLaw<S,4>::step(s), interaction L(s*, Z*) (eq 36/37), joint inverse
-//   step-current-joint      IbvsLaw<S,4>::step(s, Z), L(s, Z) each step, (L·V·J)⁺
-//   step-current-factored   IbvsLaw<S,4>::step(s, Z), L(s, Z) each step, J⁺·V⁻¹·L⁺ (eq 31/37)
-//   detect                  BlobDetector<S>::detect on a 640×480 frame with four dots (Otsu
-//   threshold) detect-local            the same with the local (per-tile) threshold, the tracker's
-//   full-frame mode track                   DotTracker<S,4>::track on 640×480 frames (two
-//   alternating views) track-smooth            the same along a smooth path (the prediction holds:
-//   the tight first look) encode                  protocol::encode_wheel_command (12-byte frame,
-//   CRC-16) park-step               park::Parking<S,4>::step: pose fit, filter, parking law, on 64
-//   views of a drive none                    only the setup (K is ignored): the baseline of the
-//   other stages
+// - step-desired-joint: IbvsLaw<S,4>::step(s), interaction L(s*, Z*) (eq 36/37), joint inverse;
+// - step-current-joint: IbvsLaw<S,4>::step(s, Z), L(s, Z) each step, (L·V·J)⁺;
+// - step-current-factored: the same, J⁺·V⁻¹·L⁺ (eq 31/37);
+// - detect, detect-local: BlobDetector<S>::detect on a 640×480 frame with four dots, Otsu or the
+//   local (per-tile) threshold of the tracker's full-frame mode;
+// - track, track-smooth: DotTracker<S,4>::track on 640×480 frames, two alternating views or a
+//   smooth path (the prediction holds: the tight first look);
+// - encode: protocol::encode_wheel_command (12-byte frame, CRC-16);
+// - park-step: park::Parking<S,4>::step (pose fit, filter, parking law) on 64 views of a drive;
+// - focal-scale: pose::fit_focal_scale of one view with the focal lengths 20 % short;
+// - none: only the setup (K is ignored), the baseline of the other stages.
 //
 // Exit status 0 when every run of the stage succeeded, 1 otherwise, 2 for a bad command line.
 #include <array>
@@ -201,6 +201,23 @@ int run_park_step(long k) {
   return failed == 0 ? 0 : 1;
 }
 
+/// pose::fit_focal_scale on the views of park_views.hpp with the focal lengths 20 % short: the
+/// frames on which Parking re-estimates them cost park-step plus this.
+int run_focal_scale(long k) {
+  const bench::ParkViews<S> v;
+  const pose::PlanarPoseEstimator<S, 4> estimator(v.config.layout, v.config.mount,
+                                                  pose::scaled_focal(v.config.camera, S(0.8)));
+  long failed = 0;
+  for (long i = 0; i < k; ++i) {
+    const std::size_t view = std::size_t(i) % v.pixels.size();
+    const auto f =
+        pose::fit_focal_scale(estimator, v.pixels[view], 1, v.poses[view], pose::FocalScale<S>{});
+    failed += !f.has_value();
+    g_sink = g_sink + static_cast<std::uint32_t>(f ? f->posterior.scale * S(1000) : S(0));
+  }
+  return failed == 0 ? 0 : 1;
+}
+
 /// A stage: its name on the command line, the K that scripts/bbb-estimate counts it with (runs
 /// enough that the difference of two counts is many of them, few enough that qemu's log of
 /// executed blocks stays short), its row label in the estimate, and what it runs.
@@ -220,6 +237,8 @@ constexpr Stage kStages[] = {
      [](long k) { return run_step(k, InteractionModel::current, Inversion::factored); }},
     {"encode", 1000, "protocol encode, one wheel command", run_encode},
     {"park-step", 64, "parking step: pose fit, filter, law (float)", run_park_step},
+    {"focal-scale", 8, "focal-length fit of one view, on top of a parking step (float)",
+     run_focal_scale},
     {"track", 20, "tracking 4 dots, 640×480 (float)", run_track},
     {"track-smooth", 4 * kSmoothCycle, "tracking 4 dots along a smooth path, 640×480 (float)",
      run_track_smooth},

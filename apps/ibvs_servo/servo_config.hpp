@@ -81,7 +81,7 @@ struct ServoConfig {
   double max_speed = 0.2;             ///< [m/s] forward or backward
   double pixel_sigma = 0.1;           ///< σ of a dot centre [pixel]: the pose's noise model
   double focal_sigma =
-      0.2;  ///< σ of the focal lengths' relative error, re-estimated at rest; 0 trusts them
+      0.2;  ///< σ of the focal lengths' relative error, re-estimated from views; 0 trusts them
   int command_delay = 1;  ///< frames between a command and the wheels following it
   // [target]
   bool has_target = false;  ///< false until dots are given (or taught)

@@ -1,9 +1,10 @@
 // The parking law: refused configurations and input stop the wheels with a named status, the
-// mode logic (wait, reverse first when too near, settle, parked, the field-of-view guard), the
-// focal length re-estimated at rest, and
+// mode logic (wait, reverse first when too near, settle, parked, the field-of-view guard, with
+// and without an estimate), the focal length re-estimated driving and at rest, and
 // the closed loop in the simulator judged on the true pose: random starts park, never bring a
 // dot within 10 px of the border, and never step a wheel beyond the acceleration limit. As the
 // servo loop's law it parks through servo_step and restarts from rest after a stop.
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -166,6 +167,32 @@ TYPED_TEST(ParkTest, ADotNearTheBorderTurnsTheTargetBackIntoView) {
   // A turn in place to the left (counter-clockwise): right wheel forward, left backward.
   EXPECT_GT(c.command.right(), S(0));
   EXPECT_NEAR(c.command.right(), -c.command.left(), tolerance<S>());
+}
+
+/// The guard needs no pose: without a reliable estimate a dot within clear_margin of the border
+/// still starts a turn, which goes on until the target is centred; then the law waits, stopped.
+TYPED_TEST(ParkTest, WithoutAnEstimateADotNearTheBorderIsStillTurnedBackIntoView) {
+  using S = TypeParam;
+  auto law = paper_law<S>();
+  const PoseBelief<S> none;
+  Features<S, 4> pixels;
+  pixels << S(560), S(200), S(600), S(200), S(600), S(260), S(560), S(260);  // 40 px from the right
+  auto c = law.step(none, &pixels, nullptr);
+  EXPECT_EQ(c.mode, ParkMode::centre);
+  EXPECT_EQ(c.outcome, ParkOutcome::fov_guard);
+  EXPECT_LT(c.command.right(), S(0)) << "a turn to the right (clockwise)";
+  EXPECT_GT(c.command.left(), S(0));
+  pixels << S(360), S(200), S(400), S(200), S(400), S(260), S(360), S(260);  // 200 px inside
+  c = law.step(none, &pixels, nullptr);
+  EXPECT_EQ(c.outcome, ParkOutcome::fov_guard) << "inside, but not centred yet";
+  EXPECT_LT(c.command.right(), S(0));
+  pixels << S(300), S(200), S(340), S(200), S(340), S(260), S(300), S(260);  // centred on u0
+  for (int k = 0; k < 30 && !c.command.wheels.isZero(); ++k) {
+    c = law.step(none, &pixels, nullptr);
+    EXPECT_EQ(c.outcome, ParkOutcome::pose_unreliable);
+    EXPECT_EQ(c.mode, ParkMode::wait);
+  }
+  EXPECT_TRUE(c.command.wheels.isZero());
 }
 
 /// The closed loop through the simulator: the robot, its wheels' lag and the one-frame delay,
@@ -431,22 +458,28 @@ TYPED_TEST(ParkTest, ViewsThatDisagreeOnTheFocalLengthLeaveTheConfiguredOne) {
 }
 
 /// The closed loop with the model's focal length 20 % short (480 px for 600): the robot learns it
-/// at rest and parks on the true pose, every dot kept 10 px inside. With the focal length taken
-/// as given (focal_sigma = 0) the same start loses the dots.
+/// from a frame driving and one at rest, and parks on the true pose, every dot kept 10 px inside.
+/// With the focal length taken as given (focal_sigma = 0) the same starts lose the dots.
 TYPED_TEST(ParkTest, ParksWithTheFocalLengthTwentyPercentShort) {
   using S = TypeParam;
-  auto c = park_scenario<S>({S(-1), S(0), S(-0.3)});
-  c.assumed.intrinsics.px *= S(0.8);
-  c.assumed.intrinsics.py *= S(0.8);
-  const auto r = sim::run<S, 4>(c);
-  EXPECT_TRUE(sim::reached_goal(r.summary))
-      << r.summary.final_pose_error.distance() << " m, " << r.summary.final_pose_error.heading
-      << " rad, " << r.summary.min_border << " px";
-  EXPECT_NEAR(double(r.log.back().focal_scale), 1.25, 5e-3);
-  c.parking.focal_sigma = S(0);
-  const auto fixed = sim::run<S, 4>(c);
-  EXPECT_FALSE(sim::reached_goal(fixed.summary));
-  EXPECT_LT(fixed.summary.min_border, S(10));
+  for (const Pose2<S> start : {Pose2<S>{S(-1), S(0), S(-0.3)}, Pose2<S>{S(-1.4), S(0.1), S(0)}}) {
+    auto c = park_scenario<S>(start);
+    c.assumed.intrinsics.px *= S(0.8);
+    c.assumed.intrinsics.py *= S(0.8);
+    const auto r = sim::run<S, 4>(c);
+    EXPECT_TRUE(sim::reached_goal(r.summary))
+        << r.summary.final_pose_error.distance() << " m, " << r.summary.final_pose_error.heading
+        << " rad, " << r.summary.min_border << " px";
+    EXPECT_NEAR(double(r.log.back().focal_scale), 1.25, 5e-3);
+    const auto learned = std::find_if(r.log.begin(), r.log.end(),
+                                      [](const auto& row) { return row.focal_scale != S(1); });
+    ASSERT_NE(learned, r.log.end());
+    EXPECT_LT(learned->t, S(2)) << "learned within the first two seconds";
+    c.parking.focal_sigma = S(0);
+    const auto fixed = sim::run<S, 4>(c);
+    EXPECT_FALSE(sim::reached_goal(fixed.summary));
+    EXPECT_LT(fixed.summary.min_border, S(10));
+  }
 }
 
 /// One camera frame a step; the dots are seen as an ideal camera at `pose` would see them, unless

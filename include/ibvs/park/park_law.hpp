@@ -94,8 +94,10 @@ template <class S> struct ParkOptions {
   int max_passes = 6;             ///< reverse passes before stalled
   int max_coast_frames = 15;      ///< frames without an accepted fit before pose_unreliable
   S guard_margin = S(15);         ///< a dot this close to the border [px] starts centring
-  S clear_margin = S(50);         ///< centring ends with every dot this far inside [px]
-  S reference_margin = S(45);     ///< the heading reference keeps the dots this far inside
+  /// Centring ends with every dot this far inside [px]. Without a reliable estimate a dot this
+  /// close starts it, and it ends with the target centred: nothing predicts the dots then.
+  S clear_margin = S(50);
+  S reference_margin = S(45);  ///< the heading reference keeps the dots this far inside
   int image_width = 640;
   int image_height = 480;
   WheelLimits<S> limits{S(10), S(20)};
@@ -206,7 +208,17 @@ template <class S, int N> class ParkLaw {
 
     if (mode_ == ParkMode::stalled) return hold(out, ParkOutcome::stalled);
     if (!reliable) {
-      if (mode_ != ParkMode::wait) resume_ = mode_ == ParkMode::centre ? resume_ : mode_;
+      if (mode_ != ParkMode::wait && mode_ != ParkMode::centre) resume_ = mode_;
+      // The guard needs no pose: the measured dots alone turn the target back into view.
+      if (pixels) {
+        const Vec2<S> turn = centring(*pixels);
+        const bool centred = std::abs(turn(1)) < options_.min_turn_rate && turn(0) == S(0);
+        if (border_distance(*pixels) < options_.clear_margin ||
+            (mode_ == ParkMode::centre && !centred)) {
+          mode_ = ParkMode::centre;
+          return drive(out, turn, ParkOutcome::fov_guard);
+        }
+      }
       mode_ = ParkMode::wait;
       return hold(out, ParkOutcome::pose_unreliable);
     }

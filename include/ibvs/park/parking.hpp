@@ -56,6 +56,8 @@ template <class S, int N> class Parking {
   static constexpr int max_stop_frames = 30;
   /// Frames at rest in a row off the mean (near_mean) after which the mean starts again.
   static constexpr int max_outliers = 3;
+  /// While driving, at most one frame in this many is a view of the focal lengths (refit_focal).
+  static constexpr int driving_view_frames = 15;
 
   /// Parks at `goal`, a pose in the layout's frame.
   Parking(const ParkingConfig<S, N>& config, const Pose2<S>& goal)
@@ -119,6 +121,13 @@ template <class S, int N> class Parking {
       if (filter_.starts_afresh() && flip_is_likely(*pixels, out.measurement))
         out.measurement.status = Status::ambiguous_pose;
       out.update = filter_.update(out.measurement);
+      if (out.update != pose::PoseUpdate::accepted && out.update != pose::PoseUpdate::started &&
+          out.measurement.ok() && learn_focal_while_driving() &&
+          refit_focal(*pixels, 1, out.measurement.pose, ++view_count_)) {
+        filter_.reset();
+        out.measurement = estimator_.estimate(*pixels);
+        out.update = filter_.update(out.measurement);
+      }
     }
     coasting_ =
         (out.update == pose::PoseUpdate::accepted || out.update == pose::PoseUpdate::started)
@@ -200,11 +209,12 @@ template <class S, int N> class Parking {
     rest_frames_ = std::min(rest_frames_ + 1, config_.max_rest_frames);
     if (rest_frames_ == 1) {
       focal_before_rest_ = focal_;
-      ++rest_count_;
+      rest_view_ = ++view_count_;
     }
     mean_ = rest_frames_ == 1 ? pixels : mean_ + (pixels - mean_) / S(rest_frames_);
     out.measurement = at_rest_estimate();
-    if (restarts_filter(out.measurement) && learn_focal_now() && refit_focal(out.measurement.pose))
+    if (restarts_filter(out.measurement) && learn_focal_now() &&
+        refit_focal(mean_, rest_frames_, out.measurement.pose, rest_view_))
       out.measurement = at_rest_estimate();
     if (restarts_filter(out.measurement)) filter_.reset();
     out.update = filter_.update(out.measurement);
@@ -242,41 +252,56 @@ template <class S, int N> class Parking {
     return e.ok() || e.status == Status::ambiguous_pose;
   }
 
+  /// At most every driving_view_frames while driving, until two views agree.
+  bool learn_focal_while_driving() {
+    if (config_.focal_sigma <= S(0) || focal_disabled_ || focal_learned_ ||
+        k_ - last_driving_view_k_ < driving_view_frames)
+      return false;
+    last_driving_view_k_ = k_;
+    return true;
+  }
+
   /// At 1, 2, 4, 8, ... frames at rest: the information in the mean doubles each time.
   bool learn_focal_now() const {
     return config_.focal_sigma > S(0) && !focal_disabled_ && rest_frames_ >= 1 &&
            (rest_frames_ & (rest_frames_ - 1)) == 0;
   }
 
-  /// The focal scale from the mean at rest (focal_scale.hpp), with the belief before this rest
-  /// as the prior, so that each rest's frames count once. A view's evidence counts once its σ is
-  /// under half the prior's. The first view's waits for a second view's to agree (within 3σ);
-  /// then the two set the focal lengths of the estimator, of the law and of a taught goal, and
-  /// each later view refines them. A view that disagrees shows a model error that is not the focal
-  /// length's (a principal point, a mount: research/full-pose.md), which a focal scale would only
-  /// bend: the configured focal lengths are used again and no longer re-estimated. True when the
-  /// focal lengths in use changed.
-  bool refit_focal(const Pose2<S>& near) {
+  /// The focal scale from a view (focal_scale.hpp): the mean of `frames` frames at rest, with
+  /// the belief before this rest as the prior, so that each rest's frames count once; or a frame
+  /// driving whose fit the filter rejected, which counts only when it puts the focal lengths in
+  /// use over 3σ off. A view's
+  /// evidence counts once its σ is under half the prior's. The first view's waits for a second
+  /// view's to agree (within 3σ); then the two set the focal lengths of the estimator, of the law
+  /// and of a taught goal, and each later view at rest refines them. A view that disagrees shows
+  /// a model error that is not the focal length's (a principal point, a mount:
+  /// research/full-pose.md), which a focal scale would only bend: the configured focal lengths
+  /// are used again and no longer re-estimated. True when the focal lengths in use changed.
+  bool refit_focal(const Features<S, N>& pixels, int frames, const Pose2<S>& near, long view) {
+    const bool driving = view != rest_view_;
+    if (driving) focal_before_rest_ = focal_;
     const pose::FocalScale<S>& prior = focal_before_rest_;
-    const auto fit = pose::fit_focal_scale(estimator_.with_camera(config_.camera), mean_,
-                                           rest_frames_, near, prior);
+    const auto fit =
+        pose::fit_focal_scale(estimator_.with_camera(config_.camera), pixels, frames, near, prior);
     if (!fit || fit->posterior.variance > prior.variance / S(4)) return false;
-    const auto view = evidence(prior, fit->posterior);
+    const auto view_evidence = evidence(prior, fit->posterior);
+    const S off = view_evidence.scale - focal_.scale;
+    if (driving && off * off <= S(9) * view_evidence.variance) return false;
     if (!focal_learned_) {
-      if (!first_view_ || first_view_rest_ == rest_count_) {
-        first_view_ = view;
-        first_view_rest_ = rest_count_;
+      if (!first_view_ || first_view_id_ == view) {
+        first_view_ = view_evidence;
+        first_view_id_ = view;
         return false;
       }
-      if (!agree(*first_view_, view)) {
+      if (!agree(*first_view_, view_evidence)) {
         focal_disabled_ = true;
         return false;
       }
       focal_learned_ = true;
       focal_before_rest_ = fuse(prior, *first_view_);
-      return adopt(fuse(focal_before_rest_, view));
+      return adopt(fuse(focal_before_rest_, view_evidence));
     }
-    if (!agree(prior, view)) {
+    if (!agree(prior, view_evidence)) {
       focal_disabled_ = true;
       return adopt(initial_focal());
     }
@@ -314,17 +339,22 @@ template <class S, int N> class Parking {
   }
 
   /// The estimator, the goal of a taught image and the law with the focal lengths times
-  /// f.scale; false, and nothing changed, when the taught image does not fit with them.
+  /// f.scale. When the taught image does not fit with them (a model error too), nothing changes
+  /// and the focal lengths are no longer re-estimated; false then.
   bool use_focal(const pose::FocalScale<S>& f) {
     const Intrinsics<S> camera = pose::scaled_focal(config_.camera, f.scale);
     const auto estimator = estimator_.with_camera(camera);
     Pose2<S> goal = law_.goal();
+    bool fits = true;
     if (desired_) {
       const auto taught = estimator.estimate(*desired_, goal);
-      if (!taught.ok()) return false;
+      fits = taught.ok();
       goal = taught.pose;
     }
-    if (!law_.recalibrate(camera, goal)) return false;
+    if (!fits || !law_.recalibrate(camera, goal)) {
+      focal_disabled_ = true;
+      return false;
+    }
     estimator_ = estimator;
     focal_ = f;
     return true;
@@ -377,8 +407,10 @@ template <class S, int N> class Parking {
   bool focal_learned_ = false;               ///< two views agreed: focal_ is their estimate
   bool focal_disabled_ = false;  ///< two views disagreed: the configured focal lengths stay
   std::optional<pose::FocalScale<S>> first_view_;  ///< its evidence, until a second view's
-  long first_view_rest_ = 0;                       ///< the rest it was seen in
-  long rest_count_ = 0;                            ///< rests so far
+  long first_view_id_ = 0;                         ///< the view it was seen in
+  long view_count_ = 0;           ///< views of the focal lengths: rests and driving frames
+  long rest_view_ = 0;            ///< this rest's
+  long last_driving_view_k_ = 0;  ///< k_ of the last driving frame taken as a view
 };
 
 }  // namespace ibvs::park
