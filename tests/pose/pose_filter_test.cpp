@@ -26,6 +26,12 @@ template <class S> PlanarPoseEstimate<S> measurement(const Pose2<S>& p, S sigma)
   return m;
 }
 
+// A measurement that started or was fused is in the state; a rejected one is not.
+static_assert(pose::measurement_used(PoseUpdate::started));
+static_assert(pose::measurement_used(PoseUpdate::accepted));
+static_assert(!pose::measurement_used(PoseUpdate::rejected_fit));
+static_assert(!pose::measurement_used(PoseUpdate::rejected_innovation));
+
 template <class S> class PoseFilterTest : public ::testing::Test {};
 TYPED_TEST_SUITE(PoseFilterTest, Scalars);
 

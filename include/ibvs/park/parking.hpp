@@ -121,18 +121,14 @@ template <class S, int N> class Parking {
       if (filter_.starts_afresh() && flip_is_likely(*pixels, out.measurement))
         out.measurement.status = Status::ambiguous_pose;
       out.update = filter_.update(out.measurement);
-      if (out.update != pose::PoseUpdate::accepted && out.update != pose::PoseUpdate::started &&
-          out.measurement.ok() && learn_focal_while_driving() &&
+      if (!pose::measurement_used(out.update) && out.measurement.ok() && take_driving_view() &&
           refit_focal(*pixels, 1, out.measurement.pose, ++view_count_)) {
         filter_.reset();
         out.measurement = estimator_.estimate(*pixels);
         out.update = filter_.update(out.measurement);
       }
     }
-    coasting_ =
-        (out.update == pose::PoseUpdate::accepted || out.update == pose::PoseUpdate::started)
-            ? 0
-            : coasting_ + 1;
+    coasting_ = pose::measurement_used(out.update) ? 0 : coasting_ + 1;
     out.belief = {filter_.pose(), filter_.covariance(), filter_.started(), coasting_};
     Features<S, N> predicted;
     S nearest = S(0);
@@ -252,8 +248,9 @@ template <class S, int N> class Parking {
     return e.ok() || e.status == Status::ambiguous_pose;
   }
 
-  /// At most every driving_view_frames while driving, until two views agree.
-  bool learn_focal_while_driving() {
+  /// Whether this frame driving is taken as a view of the focal lengths (then recorded as the
+  /// last one): at most every driving_view_frames, until two views agree.
+  bool take_driving_view() {
     if (config_.focal_sigma <= S(0) || focal_disabled_ || focal_learned_ ||
         k_ - last_driving_view_k_ < driving_view_frames)
       return false;

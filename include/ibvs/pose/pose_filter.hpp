@@ -42,6 +42,11 @@ enum class IBVS_NODISCARD_ENUM PoseUpdate : std::uint8_t {
   rejected_innovation,  ///< too far from the prediction for its covariance
 };
 
+/// Whether the measurement went into the state (it started it or was fused).
+constexpr bool measurement_used(PoseUpdate u) {
+  return u == PoseUpdate::started || u == PoseUpdate::accepted;
+}
+
 constexpr const char* to_string(PoseUpdate u) {
   switch (u) {
     case PoseUpdate::started: return "started";
