@@ -315,6 +315,33 @@ TYPED_TEST(Tracking, ASmallPartlyHiddenDotIsFlaggedByItsArea) {
   }
 }
 
+// Far away (area ~25 px) a whole dot's pixel count moves by a tenth on a sub-pixel step, and
+// not with its companions': its area, measured from the coverage weights, is not called shrunk.
+// That coverage is the ellipse's area (π·a·b) to 3 %.
+TYPED_TEST(Tracking, ASmallWholeDotMovingBySubPixelStepsIsNeverCalledShrunk) {
+  using S = TypeParam;
+  for (const double x0 : {-4.0, -3.8, -3.4}) {
+    std::vector<Shot> shots;
+    for (int k = 0; k < 40; ++k)
+      shots.push_back({x0 + 0.002 * k, 0.1 - 0.0015 * k, 0.03 * std::sin(0.2 * k)});
+    const Sequence seq = render(shots);
+    EXPECT_LT(seq.truth[0][0].semi_major, 3.1) << x0;
+    DotTracker<S, 4> tracker({}, {.max_width = 640});
+    ASSERT_EQ(tracker.initialise(seq.frames[0].view(), desired_pixels<S>()), InitStatus::ok);
+    for (std::size_t f = 0; f < seq.frames.size(); ++f) {
+      (void)tracker.track(seq.frames[f].view());
+      for (int i = 0; i < 4; ++i) {
+        EXPECT_EQ(tracker.dot(i).damage, 0) << x0 << " frame " << f << " dot " << i;
+        EXPECT_EQ(tracker.dot(i).status, DotStatus::tracked)
+            << x0 << " frame " << f << " dot " << i;
+        const sim::DotTruth<double>& t = seq.truth[f][std::size_t(i)];
+        EXPECT_NEAR(double(tracker.dot(i).coverage) / (M_PI * t.semi_major * t.semi_minor), 1, 0.03)
+            << x0 << " frame " << f << " dot " << i;
+      }
+    }
+  }
+}
+
 // Dot 3 out of sight for the first 10 frames: tracking starts from the other three (partial),
 // dot 3 is lost until it shows, then tracked on its own truth.
 TYPED_TEST(Tracking, StartsFromThreeDotsAndTakesTheFourthWhenItShows) {

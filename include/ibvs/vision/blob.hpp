@@ -16,8 +16,12 @@ template <class S> struct Blob {
   Vec2<S> centre = Vec2<S>::Zero();         ///< sub-pixel, gray-level weighted [pixel]
   Vec2<S> binary_centre = Vec2<S>::Zero();  ///< centroid of the thresholded pixels [pixel]
   int area = 0;                             ///< thresholded pixels
-  Rect box;                                 ///< their bounding box
-  S mu20 = S(0);                            ///< central second moments / area [pixel²]
+  /// Σ of the pixels' coverage weights (subpixel_centre.hpp): the area of the dot's image to a
+  /// fraction of a pixel, where `area` moves by whole pixels as the dot moves [pixel²]; 0 when
+  /// the blob was not refined.
+  S coverage = S(0);
+  Rect box;       ///< their bounding box
+  S mu20 = S(0);  ///< central second moments / area [pixel²]
   S mu11 = S(0);
   S mu02 = S(0);
   S semi_major = S(0);  ///< of the ellipse with those moments [pixel]

@@ -149,7 +149,8 @@ struct TrackerCapacity {
 template <class S> struct TrackedDot {
   Vec2<S> centre = Vec2<S>::Zero();        ///< last measured centre [pixel]
   Vec2<S> displacement = Vec2<S>::Zero();  ///< centre change over the last frame [pixel/frame]
-  int area = 0;
+  int area = 0;                            ///< thresholded pixels
+  S coverage = S(0);  ///< Blob::coverage: the area to a fraction of a pixel (0: not refined)
   S semi_major = S(0);
   /// Its quality when last measured: contrast to the background [gray level] and ellipse fit
   /// (area / area of the moments' ellipse, 1 for a filled ellipse), as the detector gave them.
@@ -231,7 +232,7 @@ template <class S, int N> class DotTracker {
     for (std::size_t i = 0; i < M; ++i) {
       TrackedDot<S>& d = dots_[i];
       reference_[i] = d.centre;
-      reference_area_[i] = d.area;
+      reference_area_[i] = measured_area(d);
       d.displacement.setZero();
       d.status = DotStatus::tracked;  // as status() says: the next frame searches their windows
       d.lost_frames = 0;
@@ -252,7 +253,7 @@ template <class S, int N> class DotTracker {
       dots_[i].area = 0;  // unknown: no area gate on the first frame
       dots_[i].status = DotStatus::tracked;
       reference_[i] = centres[i];
-      reference_area_[i] = 0;
+      reference_area_[i] = S(0);
     }
     initialised_ = true;
     status_ = TrackingStatus::all_tracked;
@@ -392,7 +393,7 @@ template <class S, int N> class DotTracker {
       if (!damaged)
         for (std::size_t i = 0; i < M; ++i) {
           reference_[i] = dots_[i].centre;
-          reference_area_[i] = dots_[i].area;
+          reference_area_[i] = measured_area(dots_[i]);
         }
       return status_ = TrackingStatus::all_tracked;
     }
@@ -419,24 +420,31 @@ template <class S, int N> class DotTracker {
     return false;
   }
 
+  /// A dot's area as shrunk() compares it: its coverage when it was refined, else its pixel
+  /// count, which moves by a tenth on a sub-pixel step when the dot is small.
+  static S measured_area(const TrackedDot<S>& d) {
+    return d.coverage > S(0) ? d.coverage : S(d.area);
+  }
+
   /// Whether found dot i's area, relative to the last complete view, fell under (1 −
   /// max_area_loss) times the median of its found companions'.
   bool shrunk(std::size_t i, const std::array<bool, M>& found) const {
-    if (reference_area_[i] <= 0) return false;
+    if (!(reference_area_[i] > S(0))) return false;
     std::array<S, M> ratios{};
     std::size_t n = 0;
     for (std::size_t j = 0; j < M; ++j)
-      if (j != i && found[j] && reference_area_[j] > 0)
-        ratios[n++] = S(dots_[j].area) / S(reference_area_[j]);
+      if (j != i && found[j] && reference_area_[j] > S(0))
+        ratios[n++] = measured_area(dots_[j]) / reference_area_[j];
     if (n == 0) return false;
     std::sort(ratios.begin(), ratios.begin() + std::ptrdiff_t(n));
     const S median = n % 2 == 1 ? ratios[n / 2] : S(0.5) * (ratios[n / 2 - 1] + ratios[n / 2]);
-    return S(dots_[i].area) / S(reference_area_[i]) < (S(1) - config_.max_area_loss) * median;
+    return measured_area(dots_[i]) / reference_area_[i] < (S(1) - config_.max_area_loss) * median;
   }
 
   void take(std::size_t i, const Blob<S>& b) {
     dots_[i].centre = b.centre;
     dots_[i].area = b.area;
+    dots_[i].coverage = b.coverage;
     dots_[i].semi_major = b.semi_major;
     dots_[i].contrast = b.contrast;
     dots_[i].ellipse_fit = b.ellipse_fit;
@@ -578,7 +586,7 @@ template <class S, int N> class DotTracker {
       d.lost_frames = 0;
       d.prediction_error = S(-1);
       reference_[i] = d.centre;
-      reference_area_[i] = d.area;
+      reference_area_[i] = measured_area(d);
     }
     initialised_ = true;
     status_ = TrackingStatus::some_lost;
@@ -632,8 +640,8 @@ template <class S, int N> class DotTracker {
   TrackerConfig<S> config_;
   BlobDetector<S> detector_;
   std::array<TrackedDot<S>, M> dots_{};
-  std::array<Vec2<S>, M> reference_{};   ///< the last configuration where every dot was found
-  std::array<int, M> reference_area_{};  ///< its areas (0: unknown)
+  std::array<Vec2<S>, M> reference_{};  ///< the last configuration where every dot was found
+  std::array<S, M> reference_area_{};   ///< their measured_area() (0: unknown)
   DetectionCounts full_frame_counts_{};
   bool initialised_ = false;
   TrackingStatus status_ = TrackingStatus::not_initialised;

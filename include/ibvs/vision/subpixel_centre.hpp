@@ -333,6 +333,7 @@ template <class S> class SubpixelCentre {
     if (!(m.m00 > 0)) return S(0);
     blob.centre = Vec2<S>(S(double(g.x) + double(xc) + m.m10 / m.m00),
                           S(double(g.y) + double(yc) + m.m01 / m.m00));
+    blob.coverage = S(m.m00);
     blob.skewness = S(m.skewness());
     // Each weight is a blurred edge integrated over a pixel: the weights' covariance is the
     // ellipse's plus the edge's σ² on each axis.
