@@ -15,7 +15,7 @@
 //   smooth path (the prediction holds: the tight first look);
 // - encode: protocol::encode_wheel_command (12-byte frame, CRC-16);
 // - park-step: park::Parking<S,4>::step (pose fit, filter, parking law) on 64 views of a drive;
-// - focal-scale: pose::fit_focal_scale of one view with the focal lengths 20 % short;
+// - focal-search-frame: one frame of pose::FocalScaleSearch (focal lengths 20 % short);
 // - none: only the setup (K is ignored), the baseline of the other stages.
 //
 // Exit status 0 when every run of the stage succeeded, 1 otherwise, 2 for a bad command line.
@@ -201,19 +201,21 @@ int run_park_step(long k) {
   return failed == 0 ? 0 : 1;
 }
 
-/// pose::fit_focal_scale on the views of park_views.hpp with the focal lengths 20 % short: the
-/// frames on which Parking re-estimates them cost park-step plus this.
-int run_focal_scale(long k) {
+/// The first frame of a focal-length search (pose::FocalScaleSearch, the focal lengths 20 %
+/// short) on the views of park_views.hpp: start and Parking's focal_fits_per_frame fits. A frame
+/// on which Parking searches costs park-step plus this.
+int run_focal_search_frame(long k) {
   const bench::ParkViews<S> v;
   const pose::PlanarPoseEstimator<S, 4> estimator(v.config.layout, v.config.mount,
                                                   pose::scaled_focal(v.config.camera, S(0.8)));
+  pose::FocalScaleSearch<S, 4> search;
   long failed = 0;
   for (long i = 0; i < k; ++i) {
     const std::size_t view = std::size_t(i) % v.pixels.size();
-    const auto f =
-        pose::fit_focal_scale(estimator, v.pixels[view], 1, v.poses[view], pose::FocalScale<S>{});
-    failed += !f.has_value();
-    g_sink = g_sink + static_cast<std::uint32_t>(f ? f->posterior.scale * S(1000) : S(0));
+    failed += !search.start(estimator, v.pixels[view], 1, v.poses[view], pose::FocalScale<S>{});
+    const auto f = search.advance(park::Parking<S, 4>::focal_fits_per_frame);
+    failed += f.has_value() || !search.running();  // a search takes more than one frame
+    g_sink = g_sink + static_cast<std::uint32_t>(search.running());
   }
   return failed == 0 ? 0 : 1;
 }
@@ -237,8 +239,9 @@ constexpr Stage kStages[] = {
      [](long k) { return run_step(k, InteractionModel::current, Inversion::factored); }},
     {"encode", 1000, "protocol encode, one wheel command", run_encode},
     {"park-step", 64, "parking step: pose fit, filter, law (float)", run_park_step},
-    {"focal-scale", 8, "focal-length fit of one view, on top of a parking step (float)",
-     run_focal_scale},
+    {"focal-search-frame", 32,
+     "focal-length search, one frame's fits, on top of a parking step (float)",
+     run_focal_search_frame},
     {"track", 20, "tracking 4 dots, 640×480 (float)", run_track},
     {"track-smooth", 4 * kSmoothCycle, "tracking 4 dots along a smooth path, 640×480 (float)",
      run_track_smooth},

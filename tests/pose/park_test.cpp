@@ -308,9 +308,7 @@ TYPED_TEST(ParkTest, SettlingRestartsTheEstimateFromTheFramesAtRest) {
   // At rest the estimate is the fit of the mean pixels: after 4 frames, 1/4 of one's covariance.
   const Features<S, 4> pixels = camera.predicted_pixels({S(pose.x), S(pose.y), S(pose.theta)});
   const auto first = parking.filter().covariance();
-  ParkMode mode = ParkMode::settle;
-  for (int k = 0; k < 3; ++k) mode = parking.step(&pixels).park.mode;
-  ASSERT_EQ(mode, ParkMode::settle) << "still at rest";
+  for (int k = 0; k < 3; ++k) ASSERT_TRUE(parking.step(&pixels).command().wheels.isZero()) << k;
   EXPECT_TRUE(near(Mat3<S>(parking.filter().covariance() * S(4)), first,
                    double(first.norm()) * (sizeof(S) == 4 ? 1e-3 : 1e-9)));
 

@@ -3,6 +3,7 @@
 // frames, the flipped view's second minimum, the Jacobian against finite differences, the focal
 // length's scale fitted with the pose, and degenerate input refused with a named status.
 #include <cmath>
+#include <optional>
 #include <ibvs/pose/focal_scale.hpp>
 #include <ibvs/pose/planar_pose.hpp>
 #include <ibvs/sim/camera_sensor.hpp>
@@ -456,20 +457,30 @@ TYPED_TEST(PlanarPoseTest, FocalScaleHoldsTheTrueOneWithinItsUncertainty) {
   }));
 }
 
-/// From the paper's start, 1 m to the side of the normal and turned, a focal length 20 % short
-/// is found to 1e-3 (3e-3 in float) and with it the pose, which the fixed focal length put 0.4 m
-/// off.
+/// The paper's start, 1 m to the side of the normal and turned, seen by a model whose focal
+/// lengths are 20 % short.
+template <class S> struct ShortFocalView {
+  Pose2<double> truth{-1.0, 0.25, -0.2};
+  Scene model = [] {
+    Scene m = Scene::paper();
+    m.camera.px *= 0.8;
+    m.camera.py *= 0.8;
+    return m;
+  }();
+  pose::PlanarPoseEstimator<S, 4> est = model.estimator<S>();
+  Features<S, 4> px = [this] {
+    Features<double, 4> uv;
+    EXPECT_TRUE(Scene::paper().pixels(truth, uv));
+    return Features<S, 4>(uv.cast<S>());
+  }();
+};
+
+/// From the oblique view a focal length 20 % short is found to 1e-3 (3e-3 in float) and with it
+/// the pose, which the fixed focal length put 0.4 m off.
 TYPED_TEST(PlanarPoseTest, FocalScaleFromAnObliqueViewGivesThePoseBack) {
   using S = TypeParam;
-  const Scene sc = Scene::paper();
-  const Pose2<double> truth{-1.0, 0.25, -0.2};
-  Features<double, 4> uv;
-  ASSERT_TRUE(sc.pixels(truth, uv));
-  Scene model = sc;
-  model.camera.px *= 0.8;
-  model.camera.py *= 0.8;
-  const auto est = model.estimator<S>();
-  const Features<S, 4> px = uv.cast<S>();
+  const ShortFocalView<S> view;
+  const auto& [truth, model, est, px] = view;
   const auto fixed = est.estimate_mean(px, 10000);
   ASSERT_TRUE(fixed.ok());
   EXPECT_GT(position_error(fixed.pose, truth), 0.3);
@@ -483,13 +494,54 @@ TYPED_TEST(PlanarPoseTest, FocalScaleFromAnObliqueViewGivesThePoseBack) {
   EXPECT_LT(heading_error(fit->estimate.pose, truth), 2e-3);
   // The estimate is the model's fit with its focal lengths times ŝ.
   const auto again =
-      est.with_camera(pose::scaled_focal(model.camera.cast<S>(), fit->posterior.scale))
+      est.with_camera(pose::scaled_focal(model.camera.template cast<S>(), fit->posterior.scale))
           .estimate_mean(px, 10000, fit->estimate.pose);
   ASSERT_TRUE(again.ok());
   EXPECT_LT(position_error(again.pose,
                            Pose2<double>{double(fit->estimate.pose.x), double(fit->estimate.pose.y),
                                          double(fit->estimate.pose.theta)}),
             exact_tolerance<S>());
+}
+
+/// The search spread over calls gives fit_focal_scale's answer bit for bit, a call runs at
+/// most the fits it is given (the call count), and a finished search runs nothing more.
+TYPED_TEST(PlanarPoseTest, FocalScaleSearchSpreadOverCallsGivesTheSameFit) {
+  using S = TypeParam;
+  const ShortFocalView<S> view;
+  const auto& est = view.est;
+  const auto& px = view.px;
+  const auto seed = est.estimate_mean(px, 100);
+  ASSERT_TRUE(seed.ok());
+  const auto whole = pose::fit_focal_scale(est, px, 100, seed.pose, pose::FocalScale<S>{});
+  ASSERT_TRUE(whole.has_value());
+  int calls_of_one = 0;
+  for (const int fits : {1, 4}) {
+    pose::FocalScaleSearch<S, 4> search;
+    EXPECT_FALSE(search.running());
+    ASSERT_TRUE(search.start(est, px, 100, seed.pose, pose::FocalScale<S>{}));
+    std::optional<pose::FocalScaleFit<S>> fit;
+    int calls = 0;
+    AllocationCounter counter;
+    while (search.running() && calls < 1000) {
+      fit = search.advance(fits);
+      ++calls;
+    }
+    EXPECT_EQ(counter.count(), 0u);
+    ASSERT_TRUE(fit.has_value()) << fits;
+    EXPECT_EQ(fit->posterior.scale, whole->posterior.scale);
+    EXPECT_EQ(fit->posterior.variance, whole->posterior.variance);
+    EXPECT_EQ(fit->estimate.pose.x, whole->estimate.pose.x);
+    EXPECT_FALSE(search.advance(fits).has_value()) << "a finished search runs nothing";
+    if (fits == 1) {
+      calls_of_one = calls;
+      EXPECT_GT(calls, 12) << "nine scales, then golden sections";
+    } else {
+      EXPECT_EQ(calls, (calls_of_one + 3) / 4);
+    }
+  }
+  pose::FocalScaleSearch<S, 4> refused;
+  EXPECT_FALSE(refused.start(est, px, 0, seed.pose, pose::FocalScale<S>{}));
+  EXPECT_FALSE(refused.running());
 }
 
 /// Head on, the focal length and the distance trade exactly: the posterior is the prior.

@@ -58,6 +58,8 @@ template <class S, int N> class Parking {
   static constexpr int max_outliers = 3;
   /// While driving, at most one frame in this many is a view of the focal lengths (refit_focal).
   static constexpr int driving_view_frames = 15;
+  /// Pose fits of a focal search per frame: a search (about 26 fits) spreads over 7 frames.
+  static constexpr int focal_fits_per_frame = 4;
 
   /// Parks at `goal`, a pose in the layout's frame.
   Parking(const ParkingConfig<S, N>& config, const Pose2<S>& goal)
@@ -111,6 +113,7 @@ template <class S, int N> class Parking {
     filter_.predict(sent_[index(k_ - 1 - delay)], config_.law.period);
     const bool at_rest = zeros_sent_ > delay + config_.stop_frames;
     if (!at_rest) rest_frames_ = outliers_ = 0;
+    if (advance_focal_search()) filter_.reset();  // the estimate restarts with the new focal
     if (pixels && at_rest) {
       step_at_rest(*pixels, out);
     } else if (pixels) {
@@ -121,19 +124,17 @@ template <class S, int N> class Parking {
       if (filter_.starts_afresh() && flip_is_likely(*pixels, out.measurement))
         out.measurement.status = Status::ambiguous_pose;
       out.update = filter_.update(out.measurement);
-      if (!pose::measurement_used(out.update) && out.measurement.ok() && take_driving_view() &&
-          refit_focal(*pixels, 1, out.measurement.pose, ++view_count_)) {
-        filter_.reset();
-        out.measurement = estimator_.estimate(*pixels);
-        out.update = filter_.update(out.measurement);
-      }
+      if (!pose::measurement_used(out.update) && out.measurement.ok() && take_driving_view())
+        start_focal_view(*pixels, 1, out.measurement.pose, ++view_count_);
     }
     coasting_ = pose::measurement_used(out.update) ? 0 : coasting_ + 1;
     out.belief = {filter_.pose(), filter_.covariance(), filter_.started(), coasting_};
     Features<S, N> predicted;
     S nearest = S(0);
     if (filter_.started()) predicted = estimator_.predicted_pixels(filter_.pose(), &nearest);
-    out.park = law_.step(out.belief, pixels, nearest > S(0) ? &predicted : nullptr);
+    PoseBelief<S> usable = out.belief;
+    if (at_rest && awaiting_focal()) usable.started = false;  // wait for this rest's focal view
+    out.park = law_.step(usable, pixels, nearest > S(0) ? &predicted : nullptr);
     sent(out.park.command.wheels);
     return out;
   }
@@ -204,14 +205,13 @@ template <class S, int N> class Parking {
     outliers_ = 0;
     rest_frames_ = std::min(rest_frames_ + 1, config_.max_rest_frames);
     if (rest_frames_ == 1) {
-      focal_before_rest_ = focal_;
       rest_view_ = ++view_count_;
+      rest_search_frames_ = 0;
     }
     mean_ = rest_frames_ == 1 ? pixels : mean_ + (pixels - mean_) / S(rest_frames_);
     out.measurement = at_rest_estimate();
-    if (restarts_filter(out.measurement) && learn_focal_now() &&
-        refit_focal(mean_, rest_frames_, out.measurement.pose, rest_view_))
-      out.measurement = at_rest_estimate();
+    if (restarts_filter(out.measurement) && learn_focal_now())
+      start_focal_view(mean_, rest_frames_, out.measurement.pose, rest_view_);
     if (restarts_filter(out.measurement)) filter_.reset();
     out.update = filter_.update(out.measurement);
   }
@@ -258,36 +258,63 @@ template <class S, int N> class Parking {
     return true;
   }
 
-  /// At 1, 2, 4, 8, ... frames at rest: the information in the mean doubles each time.
+  /// At rest, once the mean holds twice the frames of this rest's last view (1, 2, 4, …).
   bool learn_focal_now() const {
-    return config_.focal_sigma > S(0) && !focal_disabled_ && rest_frames_ >= 1 &&
-           (rest_frames_ & (rest_frames_ - 1)) == 0;
+    return config_.focal_sigma > S(0) && !focal_disabled_ &&
+           rest_frames_ >= std::max(1, 2 * rest_search_frames_);
   }
 
-  /// The focal scale from a view (focal_scale.hpp): the mean of `frames` frames at rest, with
-  /// the belief before this rest as the prior, so that each rest's frames count once; or a frame
-  /// driving whose fit the filter rejected, which counts only when it puts the focal lengths in
-  /// use over 3σ off. A view's
-  /// evidence counts once its σ is under half the prior's. The first view's waits for a second
-  /// view's to agree (within 3σ); then the two set the focal lengths of the estimator, of the law
-  /// and of a taught goal, and each later view at rest refines them. A view that disagrees shows
-  /// a model error that is not the focal length's (a principal point, a mount:
-  /// research/full-pose.md), which a focal scale would only bend: the configured focal lengths
-  /// are used again and no longer re-estimated. True when the focal lengths in use changed.
-  bool refit_focal(const Features<S, N>& pixels, int frames, const Pose2<S>& near, long view) {
+  /// Starts the focal search of a view (refit_focal's fit, spread over the next frames); nothing
+  /// when one runs. A rest's first view has the belief before it as its prior, and its later
+  /// views the belief before this rest, so that each rest's frames count once.
+  void start_focal_view(const Features<S, N>& pixels, int frames, const Pose2<S>& near, long view) {
+    if (focal_search_.running()) return;
     const bool driving = view != rest_view_;
-    if (driving) focal_before_rest_ = focal_;
-    const pose::FocalScale<S>& prior = focal_before_rest_;
-    const auto fit =
-        pose::fit_focal_scale(estimator_.with_camera(config_.camera), pixels, frames, near, prior);
-    if (!fit || fit->posterior.variance > prior.variance / S(4)) return false;
-    const auto view_evidence = evidence(prior, fit->posterior);
+    if (driving || rest_search_frames_ == 0) focal_before_rest_ = focal_;
+    if (!focal_search_.start(estimator_.with_camera(config_.camera), pixels, frames, near,
+                             focal_before_rest_))
+      return;
+    search_first_of_rest_ = !driving && rest_search_frames_ == 0;
+    if (!driving) rest_search_frames_ = frames;
+    search_view_ = view;
+    search_driving_ = driving;
+    search_prior_ = focal_before_rest_;
+  }
+
+  /// Whether the search of this rest's first view runs while the focal lengths are not yet
+  /// learned.
+  bool awaiting_focal() const {
+    return focal_search_.running() && search_first_of_rest_ && search_view_ == rest_view_ &&
+           !focal_learned_ && !focal_disabled_;
+  }
+
+  /// focal_fits_per_frame more fits of a running search; true when its end changed the focal
+  /// lengths in use.
+  bool advance_focal_search() {
+    if (!focal_search_.running()) return false;
+    const auto fit = focal_search_.advance(focal_fits_per_frame);
+    return fit && !focal_disabled_ && refit_focal(*fit);
+  }
+
+  /// What a finished search's view says of the focal lengths: the mean of frames at rest, or a
+  /// frame driving whose fit the filter rejected, which counts only when it puts the focal
+  /// lengths in use over 3σ off. A view's evidence counts once its σ is under half the prior's.
+  /// The first view's waits for a second view's to agree (within 3σ); then the two set the focal
+  /// lengths of the estimator, of the law and of a taught goal, and each later view at rest
+  /// refines them. A view that disagrees shows a model error that is not the focal length's (a
+  /// principal point, a mount: research/full-pose.md), which a focal scale would only bend: the
+  /// configured focal lengths are used again and no longer re-estimated. True when the focal
+  /// lengths in use changed.
+  bool refit_focal(const pose::FocalScaleFit<S>& fit) {
+    const pose::FocalScale<S>& prior = search_prior_;
+    if (fit.posterior.variance > prior.variance / S(4)) return false;
+    const auto view_evidence = evidence(prior, fit.posterior);
     const S off = view_evidence.scale - focal_.scale;
-    if (driving && off * off <= S(9) * view_evidence.variance) return false;
+    if (search_driving_ && off * off <= S(9) * view_evidence.variance) return false;
     if (!focal_learned_) {
-      if (!first_view_ || first_view_id_ == view) {
+      if (!first_view_ || first_view_id_ == search_view_) {
         first_view_ = view_evidence;
-        first_view_id_ = view;
+        first_view_id_ = search_view_;
         return false;
       }
       if (!agree(*first_view_, view_evidence)) {
@@ -295,14 +322,15 @@ template <class S, int N> class Parking {
         return false;
       }
       focal_learned_ = true;
-      focal_before_rest_ = fuse(prior, *first_view_);
-      return adopt(fuse(focal_before_rest_, view_evidence));
+      const auto before = fuse(prior, *first_view_);
+      if (search_view_ == rest_view_) focal_before_rest_ = before;
+      return adopt(fuse(before, view_evidence));
     }
     if (!agree(prior, view_evidence)) {
       focal_disabled_ = true;
       return adopt(initial_focal());
     }
-    return adopt(fit->posterior);
+    return adopt(fit.posterior);
   }
 
   /// Uses `f` when it moves the focal lengths by over 0.1 % (true then); else keeps them and
@@ -408,6 +436,12 @@ template <class S, int N> class Parking {
   long view_count_ = 0;           ///< views of the focal lengths: rests and driving frames
   long rest_view_ = 0;            ///< this rest's
   long last_driving_view_k_ = 0;  ///< k_ of the last driving frame taken as a view
+  pose::FocalScaleSearch<S, N> focal_search_;
+  long search_view_ = 0;               ///< the view the running (or last) search is of
+  bool search_driving_ = false;        ///< a frame driving, not a mean at rest
+  bool search_first_of_rest_ = false;  ///< the first view of its rest
+  pose::FocalScale<S> search_prior_{};
+  int rest_search_frames_ = 0;  ///< frames at rest in this rest's last view (0: none yet)
 };
 
 }  // namespace ibvs::park
