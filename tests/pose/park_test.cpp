@@ -320,6 +320,32 @@ TYPED_TEST(ParkTest, SettlingRestartsTheEstimateFromTheFramesAtRest) {
   }
 }
 
+// While the focal length is unlearned the robot stays at rest until the first view of a rest has
+// been searched (FocalScaleSearch, focal_fits_per_frame fits a frame, about 26 in all); taking
+// the focal lengths as given, it drives at once.
+TYPED_TEST(ParkTest, TheFirstViewOfTheFocalLengthIsSearchedAtRest) {
+  using S = TypeParam;
+  IdealCameraTask<S> task;
+  ASSERT_TRUE(task.goal.ok());
+  const auto first_drive = [&](S focal_sigma) {
+    park::ParkingConfig<S, 4> config = task.config;
+    config.focal_sigma = focal_sigma;
+    park::Parking<S, 4> parking(config, task.goal.pose);
+    const Features<S, 4> pixels = task.camera.predicted_pixels({S(-1), S(0.25), S(-0.2)});
+    for (int k = 0; k < 30; ++k)
+      if (!parking.step(&pixels).command().wheels.isZero()) return k;
+    return -1;
+  };
+  const int trusted = first_drive(S(0));
+  const int learning = first_drive(S(0.2));
+  ASSERT_GE(trusted, 0);
+  EXPECT_LE(trusted, 1);
+  const int search_frames = learning - trusted;
+  constexpr int fits = park::Parking<S, 4>::focal_fits_per_frame;
+  EXPECT_GE(search_frames, 20 / fits) << learning;
+  EXPECT_LE(search_frames, 40 / fits) << learning;
+}
+
 // Far to the side, the view from the other side of the target's normal explains the pixels
 // nearly as well (0.125 px RMS, exact pixels; planar_pose_test). Told that the noise is 0.5 px,
 // the start waits at rest, ambiguous_pose and zero wheels, until the mean of the frames tells
