@@ -4,7 +4,8 @@
 // pixels, where it is Gaussian, not in the poses, where the view and its flipped twin make it
 // two-humped; and what was fused while driving (on odometry that motor lag and calibration errors
 // make inconsistent) no longer sways the decision. The estimate starts only once the flipped view
-// is clearly worse. At rest the focal lengths are re-estimated from the mean (focal_scale.hpp).
+// is clearly worse. The focal lengths are re-estimated from views (focal_scale.hpp): the mean at
+// rest, and frames driving whose fit the filter rejected, each searched a few fits a frame.
 #pragma once
 
 #include <algorithm>
