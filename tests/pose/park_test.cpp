@@ -321,7 +321,7 @@ TYPED_TEST(ParkTest, SettlingRestartsTheEstimateFromTheFramesAtRest) {
 }
 
 // While the focal length is unlearned the robot stays at rest until the first view of a rest has
-// been searched (FocalScaleSearch, focal_fits_per_frame fits a frame, about 26 in all); taking
+// been searched (FocalScaleSearch, focal_fits_per_frame fits a frame, about 27 in all); taking
 // the focal lengths as given, it drives at once.
 TYPED_TEST(ParkTest, TheFirstViewOfTheFocalLengthIsSearchedAtRest) {
   using S = TypeParam;

@@ -59,7 +59,7 @@ template <class S, int N> class Parking {
   static constexpr int max_outliers = 3;
   /// While driving, at most one frame in this many is a view of the focal lengths (refit_focal).
   static constexpr int driving_view_frames = 15;
-  /// Pose fits of a focal search per frame: a search (about 26 fits) spreads over 7 frames.
+  /// Pose fits of a focal search per frame: a search (about 27 fits) spreads over 7 frames.
   static constexpr int focal_fits_per_frame = 4;
 
   /// Parks at `goal`, a pose in the layout's frame.
@@ -114,6 +114,13 @@ template <class S, int N> class Parking {
     filter_.predict(sent_[index(k_ - 1 - delay)], config_.law.period);
     const bool at_rest = zeros_sent_ > delay + config_.stop_frames;
     if (!at_rest) rest_frames_ = outliers_ = 0;
+    // The first frame at rest: what driving left is the prior, kept before a new focal length
+    // restarts the estimate.
+    if (at_rest && rest_frames_ == 0 && pixels && pixels->allFinite()) {
+      driven_ = filter_.started();
+      driven_pose_ = filter_.pose();
+      driven_covariance_ = filter_.covariance();
+    }
     if (advance_focal_search()) filter_.reset();  // the estimate restarts with the new focal
     if (pixels && at_rest) {
       step_at_rest(*pixels, out);
@@ -125,7 +132,8 @@ template <class S, int N> class Parking {
       if (filter_.starts_afresh() && flip_is_likely(*pixels, out.measurement))
         out.measurement.status = Status::ambiguous_pose;
       out.update = filter_.update(out.measurement);
-      if (!pose::measurement_used(out.update) && out.measurement.ok() && take_driving_view())
+      if (!pose::measurement_used(out.update) && out.measurement.ok() && !focal_search_.running() &&
+          take_driving_view())
         start_focal_view(*pixels, 1, out.measurement.pose, ++view_count_);
     }
     coasting_ = pose::measurement_used(out.update) ? 0 : coasting_ + 1;
@@ -192,11 +200,7 @@ template <class S, int N> class Parking {
       out.update = filter_.update(out.measurement);
       return;
     }
-    if (rest_frames_ == 0) {  // the first frame at rest: what driving left is the prior
-      driven_ = filter_.started();
-      driven_pose_ = filter_.pose();
-      driven_covariance_ = filter_.covariance();
-    } else if (!near_mean(pixels)) {
+    if (rest_frames_ > 0 && !near_mean(pixels)) {
       if (++outliers_ < max_outliers) {
         out.update = filter_.update(out.measurement);
         return;
@@ -259,7 +263,8 @@ template <class S, int N> class Parking {
     return true;
   }
 
-  /// At rest, once the mean holds twice the frames of this rest's last view (1, 2, 4, …).
+  /// At rest, once the mean holds twice the frames of this rest's last view (1, then about 8,
+  /// 16, 32, … frames: a view waits for the search of the last one to end).
   bool learn_focal_now() const {
     return config_.focal_sigma > S(0) && !focal_disabled_ &&
            rest_frames_ >= std::max(1, 2 * rest_search_frames_);
