@@ -20,7 +20,7 @@ template <class S> struct Blob {
   /// fraction of a pixel, where `area` moves by whole pixels as the dot moves [pixel²]; 0 when
   /// the blob was not refined.
   S coverage = S(0);
-  Rect box;       ///< their bounding box
+  Rect box;       ///< the thresholded pixels' bounding box
   S mu20 = S(0);  ///< central second moments / area [pixel²]
   S mu11 = S(0);
   S mu02 = S(0);
